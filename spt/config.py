@@ -1,0 +1,158 @@
+"""One frozen configuration per training run, the three profiles, and type-checked overrides."""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, fields
+
+from .datasets import DataConfig, check_task
+from .errors import SPTError
+
+PROFILES = ("smoke", "cpu", "paper")
+RECIPES = ("paper", "fast")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Task, data, model, recipe and seed: everything that determines a run's result."""
+    # task and data
+    task: str = "nav"
+    map_size: int = 15
+    max_obstacles: int = 5
+    num_train: int = 100_000
+    num_val: int = 5_000
+    num_test: int = 5_000
+    data_seed: int = 0
+    # model (SPT fields; the baselines use hidden/iterations/kernel)
+    model: str = "spt"
+    d_model: int = 64
+    heads: int = 8
+    layers: int = 5
+    ff: int = 512
+    dropout: float = 0.1
+    attn_dropout: float = 0.0   # dropout on attention weights; > 0 forces the slow unfused path on CPU
+    encoder_depth: int = 2
+    pos_encoding: str = "repro_1d"
+    hidden: int = 150           # VIN/GPPN hidden channels
+    iterations: int = 0         # VIN/GPPN K; 0 = the authors' choice for the map size
+    kernel: int = 0             # VIN/GPPN F; 0 = the authors' choice for the map size
+    # recipe
+    recipe: str = "paper"
+    optimizer: str = "sgd"      # sgd | adamw | rmsprop
+    lr: float = 1.0
+    lr_schedule: str = "step"   # step: x lr_decay per epoch; cosine: warmup then cosine to 0
+    lr_decay: float = 0.9
+    warmup_steps: int = 0
+    weight_decay: float = 0.0
+    batch_size: int = 20
+    epochs: int = 40
+    grad_clip: float = 1.0
+    loss: str = "mse_all"       # mse_all: every cell, -1 targets off the free space (the paper's); mse_free: reachable cells only; ce_action: baselines
+    evals_per_epoch: int = 1
+    # identity
+    seed: int = 0
+    profile: str = "paper"
+
+    def __post_init__(self):
+        check_task(self.task)
+        if self.profile not in PROFILES:
+            raise SPTError(f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}")
+        if self.recipe not in RECIPES:
+            raise SPTError(f"unknown recipe {self.recipe!r}; choose one of {', '.join(RECIPES)}")
+        if self.map_size < 5:
+            raise SPTError(f"map size must be >= 5, got {self.map_size}")
+        for name in ("num_train", "num_val", "num_test", "batch_size", "epochs", "evals_per_epoch"):
+            if getattr(self, name) < (0 if name.startswith("num") else 1):
+                raise SPTError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.optimizer not in ("sgd", "adamw", "rmsprop"):
+            raise SPTError(f"unknown optimizer {self.optimizer!r}")
+        if self.lr_schedule not in ("step", "cosine", "constant"):
+            raise SPTError(f"unknown lr_schedule {self.lr_schedule!r}")
+        if self.loss not in ("mse_all", "mse_free", "ce_action"):
+            raise SPTError(f"unknown loss {self.loss!r}")
+
+    @property
+    def data(self) -> DataConfig:
+        return DataConfig(self.task, self.map_size, self.max_obstacles, self.num_train, self.num_val,
+                          self.num_test, self.data_seed)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @property
+    def hash(self) -> str:
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()[:12]
+
+    @property
+    def run_name(self) -> str:
+        return f"{self.model}-{self.task}{self.map_size}-{self.profile}-{self.hash}"
+
+
+# Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
+# "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
+RECIPE_DEFAULTS = {
+    "paper": dict(optimizer="sgd", lr=1.0, lr_schedule="step", lr_decay=0.9, warmup_steps=0, weight_decay=0.0,
+                  batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1),
+    "fast": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
+                 weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0),
+}
+
+# Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
+PROFILE_DEFAULTS = {
+    "smoke": dict(recipe="fast", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="fast", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
+}
+
+
+def coerce(name: str, text: str):
+    """Parse ``text`` as the type of TrainConfig field ``name``."""
+    types = {f.name: f.type for f in fields(TrainConfig)}
+    if name not in types:
+        raise SPTError(f"unknown config key {name!r}; known keys: {', '.join(sorted(types))}")
+    kind = types[name]
+    try:
+        if kind == "int":
+            return int(text)
+        if kind == "float":
+            return float(text)
+        if kind == "bool":
+            return {"true": True, "false": False, "1": True, "0": False}[str(text).lower()]
+        return str(text)
+    except (ValueError, KeyError):
+        raise SPTError(f"config key {name!r} expects {kind}, got {text!r}") from None
+
+
+def parse_overrides(items) -> dict:
+    """``["lr=0.01", "epochs=3"]`` -> typed dict; malformed or unknown keys are errors."""
+    out = {}
+    for item in items or ():
+        if "=" not in item:
+            raise SPTError(f"override {item!r} is not key=value")
+        key, value = item.split("=", 1)
+        out[key.strip()] = coerce(key.strip(), value.strip())
+    return out
+
+
+def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, overrides=None) -> TrainConfig:
+    """Defaults of the profile and its recipe, then the overrides (a dict or ``key=value`` strings)."""
+    if profile not in PROFILES:
+        raise SPTError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+    if not isinstance(overrides, dict):
+        overrides = parse_overrides(overrides)
+    for key, value in overrides.items():
+        coerce(key, str(value))  # unknown keys fail here too
+    values = dict(PROFILE_DEFAULTS[profile])
+    recipe = overrides.get("recipe", values["recipe"])
+    if recipe not in RECIPE_DEFAULTS:
+        raise SPTError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
+    values.update(RECIPE_DEFAULTS[recipe])
+    values.update(PROFILE_PER_SETTING.get((profile, model, task, map_size), {}))
+    values.update(dict(task=task, map_size=map_size, profile=profile, model=model, seed=seed))
+    values.update(overrides)
+    return TrainConfig(**values)
+
+
+# Per-setting sizing of the cpu profile, from measured throughput (see `spt bench train`).
+PROFILE_PER_SETTING: dict = {}

@@ -1,0 +1,221 @@
+"""Datasets: generation with a manifest, atomic save, verified load, and train/val/test splits."""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from . import __version__
+from .errors import SPTError
+from .labels import distance_labels
+from .maps import manipulation_maps, navigation_maps, random_goals
+
+TASKS = ("nav", "manip")
+FORMAT = "spt-dataset/1"
+LABEL_ENCODING = "steps to goal >= 0; -1 obstacle; -2 free but cannot reach the goal"
+_GEN_CHUNK = 10_000
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    """Everything that determines a set of splits."""
+    task: str = "nav"
+    map_size: int = 15
+    max_obstacles: int = 5
+    num_train: int = 100_000
+    num_val: int = 5_000
+    num_test: int = 5_000
+    seed: int = 0
+    dedup: bool = True  # drop val/test maps that also occur in train
+
+    def __post_init__(self):
+        check_task(self.task)
+        if self.map_size < 5:
+            raise SPTError(f"map size must be >= 5, got {self.map_size}")
+        for name in ("num_train", "num_val", "num_test", "max_obstacles"):
+            if getattr(self, name) < 0:
+                raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+    @property
+    def key(self) -> str:
+        k = f"{self.task}{self.map_size}-k{self.max_obstacles}-{self.num_train}-{self.num_val}-{self.num_test}-s{self.seed}"
+        return k if self.dedup else k + "-dup"
+
+
+@dataclass
+class PlanningData:
+    """A batch of maps: ``obstacles`` (N, M, M) uint8, ``goals`` (N,) flat indices, ``labels`` (N, M, M) int16."""
+    obstacles: np.ndarray
+    goals: np.ndarray
+    labels: np.ndarray
+    manifest: dict
+
+    def __len__(self):
+        return len(self.goals)
+
+    @property
+    def map_size(self) -> int:
+        return self.obstacles.shape[-1]
+
+    @property
+    def wrap(self) -> bool:
+        return bool(self.manifest.get("wrap", False))
+
+    @property
+    def sha256(self) -> str:
+        return self.manifest["sha256"]
+
+    def subset(self, index) -> "PlanningData":
+        return PlanningData(self.obstacles[index], self.goals[index], self.labels[index], dict(self.manifest))
+
+    def goal_maps(self) -> np.ndarray:
+        g = np.zeros(self.obstacles.shape, dtype=np.uint8)
+        g.reshape(len(self), -1)[np.arange(len(self)), self.goals] = 1
+        return g
+
+
+def check_task(task: str) -> None:
+    if task not in TASKS:
+        raise SPTError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
+
+
+def array_hash(obstacles, goals, labels) -> str:
+    h = hashlib.sha256()
+    for a in (obstacles, goals, labels):
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def generate(task: str, map_size: int, num: int, seed, max_obstacles: int = 5, progress: bool = True) -> PlanningData:
+    """Generate ``num`` maps with goals and labels; deterministic in (task, size, num, seed, K)."""
+    check_task(task)
+    if int(map_size) != map_size or map_size < 5:
+        raise SPTError(f"map size must be an integer >= 5, got {map_size}")
+    if num < 0 or max_obstacles < 0:
+        raise SPTError(f"counts must be non-negative (num={num}, max obstacles={max_obstacles})")
+    rng = np.random.default_rng(seed)
+    make = navigation_maps if task == "nav" else manipulation_maps
+    wrap = task == "manip"
+    M = int(map_size)
+    obstacles = np.empty((num, M, M), dtype=np.uint8)
+    goals = np.empty(num, dtype=np.int32)
+    labels = np.empty((num, M, M), dtype=np.int16)
+    with tqdm(total=num, desc=f"{task} M={M}", unit="map", disable=not progress or num < 20_000) as bar:
+        for s in range(0, num, _GEN_CHUNK):
+            n = min(_GEN_CHUNK, num - s)
+            blocked = make(n, M, rng, max_obstacles)
+            g = random_goals(blocked, rng)
+            while (g < 0).any():  # a map with no free cell: draw it again
+                bad = np.flatnonzero(g < 0)
+                blocked[bad] = make(len(bad), M, rng, max_obstacles)
+                g[bad] = random_goals(blocked[bad], rng)
+            obstacles[s:s + n] = blocked
+            goals[s:s + n] = g
+            labels[s:s + n] = distance_labels(blocked, g, wrap=wrap)
+            bar.update(n)
+    manifest = dict(format=FORMAT, task=task, map_size=M, max_obstacles=int(max_obstacles), num=int(num),
+                    seed=seed if isinstance(seed, int) else str(seed), wrap=wrap, label_encoding=LABEL_ENCODING,
+                    spt_version=__version__)
+    manifest["sha256"] = array_hash(obstacles, goals, labels)
+    return PlanningData(obstacles, goals, labels, manifest)
+
+
+def map_keys(data: PlanningData) -> np.ndarray:
+    """One 16-byte digest per (map, goal) pair, for finding duplicates."""
+    flat = np.concatenate([np.packbits(data.obstacles.reshape(len(data), -1), axis=1),
+                           data.goals[:, None].astype("<i4").view(np.uint8)], axis=1)
+    return np.array([hashlib.blake2b(row.tobytes(), digest_size=16).digest() for row in flat])
+
+
+def remove_overlap(data: PlanningData, reference_keys: set) -> tuple[PlanningData, int]:
+    keys = map_keys(data)
+    keep = np.array([k not in reference_keys for k in keys], dtype=bool)
+    removed = int((~keep).sum())
+    if removed:
+        out = data.subset(keep)
+        out.manifest["num"] = int(keep.sum())
+        out.manifest["sha256"] = array_hash(out.obstacles, out.goals, out.labels)
+        return out, removed
+    return data, 0
+
+
+def make_splits(cfg: DataConfig, progress: bool = True) -> dict[str, PlanningData]:
+    """Train/val/test from independent child seeds of ``cfg.seed``; val/test overlap with train removed."""
+    seeds = np.random.SeedSequence(cfg.seed).spawn(3)
+    sizes = dict(train=cfg.num_train, val=cfg.num_val, test=cfg.num_test)
+    splits = {}
+    for (name, n), ss in zip(sizes.items(), seeds):
+        d = generate(cfg.task, cfg.map_size, n, ss, cfg.max_obstacles, progress)
+        d.manifest.update(split=name, seed=cfg.seed, data_config=dataclasses.asdict(cfg), removed_duplicates=0)
+        splits[name] = d
+    if cfg.dedup and cfg.num_train:
+        train_keys = set(map_keys(splits["train"]).tolist())
+        for name in ("val", "test"):
+            splits[name], removed = remove_overlap(splits[name], train_keys)
+            splits[name].manifest["removed_duplicates"] = removed
+    return splits
+
+
+def save(data: PlanningData, path) -> Path:
+    """Write atomically: a temporary file in the same folder, then rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, obstacles=data.obstacles, goals=data.goals, labels=data.labels,
+                     manifest=np.array(json.dumps(data.manifest)))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def load(path, verify: bool = True) -> PlanningData:
+    """Load and check a dataset file; any problem is a one-line ``SPTError``."""
+    path = Path(path)
+    if not path.is_file():
+        raise SPTError(f"dataset file not found: {path}")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in ("obstacles", "goals", "labels", "manifest")}
+        manifest = json.loads(str(arrays["manifest"]))
+    except KeyError as e:
+        raise SPTError(f"{path}: not an spt dataset (missing {e})") from None
+    except Exception as e:  # zip/pickle/json errors from a damaged file
+        raise SPTError(f"{path}: corrupt dataset file ({type(e).__name__}: {e})") from None
+    obs, goals, labels = arrays["obstacles"], arrays["goals"], arrays["labels"]
+    if manifest.get("format") != FORMAT:
+        raise SPTError(f"{path}: unknown dataset format {manifest.get('format')!r}")
+    M, N = manifest["map_size"], manifest["num"]
+    expect = dict(obstacles=((N, M, M), np.uint8), goals=((N,), np.int32), labels=((N, M, M), np.int16))
+    for name, (shape, dtype) in expect.items():
+        a = locals()["obs" if name == "obstacles" else name]
+        if a.shape != shape or a.dtype != dtype:
+            raise SPTError(f"{path}: {name} has shape {a.shape} {a.dtype}, manifest says {shape} {np.dtype(dtype)}")
+    if verify and array_hash(obs, goals, labels) != manifest["sha256"]:
+        raise SPTError(f"{path}: arrays do not match the manifest hash (file corrupt or edited)")
+    return PlanningData(obs, goals, labels, manifest)
+
+
+def load_or_make_splits(cfg: DataConfig, root="data/datasets", progress: bool = True) -> dict[str, PlanningData]:
+    """Splits cached under ``root/cfg.key``; generated (and saved) when absent."""
+    folder = Path(root) / cfg.key
+    files = {s: folder / f"{s}.npz" for s in ("train", "val", "test")}
+    if all(f.is_file() for f in files.values()):
+        return {s: load(f) for s, f in files.items()}
+    splits = make_splits(cfg, progress)
+    for s, d in splits.items():
+        save(d, files[s])
+    return splits

@@ -1,0 +1,82 @@
+"""Turning datasets into model inputs, running models over them, and loading stored models."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .datasets import PlanningData
+from .errors import SPTError
+from .models import build_model
+from .models.spt import SPT
+
+
+def default_device() -> torch.device:
+    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+
+
+def model_inputs(obstacles: np.ndarray, goals: np.ndarray) -> torch.Tensor:
+    """``(B, 2, M, M)`` float: channel 0 the obstacle map, channel 1 the one-hot goal."""
+    B, M, _ = obstacles.shape
+    x = torch.zeros(B, 2, M * M)
+    x[:, 0] = torch.from_numpy(obstacles.reshape(B, -1).astype(np.float32))
+    x[torch.arange(B), 1, torch.from_numpy(np.asarray(goals, dtype=np.int64))] = 1.0
+    return x.view(B, 2, M, M)
+
+
+@torch.no_grad()
+def predict(model, data: PlanningData, batch_size: int = 256, device=None) -> np.ndarray:
+    """Model outputs over a dataset: distances ``(N, M, M)`` or action scores ``(N, 4, M, M)``."""
+    device = device or next(model.parameters()).device
+    was_training = model.training
+    model.eval()
+    outs = []
+    for s in range(0, len(data), batch_size):
+        x = model_inputs(data.obstacles[s:s + batch_size], data.goals[s:s + batch_size]).to(device)
+        outs.append(model(x).float().cpu().numpy())
+    model.train(was_training)
+    M = data.map_size
+    return np.concatenate(outs) if outs else np.zeros((0, M, M), np.float32)
+
+
+def load_repro_checkpoint(path) -> SPT:
+    """The reproduction's released Lightning checkpoint as our ``SPT`` (same weights, same buffer)."""
+    path = Path(path)
+    if not path.is_file():
+        raise SPTError(f"checkpoint not found: {path} (the reproduction's checkpoints live in ../shared/peer/)")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+        state = ckpt["state_dict"]
+    except Exception as e:
+        raise SPTError(f"{path}: not a readable Lightning checkpoint ({type(e).__name__})") from None
+    pe = state["model.pos_encoder.pe"]
+    d_model, length = pe.shape[1], pe.shape[2]
+    M = int(round(length ** 0.5))
+    layers = len({k.split(".")[3] for k in state if k.startswith("model.transformer_encoder.layers.")})
+    ff = state["model.transformer_encoder.layers.0.linear1.weight"].shape[0]
+    model = SPT(M, d_model=d_model, heads=8, layers=layers, ff=ff, dropout=0.1, encoder_depth=2)
+    mapped = {}
+    for k, v in state.items():
+        k = k[len("model."):]
+        if k.startswith("conv_encoder.conv"):
+            idx = 2 * (int(k[len("conv_encoder.conv")]) - 1)
+            k, v = f"encoder.{idx}.{k.rsplit('.', 1)[1]}", v.reshape(v.shape[0], -1)
+        elif k.startswith("transformer_encoder."):
+            k = k[len("transformer_encoder."):]
+        mapped[k] = v
+    missing, unexpected = model.load_state_dict(mapped, strict=False)
+    if missing or unexpected:
+        raise SPTError(f"{path}: checkpoint does not match the SPT layout (missing {missing}, unexpected {unexpected})")
+    return model.eval()
+
+
+def load_run_model(folder, device=None):
+    """The best checkpoint of a stored run, rebuilt from the config saved inside it."""
+    path = Path(folder) / "best.pt"
+    if not path.is_file():
+        raise SPTError(f"run {folder} has no best.pt checkpoint")
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    model = build_model(ckpt["model_name"], ckpt["map_size"], **ckpt["model_kwargs"])
+    model.load_state_dict(ckpt["state_dict"])
+    return model.to(device or "cpu").eval()

@@ -1,0 +1,31 @@
+"""Model registry: every planner is built as ``build_model(name, map_size, **hparams)``."""
+from __future__ import annotations
+
+from ..errors import SPTError
+from .reference import ReproSPT
+from .spt import SPT
+
+REGISTRY = {"spt": SPT, "repro_spt": ReproSPT}
+
+
+def register(name: str):
+    def deco(cls):
+        REGISTRY[name] = cls
+        return cls
+    return deco
+
+
+def model_kwargs(cfg) -> dict:
+    """The constructor arguments a config gives its model."""
+    if cfg.model == "spt":
+        return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout,
+                    attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding)
+    if cfg.model == "repro_spt":
+        return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
+    return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, wrap=cfg.task == "manip")
+
+
+def build_model(name: str, map_size: int, **hparams):
+    if name not in REGISTRY:
+        raise SPTError(f"unknown model {name!r}; choose one of {', '.join(sorted(REGISTRY))}")
+    return REGISTRY[name](map_size, **hparams)
