@@ -155,7 +155,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
 
 
 # Per-setting sizing of the cpu profile, from measured throughput (see `spt bench train`).
-# Key: (profile, model, task, map_size). nav M=15 SPT: ~110 maps/s on 2 cores -> 5 epochs of 100k in ~80 min.
+# Key: (profile, model, task, map_size). nav M=15 SPT: ~90 maps/s on 2 cores -> 4 epochs of 100k in ~75 min.
 PROFILE_PER_SETTING: dict = {
-    ("cpu", "spt", "nav", 15): dict(epochs=5),
+    ("cpu", "spt", "nav", 15): dict(epochs=4),
 }

@@ -143,9 +143,11 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
     model.train()
     last_save = time.time()
     t0 = time.perf_counter()
+    order_epoch, order = -1, None
     while step < total_steps:
         epoch, k = divmod(step, steps_per_epoch)
-        order = np.random.default_rng([cfg.seed, epoch]).permutation(N)
+        if epoch != order_epoch:  # the epoch's shuffle depends on (seed, epoch) only, so resuming repeats it
+            order_epoch, order = epoch, np.random.default_rng([cfg.seed, epoch]).permutation(N)
         idx = order[k * bs:(k + 1) * bs]
         x = model_inputs(obstacles[idx], goals[idx]).to(device)
         y = torch.from_numpy(labels[idx]).to(device)
