@@ -61,7 +61,7 @@ def load_repro_checkpoint(path) -> SPT:
         k = k[len("model."):]
         if k.startswith("conv_encoder.conv"):
             idx = 2 * (int(k[len("conv_encoder.conv")]) - 1)
-            k, v = f"encoder.{idx}.{k.rsplit('.', 1)[1]}", v.reshape(v.shape[0], -1)
+            k, v = f"encoder.{idx}.{k.rsplit('.', 1)[1]}", (v.flatten(1) if v.dim() > 1 else v)
         elif k.startswith("transformer_encoder."):
             k = k[len("transformer_encoder."):]
         mapped[k] = v

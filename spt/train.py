@@ -167,9 +167,10 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
             torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
         opt.step()
         step += 1
-        loss_sum, loss_n = loss_sum + float(loss.detach()), loss_n + 1
+        loss_value = float(loss.detach())
+        loss_sum, loss_n = loss_sum + loss_value, loss_n + 1
         bar.update(1)
-        bar.set_postfix(loss=f"{float(loss):.3f}", maps_s=f"{step * bs / max(1e-9, train_seconds + time.perf_counter() - t0):.0f}"
+        bar.set_postfix(loss=f"{loss_value:.3f}", maps_s=f"{step * bs / max(1e-9, train_seconds + time.perf_counter() - t0):.0f}"
                         if step else "")
         if step in eval_steps or step == total_steps:
             val_loss, val = _evaluate_split(model, val_set, cfg, device)

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ..errors import SPTError
-from .reference import ReproSPT
+from .reference import ReproSPT  # noqa: F401
 from .spt import SPT
 
 REGISTRY = {"spt": SPT, "repro_spt": ReproSPT}

@@ -1,0 +1,40 @@
+# The SPT reproducibility book. `make test` and `make book` set themselves up on a fresh machine.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PROFILE ?= cpu
+STAMP := $(VENV)/.installed
+
+.PHONY: test book book-html execute bench clean-book help
+
+help:
+	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
+	@echo "make book            - execute every chapter (PROFILE=$(PROFILE), reusing stored runs) and build _build/html"
+	@echo "make book PROFILE=smoke  - re-execute everything small, in minutes"
+	@echo "make bench           - print data-generation and training throughput"
+
+$(STAMP): requirements.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest tests
+
+execute: $(STAMP)
+	$(PY) -m spt.book execute --profile $(PROFILE)
+
+book-html: $(STAMP)
+	$(VENV)/bin/jupyter-book build . --builder html -W --keep-going
+
+book: execute book-html
+
+bench: $(STAMP)
+	$(PY) -m spt bench data
+	$(PY) -m spt bench train
+
+clean-book:
+	rm -rf _build book/_executed

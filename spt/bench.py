@@ -1,0 +1,156 @@
+"""Benchmarks that print figures: data generation against a plain per-map implementation, and
+training throughput of our SPT against a stock-PyTorch mirror of the reproduction's model."""
+from __future__ import annotations
+
+import time
+from collections import deque
+
+import numpy as np
+import torch
+
+from .datasets import generate
+from .maps import arm_obstacles, arm_joints, navigation_maps
+
+SETTINGS = [("nav", 15), ("nav", 30), ("nav", 50), ("manip", 18), ("manip", 36)]
+
+
+def plain_python_map(task: str, M: int, rng) -> tuple:
+    """One map the slow, obvious way: test each cell in Python loops, then breadth-first search."""
+    if task == "nav":
+        K = 5
+        n = rng.integers(0, K + 1)
+        blocked = [[False] * M for _ in range(M)]
+        for _ in range(n):
+            w, h = rng.integers(1, M // 2 + 1, size=2)
+            cr, cc = rng.uniform(0, M, size=2)
+            a = rng.uniform(0, 2 * np.pi)
+            for r in range(M):
+                for c in range(M):
+                    dr, dc = r + 0.5 - cr, c + 0.5 - cc
+                    u, v = dr * np.cos(a) + dc * np.sin(a), -dr * np.sin(a) + dc * np.cos(a)
+                    if abs(u) <= w / 2 and abs(v) <= h / 2:
+                        blocked[r][c] = True
+    else:
+        centres, radii, active = arm_obstacles(1, M, rng, 5)
+        elbow, hand = arm_joints(M)
+        P = 5.0 * M
+        blocked = [[False] * M for _ in range(M)]
+        for i in range(M):
+            for j in range(M):
+                for k in np.flatnonzero(active[0]):
+                    p = centres[0, k]
+                    for a, b in (((P / 2, P / 2), elbow[i, j]), (elbow[i, j], hand[i, j])):
+                        a, b = np.asarray(a), np.asarray(b)
+                        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0, 1)
+                        if np.linalg.norm(p - (a + t * (b - a))) <= radii[0, k]:
+                            blocked[i][j] = True
+    free = [(r, c) for r in range(M) for c in range(M) if not blocked[r][c]]
+    goal = free[rng.integers(len(free))] if free else (0, 0)
+    dist = [[-1] * M for _ in range(M)]
+    dist[goal[0]][goal[1]] = 0
+    queue = deque([goal])
+    while queue:
+        r, c = queue.popleft()
+        for dr, dc in ((-1, 0), (0, 1), (1, 0), (0, -1)):
+            rr, cc = r + dr, c + dc
+            if task == "manip":
+                rr, cc = rr % M, cc % M
+            if 0 <= rr < M and 0 <= cc < M and not blocked[rr][cc] and dist[rr][cc] < 0:
+                dist[rr][cc] = dist[r][c] + 1
+                queue.append((rr, cc))
+    return blocked, dist
+
+
+def bench_data(quick: bool = False) -> list[dict]:
+    rows = []
+    for task, M in SETTINGS:
+        n = int((20_000 if quick else 100_000) * (15 / M) ** 2)
+        t = time.perf_counter()
+        generate(task, M, n, 0, progress=False)
+        ours = n / (time.perf_counter() - t)
+        rng = np.random.default_rng(0)
+        m = 5 if quick else 20
+        t = time.perf_counter()
+        for _ in range(m):
+            plain_python_map(task, M, rng)
+        plain = m / (time.perf_counter() - t)
+        rows.append(dict(task=task, map_size=M, maps=n, maps_per_s=ours, plain_maps_per_s=plain,
+                         speedup=ours / plain, seconds_for_100k=100_000 / ours))
+    return rows
+
+
+def spt_flops_per_map(M: int, d=64, layers=5, ff=512) -> float:
+    """Forward FLOPs of one map (multiply-adds count 2)."""
+    L = M * M
+    per_layer = L * (4 * d * d + 2 * d * ff) + 2 * L * L * d
+    return 2.0 * (L * (2 * d + d * d) + layers * per_layer + L * d)
+
+
+def matmul_gflops(n: int = 1024, reps: int = 10) -> float:
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    a @ b
+    t = time.perf_counter()
+    for _ in range(reps):
+        a @ b
+    return reps * 2 * n ** 3 / (time.perf_counter() - t) / 1e9
+
+
+def train_throughput(model, M: int, batch: int, steps: int) -> float:
+    """Training samples/second (forward, MSE, backward, SGD step) on random inputs."""
+    torch.manual_seed(0)
+    opt = torch.optim.SGD(model.parameters(), lr=1e-3)
+    x = (torch.rand(batch, 2, M, M) > 0.8).float()
+    y = torch.rand(batch, M, M) * M
+    model.train()
+    times = []
+    for i in range(steps + 2):
+        t = time.perf_counter()
+        loss = ((model(x) - y) ** 2).mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if i >= 2:  # warm-up steps excluded
+            times.append(time.perf_counter() - t)
+    return batch / float(np.median(times))
+
+
+def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
+    from .models import ReproSPT, SPT
+    steps = 5 if quick else 20
+    ref = train_throughput(ReproSPT(M, dropout=0.1), M, batch, steps)
+    ours = train_throughput(SPT(M, dropout=0.1), M, batch, steps)
+    ours_nodrop = train_throughput(SPT(M, dropout=0.0), M, batch, steps)
+    ref_nodrop = train_throughput(ReproSPT(M, dropout=0.0), M, batch, steps)
+    flops = 3 * spt_flops_per_map(M)  # training ~ 3x forward
+    peak = matmul_gflops()
+    return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=peak,
+                reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
+                reference_nodropout_maps_per_s=ref_nodrop, spt_nodropout_maps_per_s=ours_nodrop,
+                ratio_nodropout_vs_reference=ours_nodrop / ref,
+                spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
+                reference_gflops=ref * flops / 1e9)
+
+
+def run(what: str, quick: bool = False):
+    return bench_data(quick) if what == "data" else bench_train(quick)
+
+
+def format_report(what: str, out) -> str:
+    if what == "data":
+        lines = [f"{'setting':<10}{'maps':>8}{'maps/s':>10}{'plain maps/s':>14}{'speed-up':>10}{'100k maps':>11}"]
+        for r in out:
+            lines.append(f"{r['task'] + str(r['map_size']):<10}{r['maps']:>8}{r['maps_per_s']:>10.0f}"
+                         f"{r['plain_maps_per_s']:>14.1f}{r['speedup']:>9.0f}x{r['seconds_for_100k']:>10.1f}s")
+        return "\n".join(lines)
+    o = out
+    return "\n".join([
+        f"training throughput, M={o['map_size']}, batch {o['batch']}, {o['threads']} threads "
+        f"(fp32 matmul peak measured: {o['matmul_gflops']:.0f} GFLOP/s)",
+        f"  reference (stock nn.TransformerEncoder, dropout 0.1): {o['reference_maps_per_s']:7.1f} maps/s "
+        f"({o['reference_gflops']:.1f} GFLOP/s)",
+        f"  spt (fused attention, dropout 0.1, no attention-weight dropout): {o['spt_maps_per_s']:7.1f} maps/s "
+        f"({o['spt_gflops']:.1f} GFLOP/s)  ratio {o['ratio']:.1f}x",
+        f"  spt, dropout 0 (the fast recipe): {o['spt_nodropout_maps_per_s']:7.1f} maps/s "
+        f"({o['spt_nodropout_gflops']:.1f} GFLOP/s)  ratio {o['ratio_nodropout_vs_reference']:.1f}x vs reference",
+        f"  reference, dropout 0: {o['reference_nodropout_maps_per_s']:7.1f} maps/s",
+    ])

@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+
+from spt.datasets import DataConfig, generate, load, make_splits, save
+from spt.errors import SPTError
+
+
+def test_save_load_roundtrip(tmp_path):
+    d = generate("manip", 18, 20, 1, progress=False)
+    p = save(d, tmp_path / "m.npz")
+    e = load(p)
+    assert e.sha256 == d.sha256 and e.wrap and e.manifest["task"] == "manip"
+    np.testing.assert_array_equal(e.labels, d.labels)
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_missing_corrupt_and_tampered_files(tmp_path):
+    with pytest.raises(SPTError, match="not found"):
+        load(tmp_path / "nope.npz")
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip file")
+    with pytest.raises(SPTError, match="corrupt"):
+        load(bad)
+    d = generate("nav", 15, 10, 1, progress=False)
+    d.labels[0, 0, 0] += 1  # edit after hashing
+    save(d, tmp_path / "t.npz")
+    with pytest.raises(SPTError, match="hash"):
+        load(tmp_path / "t.npz")
+
+
+def test_splits_are_independent_and_deduplicated():
+    # 5x5 maps with no obstacles: only 25 distinct (map, goal) pairs, so test overlaps train
+    splits = make_splits(DataConfig("nav", 5, 0, 200, 50, 50, seed=3), progress=False)
+    assert len(splits["train"]) == 200
+    assert splits["test"].manifest["removed_duplicates"] == 50 and len(splits["test"]) == 0
+    splits = make_splits(DataConfig("nav", 15, 5, 300, 100, 100, seed=3), progress=False)
+    assert splits["train"].sha256 != splits["test"].sha256
+    assert len(splits["test"]) == 100 - splits["test"].manifest["removed_duplicates"]
+
+
+def test_bad_generator_arguments():
+    with pytest.raises(SPTError):
+        generate("nav", 4, 10, 0)
+    with pytest.raises(SPTError):
+        generate("maze", 15, 10, 0)
+    with pytest.raises(SPTError):
+        DataConfig(num_train=-1)

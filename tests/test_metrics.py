@@ -1,0 +1,172 @@
+import numpy as np
+import pytest
+
+from spt.datasets import generate
+from spt.labels import ACTIONS, distance_labels
+from spt.metrics import evaluate, greedy_actions, optimal_actions, repro_accuracy, steps_to_goal
+from spt.predictors import euclidean, oracle
+
+
+@pytest.fixture(scope="module")
+def nav():
+    return generate("nav", 15, 200, 11, progress=False)
+
+
+@pytest.fixture(scope="module")
+def manip():
+    return generate("manip", 18, 100, 11, progress=False)
+
+
+def valid_moves(blocked, r, c, wrap):
+    M = blocked.shape[0]
+    for k, (dr, dc) in enumerate(ACTIONS):
+        rr, cc = r + dr, c + dc
+        if wrap:
+            rr, cc = rr % M, cc % M
+        if 0 <= rr < M and 0 <= cc < M and not blocked[rr, cc]:
+            yield k, rr, cc
+
+
+@pytest.mark.parametrize("which", ["nav", "manip"])
+def test_oracle_scores_100_except_repro(which, request):
+    d = request.getfixturevalue(which)
+    m = evaluate(oracle(d), d.labels, d.goals, d.wrap)
+    for key in ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc"):
+        assert m[key] == 100.0
+    assert m["mse"] == 0.0
+    assert m["repro_accuracy"] < 95.0
+
+
+def test_adversarial_scores_only_where_every_move_is_optimal(nav):
+    d = nav
+    opt = optimal_actions(d.labels, False)
+    scores = np.where(opt, 0.0, 1.0)  # prefers any non-optimal move
+    m = evaluate(scores, d.labels, d.goals, False)
+    forced = total = 0
+    for n in range(len(d)):
+        b = d.obstacles[n].astype(bool)
+        for r, c in zip(*np.nonzero(d.labels[n] >= 1)):
+            moves = [d.labels[n][rr, cc] == d.labels[n][r, c] - 1 for _, rr, cc in valid_moves(b, r, c, False)]
+            forced += all(moves)
+            total += 1
+    assert m["action_accuracy"] == pytest.approx(100.0 * forced / total)
+    assert m["hard_action_accuracy"] == 0.0 or forced > 0
+
+
+def test_ties_go_to_the_first_valid_action_in_order(nav):
+    d = nav.subset(slice(0, 20))
+    act = greedy_actions(np.zeros(d.labels.shape), d.obstacles.astype(bool), False)
+    for n in range(len(d)):
+        b = d.obstacles[n].astype(bool)
+        for r, c in zip(*np.nonzero(~b)):
+            moves = list(valid_moves(b, r, c, False))
+            assert act[n, r, c] == (moves[0][0] if moves else -1)
+
+
+def test_goal_and_unreachable_cells_do_not_count():
+    blocked = np.zeros((1, 7, 7), bool)
+    blocked[0, :, 3] = True
+    goals = np.array([0])
+    labels = distance_labels(blocked, goals)
+    pred = np.where(labels < 0, 0, labels).astype(float)
+    base = evaluate(pred, labels, goals, False)
+    assert base["action_accuracy"] == 100.0 and base["num_cells"] == 7 * 3 - 1  # goal excluded
+    pred2 = pred.copy()
+    pred2[0, :, 4:] = -5.0  # nonsense behind the wall, where the goal cannot be reached
+    assert evaluate(pred2, labels, goals, False)["action_accuracy"] == 100.0
+    scores = np.where(optimal_actions(labels, False), 1.0, 0.0)
+    scores[0, :, 0, 0] = [5.0, -5.0, 3.0, 9.0]  # the goal's own action scores
+    assert evaluate(scores, labels, goals, False)["action_accuracy"] == 100.0
+
+
+def test_wraparound_is_used_on_the_torus():
+    M = 7
+    blocked = np.zeros((1, M, M), bool)
+    labels = distance_labels(blocked, np.array([0]), wrap=True)
+    assert labels[0, 0, M - 1] == 1 and labels[0, M - 1, M - 1] == 2
+    pred = labels.astype(float)
+    assert evaluate(pred, labels, np.array([0]), True)["action_accuracy"] == 100.0
+    act = greedy_actions(pred, blocked, True)
+    assert act[0, 0, M - 1] == 1  # "right" wraps to the goal
+    # the torus-aware heuristic: Euclidean on the torus is perfect on an empty torus
+    from spt.datasets import PlanningData
+    d = PlanningData(blocked.astype(np.uint8), np.array([0]), labels, dict(wrap=True))
+    assert evaluate(euclidean(d), labels, np.array([0]), True)["action_accuracy"] == 100.0
+
+
+def rollout(act, goal, M, wrap, limit):
+    out = np.full(M * M, -1)
+    for s in range(M * M):
+        pos, t = s, 0
+        while pos != goal and t <= limit:
+            k = act.ravel()[pos]
+            if k < 0:
+                break
+            r, c = divmod(pos, M)
+            rr, cc = r + ACTIONS[k][0], c + ACTIONS[k][1]
+            if wrap:
+                rr, cc = rr % M, cc % M
+            if 0 <= rr < M and 0 <= cc < M:
+                pos = rr * M + cc
+            t += 1
+        out[s] = t if pos == goal else -1
+    return out.reshape(M, M)
+
+
+@pytest.mark.parametrize("wrap", [False, True])
+def test_steps_to_goal_matches_rollout(rng, wrap):
+    M = 9
+    blocked = rng.random((6, M, M)) < 0.2
+    goals = np.array([rng.choice(np.flatnonzero(~b.ravel())) for b in blocked])
+    labels = distance_labels(blocked, goals, wrap)
+    pred = labels + rng.integers(0, 3, size=labels.shape)  # noisy: some loops, some detours
+    act = greedy_actions(pred.astype(float), blocked, wrap)
+    got = steps_to_goal(act, goals, wrap)
+    for n in range(6):
+        np.testing.assert_array_equal(got[n], rollout(act[n], goals[n], M, wrap, M * M))
+    m = evaluate(pred.astype(float), labels, goals, wrap)
+    assert m["pct_opt"] <= m["pct_suc"] <= 100.0
+
+
+def repro_loop(pred, truth):
+    """The reproduction's accuracy, transcribed as loops from its description."""
+    M = truth.shape[0]
+    obstacles = [[i, j] for i in range(M - 1) for j in range(M - 1) if truth[i, j] == -1]
+
+    def actions(v):
+        out = np.zeros((M, M, 4))
+        for i in range(M - 1):
+            for j in range(M - 1):
+                vals = [1e9] * 4
+                for k, (ii, jj) in enumerate(((i - 1, j), (i + 1, j), (i, j + 1), (i, j - 1))):
+                    if v[ii][jj]:
+                        vals[k] = v[ii][jj]
+                    if [ii, jj] in obstacles:
+                        vals[k] = 1e9
+                out[i, j] = [1 if x == min(vals) else 0 for x in vals]
+        return out
+
+    t, p = actions(truth), actions(pred)
+    free = correct = 0
+    for i in range(M):
+        for j in range(M):
+            if truth[i, j] != -1:
+                free += 1
+                correct += any(t[i, j, k] == p[i, j, k] == 1 for k in range(4))
+    return 100.0 * correct / free
+
+
+def test_repro_accuracy_matches_loop_transcription(nav, rng):
+    d = nav.subset(slice(0, 15))
+    truth = np.where(d.labels < 0, -1, d.labels).astype(float)
+    for pred in (truth, truth + rng.normal(0, 1, truth.shape), np.round(truth + rng.normal(0, 1, truth.shape))):
+        want = np.mean([repro_loop(p, t) for p, t in zip(pred, truth)])
+        assert repro_accuracy(pred, d.labels) == pytest.approx(want)
+
+
+def test_shape_errors_are_clear(nav):
+    from spt.errors import SPTError
+    with pytest.raises(SPTError, match="prediction"):
+        evaluate(np.zeros((3, 15, 15)), nav.labels, nav.goals, False)
+    with pytest.raises(SPTError, match="action scores"):
+        greedy_actions(np.zeros((2, 3, 15, 15)), nav.obstacles[:2].astype(bool), False)

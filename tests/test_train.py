@@ -1,0 +1,63 @@
+import json
+
+import pytest
+import torch
+
+from spt.config import make_config, parse_overrides
+from spt.errors import SPTError
+from spt.runs import RunStore
+from spt.train import Interrupted, train
+
+TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
+            epochs=2, evals_per_epoch=2, dropout=0.1, warmup_steps=2)
+
+
+def tiny(**kw):
+    return make_config("nav", 7, "smoke", overrides=dict(TINY, **kw))
+
+
+def test_resume_equals_uninterrupted(tmp_data):
+    cfg = tiny()
+    whole = train(cfg, RunStore(tmp_data / "a"), progress=False)
+    store = RunStore(tmp_data / "b")
+    with pytest.raises(Interrupted):
+        train(cfg, store, progress=False, stop_after_steps=4)  # killed after step 4; state saved at step 2
+    rec = json.loads((store.folder(cfg) / "run.json").read_text())
+    assert rec["status"] == "running"
+    resumed = train(cfg, store, progress=False)
+    assert resumed["status"] == "complete"
+    assert resumed["metrics"] == whole["metrics"]
+    assert [h["val_loss"] for h in resumed["history"]] == [h["val_loss"] for h in whole["history"]]
+    a = torch.load(RunStore(tmp_data / "a").folder(cfg) / "best.pt", weights_only=False)["state_dict"]
+    b = torch.load(store.folder(cfg) / "best.pt", weights_only=False)["state_dict"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert not (store.folder(cfg) / "state.pt").exists()
+
+
+def test_complete_run_is_returned_not_retrained(tmp_data):
+    cfg = tiny(epochs=1)
+    store = RunStore(tmp_data / "runs")
+    first = train(cfg, store, progress=False)
+    stamp = (store.folder(cfg) / "run.json").stat().st_mtime_ns
+    again = train(cfg, store, progress=False)
+    assert again == first and (store.folder(cfg) / "run.json").stat().st_mtime_ns == stamp
+    assert [r["name"] for r in store.list()] == [cfg.run_name]
+    assert store.find(model="spt", map_size=7)[0]["status"] == "complete"
+
+
+def test_divergence_is_recorded(tmp_data):
+    cfg = tiny(optimizer="sgd", lr=1e30, lr_schedule="constant", grad_clip=0.0, epochs=2)
+    rec = train(cfg, RunStore(tmp_data / "runs"), progress=False)
+    assert rec["status"] == "diverged" and "metrics" not in rec
+
+
+def test_overrides_are_type_checked():
+    assert parse_overrides(["lr=0.5", "epochs=3"]) == {"lr": 0.5, "epochs": 3}
+    with pytest.raises(SPTError, match="unknown config key"):
+        parse_overrides(["learning_rate=1"])
+    with pytest.raises(SPTError, match="expects int"):
+        parse_overrides(["epochs=three"])
+    with pytest.raises(SPTError, match="unknown profile"):
+        make_config(profile="huge")
+    a, b = make_config(), make_config(overrides={"lr": 0.1})
+    assert a.hash != b.hash and a.run_name.startswith("spt-nav15-cpu-")
