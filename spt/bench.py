@@ -154,3 +154,29 @@ def format_report(what: str, out) -> str:
         f"({o['spt_nodropout_gflops']:.1f} GFLOP/s)  ratio {o['ratio_nodropout_vs_reference']:.1f}x vs reference",
         f"  reference, dropout 0: {o['reference_nodropout_maps_per_s']:7.1f} maps/s",
     ])
+
+
+def save_bench(what: str, out) -> None:
+    """Store a benchmark result with the machine and code it ran on (``data/bench/<what>.json``)."""
+    import os
+    import platform
+    from .runs import code_version, data_dir, write_json
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    write_json(data_dir() / "bench" / f"{what}.json",
+               dict(result=out, cpu=cpu, cores=os.cpu_count(), cuda=torch.cuda.is_available(), **code_version()))
+
+
+def load_bench(what: str):
+    """The stored benchmark (flattened for display), or None."""
+    from .runs import data_dir, read_json
+    path = data_dir() / "bench" / f"{what}.json"
+    if not path.is_file():
+        return None
+    rec = read_json(path)
+    res = rec.pop("result")
+    return dict(res, **rec) if isinstance(res, dict) else dict(rows=res, **rec)

@@ -82,7 +82,14 @@ def cmd_runs(a):
 def cmd_bench(a):
     from . import bench
     out = bench.run(a.what, quick=a.quick)
+    if a.save:
+        bench.save_bench(a.what, out)
     print(json.dumps(_clean(out), indent=1) if a.json else bench.format_report(a.what, out))
+
+
+def cmd_sweep(a):
+    from .sweep import run_sweep
+    print(f"wrote {run_sweep(a.file, progress=not a.quiet)}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -127,7 +134,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("what", choices=["data", "train"])
     b.add_argument("--quick", action="store_true", help="fewer maps / steps")
     b.add_argument("--json", action="store_true")
+    b.add_argument("--save", action="store_true", help="store the result under data/bench/ for the book")
     b.set_defaults(func=cmd_bench)
+    w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
+    w.add_argument("file")
+    w.add_argument("--quiet", action="store_true")
+    w.set_defaults(func=cmd_sweep)
     return p
 
 

@@ -1,0 +1,70 @@
+"""Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
+from __future__ import annotations
+
+import pandas as pd
+
+from .datasets import generate
+from .metrics import hard_cells
+from .paper import SETTING_LABELS, SETTINGS
+
+
+def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.DataFrame:
+    """Per setting, over ``num`` fresh maps: obstacle density, unreachable share, distances, hard cells."""
+    rows = {}
+    for task, M in settings:
+        d = generate(task, M, num, seed, progress=False)
+        free = d.labels != -1
+        counted = d.labels >= 1
+        hard = hard_cells(d.labels, d.goals, d.wrap)
+        rows[SETTING_LABELS[(task, M)]] = {
+            "maps": num,
+            "obstacle cells (%)": 100 * (~free).mean(),
+            "free cells that cannot reach the goal (%)": 100 * (d.labels == -2).sum() / free.sum(),
+            "mean steps to goal": d.labels[counted].mean(),
+            "max steps to goal": int(d.labels.max()),
+            "hard cells (% of counted)": 100 * hard.sum() / counted.sum(),
+            "maps with no hard cell (%)": 100 * (hard.reshape(num, -1).sum(1) == 0).mean(),
+        }
+    return pd.DataFrame(rows).T.round(2)
+
+
+def metric_comparison(profile: str = "cpu", settings=SETTINGS, specs=("oracle", "euclidean", "manhattan")) -> pd.DataFrame:
+    """Our action accuracy against the reproduction's accuracy function on the same predictions."""
+    from .evaluation import score
+    rows = []
+    for task, M in settings:
+        for spec in specs:
+            m = score(spec, task, M, profile)["metrics"]
+            rows.append(dict(setting=SETTING_LABELS[(task, M)], predictor=spec.split(":")[0] if ":" in spec else spec,
+                             action_accuracy=m["action_accuracy"], hard_action_accuracy=m["hard_action_accuracy"],
+                             repro_accuracy=m["repro_accuracy"], hard_cell_share=m["hard_cell_share"]))
+    return pd.DataFrame(rows).round(2)
+
+
+def peer_rescoring(profile: str = "cpu") -> pd.DataFrame | None:
+    """The reproduction's released checkpoints on our test sets; None when the files are absent."""
+    from .evaluation import PEER_CHECKPOINTS, peer_checkpoint, score
+    rows = []
+    for (task, M) in PEER_CHECKPOINTS:
+        ckpt = peer_checkpoint(task, M)
+        if ckpt is None:
+            continue
+        m = score(f"repro:{ckpt}", task, M, profile)["metrics"]
+        rows.append(dict(setting=SETTING_LABELS[(task, M)], checkpoint=ckpt.name, **{
+            k: m[k] for k in ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse")}))
+    return pd.DataFrame(rows).round(2) if rows else None
+
+
+def claim1_verdict(table: pd.DataFrame, profile: str) -> str:
+    """One sentence on Claim 1 (SPT beats VIN and GPPN by 7-19 points) from our rows of Table 1."""
+    ours = {m: table.loc[f"{m} (ours, {profile})"] for m in ("SPT", "VIN", "GPPN")
+            if f"{m} (ours, {profile})" in table.index}
+    if "SPT" not in ours or not any(k in ours for k in ("VIN", "GPPN")):
+        return "Claim 1 cannot be judged yet: our VIN and GPPN runs are missing."
+    done = [c for c in table.columns if c != "Overall" and all(isinstance(ours[m][c], float) for m in ours)]
+    if not done:
+        return "Claim 1 cannot be judged yet: no setting has all three planners trained."
+    gaps = {c: min(ours["SPT"][c] - ours[m][c] for m in ours if m != "SPT") for c in done}
+    wins = [c for c, g in gaps.items() if g > 0]
+    return (f"In {len(wins)} of {len(done)} settings with all three planners trained, SPT beats both baselines; "
+            f"its smallest margin is {min(gaps.values()):.2f} points and its largest {max(gaps.values()):.2f}.")

@@ -1,0 +1,112 @@
+"""Figures for the book (matplotlib); every function returns the figure."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .datasets import PlanningData, generate  # noqa: E402
+from .maps import arm_joints, arm_obstacles, configuration_space  # noqa: E402
+from .paper import SETTING_LABELS  # noqa: E402
+
+
+def _distance_image(labels):
+    img = labels.astype(float)
+    img[labels < 0] = np.nan
+    return img
+
+
+def plot_samples(task: str, map_size: int, n: int = 3, seed: int = 0):
+    """Sample maps (obstacles black, goal red) above their distance fields."""
+    d = generate(task, map_size, n, seed, progress=False)
+    fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 5.2))
+    for i in range(n):
+        ax = axes[0, i]
+        ax.imshow(d.obstacles[i], cmap="Greys", vmin=0, vmax=1)
+        r, c = divmod(int(d.goals[i]), map_size)
+        ax.plot(c, r, "r*", ms=10)
+        ax.set_title(f"map {i}")
+        im = axes[1, i].imshow(_distance_image(d.labels[i]), cmap="viridis")
+        axes[1, i].set_title("steps to goal")
+        fig.colorbar(im, ax=axes[1, i], fraction=0.046)
+    for ax in axes.ravel():
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(SETTING_LABELS.get((task, map_size), f"{task} M={map_size}"))
+    fig.tight_layout()
+    return fig
+
+
+def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
+    """The arm's workspace with its circular obstacles beside the configuration space it induces."""
+    rng = np.random.default_rng(seed)
+    centres, radii, active = arm_obstacles(8, map_size, rng, 5)
+    k = int(np.argmax(active.sum(1)))  # the sample with the most obstacles
+    cs = configuration_space(centres[k:k + 1], radii[k:k + 1], active[k:k + 1], map_size)[0]
+    P = 5.0 * map_size
+    elbow, hand = arm_joints(map_size)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 4.3))
+    for c, r, on in zip(centres[k], radii[k], active[k]):
+        if on:
+            a.add_patch(plt.Circle(c, r, color="0.3"))
+    i, j = config
+    e, h = elbow[i, j], hand[i, j]
+    colour = "tab:red" if cs[i, j] else "tab:blue"
+    a.plot([P / 2, e[0], h[0]], [P / 2, e[1], h[1]], "-o", color=colour, lw=3)
+    a.set_xlim(0, P)
+    a.set_ylim(0, P)
+    a.set_aspect("equal")
+    a.set_title(f"workspace {P:.0f}x{P:.0f}, arm at cell ({i}, {j})")
+    b.imshow(cs, cmap="Greys", origin="lower")
+    b.plot(j, i, "o", color=colour, ms=8)
+    b.set_xlabel("joint 2 index j (angle 2πj/M)")
+    b.set_ylabel("joint 1 index i (angle 2πi/M)")
+    b.set_title(f"configuration space M={map_size} (wraps)")
+    fig.tight_layout()
+    return fig
+
+
+def plot_learning_curves(frames: dict):
+    """Validation action accuracy and loss against training minutes, one line per run."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for label, df in frames.items():
+        if len(df):
+            a.plot(df["train_minutes"], df["val_action_accuracy"], "-o", ms=3, label=label)
+            b.plot(df["train_minutes"], df["val_loss"], "-o", ms=3, label=label)
+    a.set_xlabel("training minutes")
+    a.set_ylabel("val action accuracy (%)")
+    b.set_xlabel("training minutes")
+    b.set_ylabel("val loss")
+    b.set_yscale("log")
+    a.legend(fontsize=8)
+    a.grid(alpha=0.3)
+    b.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_prediction(pred: np.ndarray, data: PlanningData, index: int = 0, title: str = "prediction"):
+    """Obstacles and goal, true distances, predicted distances, and the cells the greedy policy gets wrong."""
+    from .metrics import _pick, greedy_actions, optimal_actions
+    lab = data.labels[index:index + 1]
+    p = pred[index:index + 1]
+    act = greedy_actions(p, lab == -1, data.wrap)
+    wrong = (lab >= 1) & ~_pick(optimal_actions(lab, data.wrap), act)
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.4))
+    axes[0].imshow(_distance_image(lab[0]), cmap="viridis")
+    axes[0].set_title("true steps to goal")
+    shown = p[0].astype(float).copy()
+    shown[lab[0] < 0] = np.nan
+    axes[1].imshow(shown, cmap="viridis")
+    axes[1].set_title(title)
+    axes[2].imshow(data.obstacles[index], cmap="Greys", vmin=0, vmax=1)
+    rr, cc = np.nonzero(wrong[0])
+    axes[2].plot(cc, rr, "rx", ms=6)
+    axes[2].set_title(f"non-optimal greedy actions: {len(rr)}")
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,114 @@
+"""Tables for the book, built from the run store and the evaluation store, never typed in."""
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from .paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
+from .runs import RunStore
+
+METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
+MODEL_LABELS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
+SANITY = {"oracle": "Oracle (true distances)", "euclidean": "Euclidean (obstacle-blind)",
+          "manhattan": "Manhattan (obstacle-blind)"}
+
+
+def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
+    """One row per stored run: identity, status, size, time and test metrics."""
+    rows = []
+    for r in (store or RunStore()).list():
+        c, m = r["config"], r.get("metrics") or {}
+        rows.append(dict(name=r["name"], model=c["model"], task=c["task"], map_size=c["map_size"],
+                         profile=c["profile"], seed=c["seed"], status=r["status"], num_train=c["num_train"],
+                         epochs=c["epochs"], recipe=c["recipe"], train_minutes=(r.get("train_seconds") or math.nan) / 60,
+                         **{k: m.get(k, math.nan) for k in METRIC_COLUMNS}))
+    return pd.DataFrame(rows)
+
+
+def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore | None = None, seed: int = 0):
+    """The stored run of a setting at a profile with the profile's default config, else any match."""
+    from .config import make_config
+    store = store or RunStore()
+    try:
+        rec = store.record(make_config(task, map_size, profile, model, seed))
+    except Exception:
+        rec = None
+    if rec:
+        return rec
+    hits = store.find(model=model, task=task, map_size=map_size, profile=profile, seed=seed)
+    done = [h for h in hits if h["status"] == "complete"]
+    return (done or hits or [None])[0]
+
+
+def train_command(model, task, map_size, profile) -> str:
+    return f"spt train --model {model} --task {task} --map-size {map_size} --profile {profile}"
+
+
+def _cell(rec, metric="action_accuracy"):
+    if rec is None:
+        return "not run"
+    if rec["status"] == "diverged":
+        return "diverged"
+    if rec["status"] != "complete":
+        return "running"
+    return round(rec["metrics"][metric], 2)
+
+
+def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, store=None,
+           metric: str = "action_accuracy") -> tuple[pd.DataFrame, list[str]]:
+    """Table 1 laid out like the paper's: methods x five settings + overall, and the commands for missing cells."""
+    from .evaluation import score
+    cols = [SETTING_LABELS[s] for s in SETTINGS]
+    rows, missing = {}, []
+    if metric == "action_accuracy":
+        for name, vals in TABLE1.items():
+            rows[name] = vals + [OVERALL[name]]
+    for model in models:
+        cells = []
+        for task, M in SETTINGS:
+            rec = find_run(model, task, M, profile, store)
+            cells.append(_cell(rec, metric))
+            if rec is None:
+                missing.append(train_command(model, task, M, profile))
+        rows[f"{MODEL_LABELS.get(model, model)} (ours, {profile})"] = cells + [_overall(cells)]
+    if sanity:
+        for spec, label in SANITY.items():
+            cells = [round(score(spec, t, M, profile)["metrics"][metric], 2) for t, M in SETTINGS]
+            rows[label] = cells + [_overall(cells)]
+    df = pd.DataFrame.from_dict(rows, orient="index", columns=cols + ["Overall"])
+    return df.fillna("—"), missing
+
+
+def _overall(cells):
+    nums = [c for c in cells if isinstance(c, (int, float)) and not isinstance(c, bool)]
+    return round(sum(nums) / len(nums), 2) if len(nums) == len(cells) else "—"
+
+
+def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt", "vin", "gppn"), peer=True,
+                  store=None) -> pd.DataFrame:
+    """Every metric for one setting: our runs, the re-scored reproduction checkpoint, the sanity rows."""
+    from .evaluation import peer_checkpoint, score
+    rows = {}
+    for model in models:
+        rec = find_run(model, task, map_size, profile, store)
+        label = f"{MODEL_LABELS.get(model, model)} (ours, {profile})"
+        if rec and rec["status"] == "complete":
+            rows[label] = {k: rec["metrics"][k] for k in METRIC_COLUMNS}
+        else:
+            rows[label] = {k: _cell(rec) for k in METRIC_COLUMNS}
+    if peer:
+        ckpt = peer_checkpoint(task, map_size)
+        if ckpt is not None:
+            rows["SPT (reproduction's checkpoint)"] = score(f"repro:{ckpt}", task, map_size, profile)["metrics"]
+    for spec, label in SANITY.items():
+        rows[label] = score(spec, task, map_size, profile)["metrics"]
+    df = pd.DataFrame.from_dict(rows, orient="index")[METRIC_COLUMNS]
+    return df.map(lambda v: round(v, 2) if isinstance(v, float) else v)
+
+
+def history_frame(rec: dict) -> pd.DataFrame:
+    df = pd.DataFrame(rec.get("history") or [])
+    if len(df):
+        df["train_minutes"] = df["train_seconds"] / 60
+    return df
