@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test book book-html execute bench clean-book help
+.PHONY: test test-browser book book-html execute bench clean-book help
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -22,7 +22,7 @@ $(STAMP): requirements.txt pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	$(PY) -m pytest tests
+	$(PY) -m pytest tests --ignore=tests/browser
 
 execute: $(STAMP)
 	$(PY) -m spt.book execute --profile $(PROFILE)
@@ -38,3 +38,7 @@ bench: $(STAMP)
 
 clean-book:
 	rm -rf _build book/_executed
+
+# The rendered book in a real headless Chromium (needs `make book` first and Debian's chromium).
+test-browser: $(STAMP)
+	SPT_REQUIRE_BOOK=1 $(PY) -m pytest tests/browser

@@ -36,16 +36,11 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
     with tempfile.TemporaryDirectory() as tmp:
         nb_in, nb_out = Path(tmp) / f"{chapter}.ipynb", Path(tmp) / "out.ipynb"
         jupytext.write(jupytext.read(src), nb_in)
-        env_before = os.environ.get("MPLBACKEND")
-        os.environ["MPLBACKEND"] = "Agg"
         try:
             pm.execute_notebook(str(nb_in), str(nb_out), parameters=parameters, cwd=str(BOOK),
                                 kernel_name="python3", progress_bar=progress, log_output=False)
         except pm.PapermillExecutionError as e:
             raise SPTError(f"chapter {chapter} failed in cell {e.exec_count}: {e.ename}: {e.evalue}") from None
-        finally:
-            if env_before is None:
-                os.environ.pop("MPLBACKEND", None)
         tmp_out = output.with_suffix(".ipynb.tmp")
         tmp_out.write_bytes(nb_out.read_bytes())
         os.replace(tmp_out, output)

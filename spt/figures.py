@@ -1,15 +1,12 @@
 """Figures for the book (matplotlib); every function returns the figure."""
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .datasets import PlanningData, generate  # noqa: E402
-from .maps import arm_joints, arm_obstacles, configuration_space  # noqa: E402
-from .paper import SETTING_LABELS  # noqa: E402
+from .datasets import PlanningData, generate
+from .maps import arm_joints, arm_obstacles, configuration_space
+from .paper import SETTING_LABELS
 
 
 def _distance_image(labels):

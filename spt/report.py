@@ -25,3 +25,11 @@ def metric_of(rec, metric: str = "action_accuracy"):
     if rec["status"] != "complete":
         return rec["status"]
     return rec["metrics"][metric]
+
+
+def show(fig):
+    """Display a figure once, as an image in the notebook's output, and free it."""
+    import matplotlib.pyplot as plt
+    from IPython.display import display
+    display(fig)
+    plt.close(fig)
