@@ -10,7 +10,8 @@ from .datasets import DataConfig, check_task
 from .errors import SPTError
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast")
+RECIPES = ("paper", "fast", "native")
+BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,7 @@ class TrainConfig:
     hidden: int = 150           # VIN/GPPN hidden channels
     iterations: int = 0         # VIN/GPPN K; 0 = the authors' choice for the map size
     kernel: int = 0             # VIN/GPPN F; 0 = the authors' choice for the map size
+    q_channels: int = 600       # VIN Q-maps (GPPN code's l_q)
     # recipe
     recipe: str = "paper"
     optimizer: str = "sgd"      # sgd | adamw | rmsprop
@@ -96,6 +98,9 @@ RECIPE_DEFAULTS = {
                   batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1),
     "fast": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
                  weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0),
+    # VIN/GPPN as in the GPPN code: cross-entropy on optimal actions, RMSprop lr 1e-3 eps 1e-6, batch 32, clip 40.
+    "native": dict(optimizer="rmsprop", lr=1e-3, lr_schedule="constant", lr_decay=1.0, warmup_steps=0,
+                   weight_decay=0.0, batch_size=32, grad_clip=40.0, loss="ce_action", dropout=0.0),
 }
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
@@ -144,10 +149,12 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     for key, value in overrides.items():
         coerce(key, str(value))  # unknown keys fail here too
     values = dict(PROFILE_DEFAULTS[profile])
-    recipe = overrides.get("recipe", values["recipe"])
+    recipe = overrides.get("recipe", "native" if model in BASELINES else values["recipe"])
     if recipe not in RECIPE_DEFAULTS:
         raise SPTError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
-    values.update(RECIPE_DEFAULTS[recipe])
+    values.update(RECIPE_DEFAULTS[recipe], recipe=recipe)
+    if profile == "paper" and model in BASELINES:
+        values["epochs"] = 30  # the GPPN code's schedule
     values.update(PROFILE_PER_SETTING.get((profile, model, task, map_size), {}))
     values.update(dict(task=task, map_size=map_size, profile=profile, model=model, seed=seed))
     values.update(overrides)

@@ -33,23 +33,21 @@ def set_seed(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def loss_fn(kind: str, out: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+def loss_fn(kind: str, out: torch.Tensor, labels: torch.Tensor, wrap: bool = False) -> torch.Tensor:
+    """mse_all / mse_free for distance outputs; ce_action for action scores (B, 4, M, M)."""
     if kind == "mse_all":
         target = torch.where(labels < 0, -1.0, labels.float())
         return F.mse_loss(out.float(), target)
     if kind == "mse_free":
         mask = labels >= 0
         return ((out.float() - labels.float()) ** 2)[mask].mean()
-    if kind == "ce_action":  # action scores (B, 4, M, M); target: every optimal action equally
-        opt = torch.from_numpy(optimal_actions(labels.cpu().numpy(), out.shape[-1] and _WRAP[0])).to(out.device)
+    if kind == "ce_action":  # cross-entropy against a uniform target over the set of optimal actions
+        opt = torch.from_numpy(optimal_actions(labels.cpu().numpy(), wrap)).to(out.device)
         counted = opt.any(dim=1)
         logp = F.log_softmax(out.float(), dim=1)
         target = opt.float() / opt.sum(dim=1, keepdim=True).clamp(min=1)
         return -(target * logp).sum(dim=1)[counted].mean()
     raise ValueError(kind)
-
-
-_WRAP = [False]  # set per run for ce_action (the label geometry)
 
 
 def make_optimizer(cfg: TrainConfig, model):
@@ -89,7 +87,7 @@ def _wandb(cfg, mode):
 def _evaluate_split(model, split, cfg, device):
     pred = predict(model, split, device=device)
     with torch.no_grad():
-        loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels)))
+        loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels), split.wrap))
     return loss, evaluate(pred, split.labels, split.goals, split.wrap)
 
 
@@ -105,7 +103,6 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
         shutil.rmtree(folder)
     device = torch.device(device) if device else default_device()
     set_seed(cfg.seed)
-    _WRAP[0] = cfg.task == "manip"
     splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)
     train_set, val_set, test_set = splits["train"], splits["val"], splits["test"]
     model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).to(device)
@@ -153,7 +150,7 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
         y = torch.from_numpy(labels[idx]).to(device)
         for group in opt.param_groups:
             group["lr"] = lr_at(cfg, step, steps_per_epoch)
-        loss = loss_fn(cfg.loss, model(x), y)
+        loss = loss_fn(cfg.loss, model(x), y, train_set.wrap)
         if not torch.isfinite(loss):
             rec = dict(base, status="diverged", diverged_at_step=step, history=history, best=best,
                        train_seconds=train_seconds + time.perf_counter() - t0)

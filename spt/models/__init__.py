@@ -3,9 +3,11 @@ from __future__ import annotations
 
 from ..errors import SPTError
 from .reference import ReproSPT  # noqa: F401
+from .gppn import GPPN
 from .spt import SPT
+from .vin import VIN
 
-REGISTRY = {"spt": SPT, "repro_spt": ReproSPT}
+REGISTRY = {"spt": SPT, "repro_spt": ReproSPT, "vin": VIN, "gppn": GPPN}
 
 
 def register(name: str):
@@ -22,7 +24,8 @@ def model_kwargs(cfg) -> dict:
                     attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding)
     if cfg.model == "repro_spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
-    return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, wrap=cfg.task == "manip")
+    return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,
+                wrap=cfg.task == "manip")
 
 
 def build_model(name: str, map_size: int, **hparams):

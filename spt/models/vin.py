@@ -1,0 +1,51 @@
+"""Value Iteration Network (Tamar et al. 2016), as configured in the GPPN code base.
+
+A 3x3 convolution to ``hidden`` channels and a 1x1 convolution give a reward map; K iterations of an
+FxF convolution over [reward, value] to ``q_channels`` Q-maps, max over them, give the value map; a
+1x1 convolution of the last Q-maps gives four action scores per cell (up, right, down, left).
+On manipulation maps every convolution pads circularly, so the planner sees the torus.
+"""
+from __future__ import annotations
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+
+def iterations_for(map_size: int) -> int:
+    """K = 2M: the GPPN authors' best settings use K=30 at M=15 and K=56 at M=28."""
+    return 2 * map_size
+
+
+def pad(x: torch.Tensor, k: int, wrap: bool) -> torch.Tensor:
+    p = k // 2
+    return F.pad(x, (p, p, p, p), mode="circular" if wrap else "constant")
+
+
+class VIN(nn.Module):
+    output = "actions"
+
+    def __init__(self, map_size: int, hidden: int = 150, iterations: int = 0, kernel: int = 0,
+                 q_channels: int = 600, wrap: bool = False):
+        super().__init__()
+        self.map_size, self.wrap = map_size, wrap
+        self.iterations = iterations or iterations_for(map_size)
+        self.kernel = kernel or 3  # the GPPN authors' best VIN kernel at M=15 (100k) and M=28
+        if self.kernel % 2 == 0:
+            raise ValueError("kernel must be odd")
+        self.h = nn.Conv2d(2, hidden, 3, bias=True)
+        self.r = nn.Conv2d(hidden, 1, 1, bias=False)
+        self.q = nn.Conv2d(1, q_channels, self.kernel, bias=False)
+        self.w = nn.Parameter(torch.zeros(q_channels, 1, self.kernel, self.kernel))
+        self.policy = nn.Conv2d(q_channels, 4, 1, bias=False)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        r = self.r(self.h(pad(x, 3, self.wrap)))
+        q = self.q(pad(r, self.kernel, self.wrap))
+        v = q.max(dim=1, keepdim=True).values
+        weight = torch.cat([self.q.weight, self.w], dim=1)
+        for _ in range(self.iterations - 1):
+            q = F.conv2d(pad(torch.cat([r, v], 1), self.kernel, self.wrap), weight)
+            v = q.max(dim=1, keepdim=True).values
+        q = F.conv2d(pad(torch.cat([r, v], 1), self.kernel, self.wrap), weight)
+        return self.policy(q)
