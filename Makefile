@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-browser book book-html execute bench clean-book help
+.PHONY: test test-browser scores book book-html execute bench clean-book help
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -31,6 +31,16 @@ book-html: $(STAMP)
 	$(VENV)/bin/jupyter-book build . --builder html -W --keep-going
 
 book: execute book-html
+
+# The evaluation store behind the sanity rows and the re-scored reproduction checkpoints.
+SETTINGS := nav:15 nav:30 nav:50 manip:18 manip:36
+PEER := ../shared/peer
+scores: $(STAMP)
+	for s in $(SETTINGS); do for m in oracle euclidean manhattan; do \
+	  $(PY) -m spt score --model $$m --task $${s%%:*} --map-size $${s##*:} --profile $(PROFILE) || exit 1; done; done
+	for c in nav:15:dspt15 nav:30:dspt30 manip:18:dspt18; do t=$${c%%:*}; r=$${c#*:}; \
+	  if [ -f $(PEER)/$${r#*:}.ckpt ]; then $(PY) -m spt score --model repro:$(PEER)/$${r#*:}.ckpt --task $$t --map-size $${r%%:*} --profile $(PROFILE) || exit 1; \
+	  else echo "skipping $${r#*:}: $(PEER)/$${r#*:}.ckpt not present"; fi; done
 
 bench: $(STAMP)
 	$(PY) -m spt bench data

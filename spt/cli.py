@@ -51,6 +51,16 @@ def cmd_evaluate(a):
             print(f"{k:>22}: {v:.2f}" if isinstance(v, float) else f"{k:>22}: {v}")
 
 
+def cmd_score(a):
+    from .evaluation import score
+    rec = score(a.model, a.task, a.map_size, a.profile, force=a.force)
+    m = rec["metrics"]
+    print(json.dumps(_clean(m)) if a.json else
+          f"{a.model} on {a.task} M={a.map_size} ({a.profile} test split, {m['num_maps']} maps): "
+          f"action_accuracy {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}, "
+          f"repro {m['repro_accuracy']:.2f}")
+
+
 def cmd_train(a):
     from .config import make_config
     from .train import train
@@ -112,6 +122,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="oracle | euclidean | manhattan | repro:CKPT | run:NAME (a stored run)")
     e.add_argument("--json", action="store_true", help="print one JSON object")
     e.set_defaults(func=cmd_evaluate)
+
+    s = sub.add_parser("score", help="score a predictor on a profile's test split and store the result (data/evals/)")
+    s.add_argument("--model", required=True, help="oracle | euclidean | manhattan | repro:CKPT | run:NAME")
+    s.add_argument("--task", choices=["nav", "manip"], required=True)
+    s.add_argument("--map-size", type=int, required=True)
+    s.add_argument("--profile", choices=["smoke", "cpu", "paper"], default="cpu")
+    s.add_argument("--force", action="store_true", help="recompute even if stored")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_score)
 
     t = sub.add_parser("train", help="train a planner (resumes; returns the stored run when complete)")
     t.add_argument("--task", choices=["nav", "manip"], default="nav")

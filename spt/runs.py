@@ -91,6 +91,10 @@ class RunStore:
         """Runs whose config has all the given key/values (e.g. ``model="spt", map_size=15``)."""
         return [r for r in self.list() if all(r["config"].get(k) == v for k, v in match.items())]
 
+    def get(self, name: str) -> dict:
+        """The record of a run by name (or unique prefix, or folder)."""
+        return read_json(self.resolve(name) / "run.json")
+
     def resolve(self, name: str) -> Path:
         """A run folder from its name, a unique name prefix, or a path."""
         p = Path(name)

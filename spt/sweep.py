@@ -73,3 +73,10 @@ def run_sweep(path, progress: bool = True) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     pd.DataFrame(rows).to_csv(out, index=False)
     return out
+
+
+def load_results(name: str):
+    """The collected CSV of sweep ``name`` (``data/sweeps/<name>.csv``), or None if it has not run."""
+    from .runs import data_dir
+    path = data_dir() / "sweeps" / f"{name}.csv"
+    return pd.read_csv(path) if path.is_file() else None

@@ -1,0 +1,56 @@
+"""The chapters' contract: one `parameters` cell each, no logic of their own, and sweeps that check input."""
+import re
+from pathlib import Path
+
+import pytest
+
+from spt.book import CHAPTERS, EXECUTION_ORDER
+from spt.errors import SPTError
+from spt.sweep import load_spec
+
+SRC = Path(__file__).resolve().parents[1] / "book" / "src"
+CELL = re.compile(r"```\{code-cell\} ipython3\n(.*?)```", re.S)
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_chapter_has_one_parameters_cell_and_no_definitions(chapter):
+    text = (SRC / f"{chapter}.md").read_text()
+    cells = CELL.findall(text)
+    params = [c for c in cells if re.search(r":tags: \[[^\]]*\bparameters\b", c)]
+    assert len(params) == 1, f"{chapter}: expected one parameters cell, found {len(params)}"
+    assert "PROFILE" in params[0]
+    for c in cells:
+        assert not re.search(r"^\s*(def|class)\s", c, re.M), f"{chapter}: logic belongs in spt, not the chapter"
+
+
+def test_every_chapter_is_in_the_toc_and_executed():
+    toc = (SRC.parents[1] / "_toc.yml").read_text()
+    assert all(f"book/{c}" in toc for c in CHAPTERS)
+    assert sorted(EXECUTION_ORDER) == sorted(CHAPTERS)
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("points: []", "non-empty"),
+    ("train: {task: nav}\nchapter: models\npoints: [{a: 1}]", "exactly one"),
+    ("train: {task: nav}\npoints: [3]", "mapping"),
+    ("train: {task: nav\npoints: [", "YAML"),
+])
+def test_bad_sweep_files(tmp_path, text, needle):
+    p = tmp_path / "s.yaml"
+    p.write_text(text)
+    with pytest.raises(SPTError, match=needle):
+        load_spec(p)
+
+
+def test_sweep_rejects_unknown_override_before_training(tmp_data, tmp_path):
+    from spt.sweep import run_sweep
+    p = tmp_path / "s.yaml"
+    p.write_text("train: {task: nav, map_size: 7, profile: smoke}\npoints:\n  - {epochs: 1}\n  - {learning_rate: 1}\n")
+    with pytest.raises(SPTError, match="unknown config key"):
+        run_sweep(p, progress=False)
+    assert not (tmp_data / "runs").exists()
+
+
+def test_repo_sweep_files_parse():
+    for p in (SRC.parents[1] / "sweeps").glob("*.yaml"):
+        assert load_spec(p)["points"]
