@@ -112,3 +112,15 @@ def history_frame(rec: dict) -> pd.DataFrame:
     if len(df):
         df["train_minutes"] = df["train_seconds"] / 60
     return df
+
+
+def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
+    """Per setting: test maps drawn, test maps that duplicate a training map (removed), maps scored."""
+    from .evaluation import score
+    rows = {}
+    for task, M in SETTINGS:
+        rec = score("oracle", task, M, profile)
+        drawn, kept = rec["data_config"]["num_test"], rec["metrics"]["num_maps"]
+        rows[SETTING_LABELS[(task, M)]] = {"test maps drawn": drawn, "duplicates of a training map (removed)": drawn - kept,
+                                           "test maps scored": kept, "cells scored": rec["metrics"]["num_cells"]}
+    return pd.DataFrame(rows).T

@@ -63,3 +63,8 @@ def test_smoke_training_appears_in_runs(tmp_path):
     assert len(runs) == 1 and runs[0]["status"] == "complete"
     assert {"model", "task", "map_size", "profile", "seed"} <= set(runs[0]["config"])
     assert {"action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"} <= set(runs[0]["metrics"])
+    data = tmp_path / "nav15.npz"
+    spt("generate", "--task", "nav", "--map-size", "15", "--num", "20", "--out", str(data), env=env)
+    r = spt("evaluate", "--data", str(data), "--model", f"run:{runs[0]['name']}", "--json", env=env)
+    assert r.returncode == 0, r.stderr
+    assert 0 <= json.loads(r.stdout)["action_accuracy"] <= 100
