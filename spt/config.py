@@ -84,20 +84,27 @@ class TrainConfig:
 
     @property
     def hash(self) -> str:
-        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()[:12]
+        """Hash of every field, except fields added after runs were stored, while they hold their default."""
+        d = {k: v for k, v in self.to_dict().items() if HASH_EXEMPT_DEFAULTS.get(k, object()) != v}
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
     @property
     def run_name(self) -> str:
         return f"{self.model}-{self.task}{self.map_size}-{self.profile}-{self.hash}"
 
 
+# Fields added to TrainConfig after runs were stored, with the value every earlier run implicitly had.
+# At that value they are left out of the hash, so stored runs keep their names. Add new fields here;
+# never change an existing default (tests pin the hash of the default configuration).
+HASH_EXEMPT_DEFAULTS = {"q_channels": 600}
+
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
 RECIPE_DEFAULTS = {
     "paper": dict(optimizer="sgd", lr=1.0, lr_schedule="step", lr_decay=0.9, warmup_steps=0, weight_decay=0.0,
-                  batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1),
+                  batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1, attn_dropout=0.1),
     "fast": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
-                 weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0),
+                 weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0),
     # VIN/GPPN as in the GPPN code: cross-entropy on optimal actions, RMSprop lr 1e-3 eps 1e-6, batch 32, clip 40.
     "native": dict(optimizer="rmsprop", lr=1e-3, lr_schedule="constant", lr_decay=1.0, warmup_steps=0,
                    weight_decay=0.0, batch_size=32, grad_clip=40.0, loss="ce_action", dropout=0.0),

@@ -61,3 +61,8 @@ def test_overrides_are_type_checked():
         make_config(profile="huge")
     a, b = make_config(), make_config(overrides={"lr": 0.1})
     assert a.hash != b.hash and a.run_name.startswith("spt-nav15-cpu-")
+
+
+def test_config_hash_is_stable():
+    # the committed cpu-profile SPT run is stored under this name; a changed default would orphan it
+    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-857224c96d3f"
