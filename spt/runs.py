@@ -67,6 +67,36 @@ def code_version() -> dict:
     return dict(spt_version=__version__, git_commit=commit or None, git_dirty=dirty, torch_version=torch.__version__)
 
 
+class RunLock:
+    """``folder/lock`` holds the PID of the process training the run; a second trainer is refused."""
+
+    def __init__(self, folder: Path):
+        self.path = Path(folder) / "lock"
+
+    def __enter__(self):
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+                os.write(fd, str(os.getpid()).encode())
+                os.close(fd)
+                return self
+            except FileExistsError:
+                try:
+                    pid = int(self.path.read_text() or 0)
+                    os.kill(pid, 0)
+                except (ValueError, ProcessLookupError, FileNotFoundError):
+                    self.path.unlink(missing_ok=True)  # stale: its process is gone
+                    continue
+                except PermissionError:
+                    pass
+                raise SPTError(f"run {self.path.parent.name} is being trained by process {pid}") from None
+        raise SPTError(f"could not lock {self.path}")
+
+    def __exit__(self, *exc):
+        self.path.unlink(missing_ok=True)
+
+
 class RunStore:
     def __init__(self, root=None):
         self.root = Path(root) if root else data_dir() / "runs"

@@ -17,7 +17,7 @@ from .datasets import load_or_make_splits
 from .inference import default_device, model_inputs, predict
 from .metrics import evaluate, optimal_actions
 from .models import build_model, model_kwargs
-from .runs import RunStore, code_version, data_dir, save_torch, write_json
+from .runs import RunLock, RunStore, code_version, data_dir, save_torch, write_json
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
 
@@ -95,12 +95,19 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
           wandb_mode: str = "offline", device=None, stop_after_steps: int | None = None) -> dict:
     """Train ``cfg`` (or resume it, or return its stored result) and return its run record."""
     store = store or RunStore()
-    folder = store.folder(cfg)
     record = store.record(cfg)
     if record and record["status"] in ("complete", "diverged") and not force:
         return record
+    with RunLock(store.folder(cfg)):
+        return _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps)
+
+
+def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) -> dict:
+    folder = store.folder(cfg)
     if force and folder.exists():
-        shutil.rmtree(folder)
+        for path in folder.iterdir():
+            if path.name != "lock":
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
     device = torch.device(device) if device else default_device()
     set_seed(cfg.seed)
     splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)

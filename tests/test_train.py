@@ -66,3 +66,17 @@ def test_overrides_are_type_checked():
 def test_config_hash_is_stable():
     # the committed cpu-profile SPT run is stored under this name; a changed default would orphan it
     assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-857224c96d3f"
+
+
+def test_a_second_trainer_is_refused(tmp_data):
+    import os
+    cfg = tiny(epochs=1)
+    store = RunStore(tmp_data / "runs")
+    folder = store.folder(cfg)
+    folder.mkdir(parents=True)
+    (folder / "lock").write_text(str(os.getppid()))  # a live process holds it
+    with pytest.raises(SPTError, match="being trained"):
+        train(cfg, store, progress=False)
+    (folder / "lock").write_text("999999999")  # a dead one: the stale lock is taken over
+    assert train(cfg, store, progress=False)["status"] == "complete"
+    assert not (folder / "lock").exists()
