@@ -68,3 +68,13 @@ def claim1_verdict(table: pd.DataFrame, profile: str) -> str:
     wins = [c for c, g in gaps.items() if g > 0]
     return (f"In {len(wins)} of {len(done)} settings with all three planners trained, SPT beats both baselines; "
             f"its smallest margin is {min(gaps.values()):.2f} points and its largest {max(gaps.values()):.2f}.")
+
+
+def curve_status(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05) -> str:
+    """Whether a learning curve was still rising at its last evaluation (by more than ``tol`` points)."""
+    if history is None or len(history) < 2:
+        return "has too few evaluations to tell whether it was still improving"
+    gain = float(history[metric].iloc[-1] - history[metric].iloc[-2])
+    if gain > tol:
+        return f"was still rising at the end (+{gain:.2f} points over the last evaluation interval)"
+    return f"had flattened by the end ({gain:+.2f} points over the last evaluation interval)"
