@@ -69,7 +69,7 @@ def bench_data(quick: bool = False) -> list[dict]:
         generate(task, M, n, 0, progress=False)
         ours = n / (time.perf_counter() - t)
         rng = np.random.default_rng(0)
-        m = 5 if quick else 20
+        m = 10 if quick else 100
         t = time.perf_counter()
         for _ in range(m):
             plain_python_map(task, M, rng)
@@ -127,6 +127,7 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
                 reference_nodropout_maps_per_s=ref_nodrop, spt_nodropout_maps_per_s=ours_nodrop,
                 ratio_nodropout_vs_reference=ours_nodrop / ref,
+                ratio_nodropout_vs_reference_nodropout=ours_nodrop / ref_nodrop,
                 spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
                 reference_gflops=ref * flops / 1e9)
 
@@ -152,7 +153,8 @@ def format_report(what: str, out) -> str:
         f"({o['spt_gflops']:.1f} GFLOP/s)  ratio {o['ratio']:.1f}x",
         f"  spt, dropout 0 (the fast recipe): {o['spt_nodropout_maps_per_s']:7.1f} maps/s "
         f"({o['spt_nodropout_gflops']:.1f} GFLOP/s)  ratio {o['ratio_nodropout_vs_reference']:.1f}x vs reference",
-        f"  reference, dropout 0: {o['reference_nodropout_maps_per_s']:7.1f} maps/s",
+        f"  reference, dropout 0: {o['reference_nodropout_maps_per_s']:7.1f} maps/s  "
+        f"(spt dropout 0 is {o['ratio_nodropout_vs_reference_nodropout']:.2f}x this: most of the gain is dropout)",
     ])
 
 
