@@ -201,7 +201,7 @@ def load(path, verify: bool = True) -> PlanningData:
     M, N = manifest["map_size"], manifest["num"]
     expect = dict(obstacles=((N, M, M), np.uint8), goals=((N,), np.int32), labels=((N, M, M), np.int16))
     for name, (shape, dtype) in expect.items():
-        a = locals()["obs" if name == "obstacles" else name]
+        a = arrays[name]
         if a.shape != shape or a.dtype != dtype:
             raise SPTError(f"{path}: {name} has shape {a.shape} {a.dtype}, manifest says {shape} {np.dtype(dtype)}")
     if verify and array_hash(obs, goals, labels) != manifest["sha256"]:

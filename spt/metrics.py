@@ -58,11 +58,15 @@ def heuristic_distance(goals: np.ndarray, map_size: int, wrap: bool, kind: str =
     raise SPTError(f"unknown heuristic {kind!r}")
 
 
-def hard_cells(labels, goals, wrap) -> np.ndarray:
-    """Counted cells where the greedy Euclidean heuristic picks a non-optimal action."""
+def hard_cells(labels, goals, wrap, optimal=None) -> np.ndarray:
+    """Counted cells where the greedy Euclidean heuristic picks a non-optimal action.
+
+    ``optimal`` is ``optimal_actions(labels, wrap)`` when the caller has it already.
+    """
     h = heuristic_distance(goals, labels.shape[-1], wrap, "euclidean")
     act = greedy_actions(h, labels == -1, wrap)
-    return (labels >= 1) & ~_pick(optimal_actions(labels, wrap), act)
+    optimal = optimal_actions(labels, wrap) if optimal is None else optimal
+    return (labels >= 1) & ~_pick(optimal, act)
 
 
 def steps_to_goal(act: np.ndarray, goals: np.ndarray, wrap: bool) -> np.ndarray:
@@ -154,8 +158,9 @@ def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool
         p, lab, g = pred[s:s + chunk], labels[s:s + chunk], goals[s:s + chunk]
         counted = lab >= 1
         act = greedy_actions(p, lab == -1, wrap)
-        good = _pick(optimal_actions(lab, wrap), act) & counted
-        hard = hard_cells(lab, g, wrap)
+        optimal = optimal_actions(lab, wrap)
+        good = _pick(optimal, act) & counted
+        hard = hard_cells(lab, g, wrap, optimal)
         hit = steps_to_goal(act, g, wrap)
         sums["cells"] += int(counted.sum())
         sums["correct"] += int(good.sum())

@@ -45,3 +45,11 @@ def test_bad_generator_arguments():
         generate("maze", 15, 10, 0)
     with pytest.raises(SPTError):
         DataConfig(num_train=-1)
+
+
+def test_wrong_shapes_are_named(tmp_path):
+    d = generate("nav", 15, 10, 1, progress=False)
+    d.manifest["num"] = 11  # the manifest no longer matches the arrays
+    save(d, tmp_path / "s.npz")
+    with pytest.raises(SPTError, match="obstacles has shape"):
+        load(tmp_path / "s.npz")
