@@ -46,7 +46,7 @@ def test_overfits_a_tiny_batch(name):
         opt.zero_grad()
         loss.backward()
         opt.step()
-    assert float(loss) < 0.5 * first
+    assert float(loss.detach()) < 0.5 * first
     with torch.no_grad():
         acc = evaluate(m(x).numpy(), d.labels, d.goals, False)["action_accuracy"]
     assert acc > 90
