@@ -64,31 +64,18 @@ def _tag(spec: str) -> str:
     return spec.replace(":", "-").replace("/", "_")
 
 
-def test_split(task: str, map_size: int, profile: str = "cpu", progress: bool = False) -> PlanningData:
-    """The test split every run of this setting and profile is scored on."""
-    from .config import make_config
-    from .datasets import load_or_make_splits
-    from .runs import data_dir
-    cfg = make_config(task, map_size, profile).data
-    return load_or_make_splits(cfg, root=data_dir() / "datasets", progress=progress)["test"]
-
-
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
     from .config import make_config
-    from .runs import code_version, read_json, write_json
-    dcfg = make_config(task, map_size, profile).data
+    from .datasets import load_or_make_splits
+    from .runs import code_version, data_dir, read_json, write_json
+    dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
     path = eval_folder() / f"{_tag(spec)}-{dcfg.key}.json"
     if path.is_file() and not force:
         return read_json(path)
-    data = test_split(task, map_size, profile)
+    data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
     metrics = evaluate_predictions(load_predictor(spec)(data), data)
     rec = dict(model=spec, task=task, map_size=map_size, profile=profile, data_config=dcfg.__dict__,
                data_sha256=data.sha256, metrics=metrics, **code_version())
     write_json(path, rec)
     return rec
-
-
-def stored_scores() -> list[dict]:
-    from .runs import read_json
-    return [read_json(p) for p in sorted(eval_folder().glob("*.json"))]

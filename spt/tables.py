@@ -6,6 +6,7 @@ import math
 import pandas as pd
 
 from .paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
+from .errors import SPTError
 from .runs import RunStore
 
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
@@ -32,7 +33,7 @@ def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore
     store = store or RunStore()
     try:
         rec = store.record(make_config(task, map_size, profile, model, seed))
-    except Exception:
+    except SPTError:  # e.g. a model name the registry does not know yet
         rec = None
     if rec:
         return rec

@@ -164,6 +164,8 @@ def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) ->
             write_json(folder / "run.json", rec)
             state_path.unlink(missing_ok=True)
             bar.close()
+            if run:
+                run.finish(exit_code=1)
             return rec
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -174,8 +176,8 @@ def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) ->
         loss_value = float(loss.detach())
         loss_sum, loss_n = loss_sum + loss_value, loss_n + 1
         bar.update(1)
-        bar.set_postfix(loss=f"{loss_value:.3f}", maps_s=f"{step * bs / max(1e-9, train_seconds + time.perf_counter() - t0):.0f}"
-                        if step else "")
+        bar.set_postfix(loss=f"{loss_value:.3f}",
+                        maps_s=f"{step * bs / max(1e-9, train_seconds + time.perf_counter() - t0):.0f}")
         if step in eval_steps or step == total_steps:
             val_loss, val = _evaluate_split(model, val_set, cfg, device)
             train_seconds += time.perf_counter() - t0
