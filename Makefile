@@ -5,13 +5,14 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-browser scores book book-html execute bench clean-book help
+.PHONY: test test-browser scores book book-html execute bench clean-book help table1
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
 	@echo "make book            - execute every chapter (PROFILE=$(PROFILE), reusing stored runs) and build _build/html"
 	@echo "make book PROFILE=smoke  - re-execute everything small, in minutes"
 	@echo "make bench           - print data-generation and training throughput"
+	@echo "make table1          - train (or resume) the fifteen Table 1 runs of PROFILE, parents before fine-tunes"
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -45,6 +46,14 @@ scores: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m spt bench data
 	$(PY) -m spt bench train
+	$(PY) -m spt bench planners
+
+# Table 1: three planners x five settings. Order matters at the cpu profile: a fine-tuned cell
+# (nav M=50, manip M=36, GPPN nav M=30) starts from the run one size down. About four hours on 2 cores.
+MODELS := spt vin gppn
+table1: $(STAMP)
+	for m in $(MODELS); do for s in $(SETTINGS); do \
+	  $(PY) -m spt train --model $$m --task $${s%%:*} --map-size $${s##*:} --profile $(PROFILE) --quiet || exit 1; done; done
 
 clean-book:
 	rm -rf _build book/_executed

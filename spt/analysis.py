@@ -55,19 +55,65 @@ def peer_rescoring(profile: str = "cpu") -> pd.DataFrame | None:
     return pd.DataFrame(rows).round(2) if rows else None
 
 
-def claim1_verdict(table: pd.DataFrame, profile: str) -> str:
-    """One sentence on Claim 1 (SPT beats VIN and GPPN by 7-19 points) from our rows of Table 1."""
-    ours = {m: table.loc[f"{m} (ours, {profile})"] for m in ("SPT", "VIN", "GPPN")
-            if f"{m} (ours, {profile})" in table.index}
+def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None = None,
+                   budget: pd.DataFrame | None = None) -> str:
+    """Whether Claim 1 (SPT beats VIN and GPPN, by 7-19 points in the paper) holds in our Table 1 rows.
+
+    ``table`` is Table 1 on action accuracy, ``hard`` the same on hard-cell accuracy, ``budget`` the
+    per-cell budget table (to say how many runs were still improving when stopped).
+    """
+    ours = _our_rows(table, profile)
     if "SPT" not in ours or not any(k in ours for k in ("VIN", "GPPN")):
         return "Claim 1 cannot be judged yet: our VIN and GPPN runs are missing."
-    done = [c for c in table.columns if c != "Overall" and all(isinstance(ours[m][c], float) for m in ours)]
+    done = [c for c in table.columns if c != "Overall" and all(_is_number(ours[m][c]) for m in ours)]
     if not done:
         return "Claim 1 cannot be judged yet: no setting has all three planners trained."
     gaps = {c: min(ours["SPT"][c] - ours[m][c] for m in ours if m != "SPT") for c in done}
     wins = [c for c, g in gaps.items() if g > 0]
-    return (f"In {len(wins)} of {len(done)} settings with all three planners trained, SPT beats both baselines; "
-            f"its smallest margin is {min(gaps.values()):.2f} points and its largest {max(gaps.values()):.2f}.")
+    verdict = ("holds here" if len(wins) == len(done) == 5 else
+               "does not hold here" if not wins else "holds here only in part")
+    from .paper import TABLE1
+    paper = {lab: TABLE1["SPT (paper)"][i] - max(TABLE1["VIN (paper)"][i], TABLE1["GPPN (paper)"][i])
+             for i, lab in enumerate(SETTING_LABELS[s] for s in SETTINGS)}
+    out = [f"On action accuracy SPT beats both baselines in {len(wins)} of {len(done)} settings "
+           f"(margin over the better baseline: {_span(gaps)} points; in the paper {_span(paper)})."]
+    if hard is not None:
+        h = _our_rows(hard, profile)
+        hgaps = {c: min(h["SPT"][c] - h[m][c] for m in h if m != "SPT") for c in done
+                 if all(_is_number(h[m][c]) for m in h)}
+        if hgaps:
+            out.append(f"On the hard cells it beats both in {sum(g > 0 for g in hgaps.values())} of {len(hgaps)} "
+                       f"(margin {_span(hgaps)} points).")
+    out.append(f"Claim 1 **{verdict}**" + (f" ({', '.join(c for c in done if c not in wins)} against it)."
+                                           if 0 < len(wins) < len(done) else "."))
+    if budget is not None and len(budget):
+        rising = budget["validation curve at the end"].astype(str).str.startswith("still rising").sum()
+        out.append(f"{rising} of the {len(budget)} runs were still improving when their CPU budget ended, and every "
+                   "run saw a small fraction of the paper's training budget, so this compares budget-limited "
+                   "planners, not converged ones.")
+    return " ".join(out)
+
+
+def _our_rows(table, profile):
+    return {m: table.loc[f"{m} (ours, {profile})"] for m in ("SPT", "VIN", "GPPN")
+            if f"{m} (ours, {profile})" in table.index}
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _span(gaps: dict) -> str:
+    lo, hi = min(gaps.values()), max(gaps.values())
+    return f"{lo:+.2f}" if abs(hi - lo) < 0.005 else f"{lo:+.2f} to {hi:+.2f}"
+
+
+def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05) -> str:
+    """"still rising" / "flat" / "too few evaluations": the last evaluation interval's change in ``metric``."""
+    if history is None or len(history) < 2:
+        return "too few evaluations"
+    gain = float(history[metric].iloc[-1] - history[metric].iloc[-2])
+    return f"still rising (+{gain:.2f})" if gain > tol else f"flat ({gain:+.2f})"
 
 
 def curve_status(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05) -> str:

@@ -132,8 +132,62 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 reference_gflops=ref * flops / 1e9)
 
 
+# The variants the cpu profile chooses between (see config.PROFILE_PER_SETTING).
+PLANNER_VARIANTS = [("spt", {}), ("vin", {}), ("vin", {"q_channels": 10}),
+                    ("gppn", {}), ("gppn", {"hidden": 64})]
+
+
+def inference_throughput(model, M: int, batch: int, reps: int) -> float:
+    x = (torch.rand(batch, 2, M, M) > 0.8).float()
+    model.eval()
+    with torch.no_grad():
+        model(x)
+        t = time.perf_counter()
+        for _ in range(reps):
+            model(x)
+    return reps * batch / (time.perf_counter() - t)
+
+
+def bench_planners(quick: bool = False) -> list[dict]:
+    """Training and inference maps/s of every planner variant on every setting (random inputs)."""
+    from .models import build_model
+    rows = []
+    for task, M in SETTINGS:
+        for name, extra in PLANNER_VARIANTS:
+            kwargs = dict(extra) if name == "spt" else dict(extra, wrap=task == "manip")
+            if name == "spt":
+                kwargs["dropout"] = 0.0
+            model = build_model(name, M, **kwargs)
+            cost = (M / 15) ** 2 * (2 * M / 30 if name != "spt" else M / 15)  # rough relative cost
+            batch = max(2, min(32, int(32 / cost)))
+            steps = 1 if quick else 2
+            train = train_throughput_actions(model, M, batch, steps)
+            infer = inference_throughput(model, M, batch, steps)
+            rows.append(dict(task=task, map_size=M, model=name, variant=extra, batch=batch,
+                             train_maps_per_s=train, infer_maps_per_s=infer))
+    return rows
+
+
+def train_throughput_actions(model, M: int, batch: int, steps: int) -> float:
+    """Like train_throughput, for models with either output (distances or four action scores)."""
+    torch.manual_seed(0)
+    opt = torch.optim.SGD(model.parameters(), lr=1e-3)
+    x = (torch.rand(batch, 2, M, M) > 0.8).float()
+    model.train()
+    times = []
+    for i in range(steps + 1):
+        t = time.perf_counter()
+        loss = model(x).float().pow(2).mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if i >= 1:
+            times.append(time.perf_counter() - t)
+    return batch / float(np.median(times))
+
+
 def run(what: str, quick: bool = False):
-    return bench_data(quick) if what == "data" else bench_train(quick)
+    return {"data": bench_data, "train": bench_train, "planners": bench_planners}[what](quick)
 
 
 def format_report(what: str, out) -> str:
@@ -142,6 +196,13 @@ def format_report(what: str, out) -> str:
         for r in out:
             lines.append(f"{r['task'] + str(r['map_size']):<10}{r['maps']:>8}{r['maps_per_s']:>10.0f}"
                          f"{r['plain_maps_per_s']:>14.1f}{r['speedup']:>9.0f}x{r['seconds_for_100k']:>10.1f}s")
+        return "\n".join(lines)
+    if what == "planners":
+        lines = [f"{'setting':<9}{'planner':<16}{'batch':>6}{'train maps/s':>14}{'infer maps/s':>14}"]
+        for r in out:
+            label = r["model"] + "".join(f" {k}={v}" for k, v in r["variant"].items())
+            lines.append(f"{r['task'] + str(r['map_size']):<9}{label:<16}{r['batch']:>6}"
+                         f"{r['train_maps_per_s']:>14.2f}{r['infer_maps_per_s']:>14.2f}")
         return "\n".join(lines)
     o = out
     return "\n".join([

@@ -52,6 +52,11 @@ class TrainConfig:
     grad_clip: float = 1.0
     loss: str = "mse_all"       # mse_all: every cell, -1 targets off the free space (the paper's); mse_free: reachable cells only; ce_action: baselines
     evals_per_epoch: int = 1
+    # budget levers (0 / "" = off): train on the first N training maps, validate on the first N
+    # validation maps, start from another stored run's best checkpoint (fine-tuning)
+    train_maps: int = 0
+    val_maps: int = 0
+    init_from: str = ""
     # identity
     seed: int = 0
     profile: str = "paper"
@@ -64,8 +69,9 @@ class TrainConfig:
             raise SPTError(f"unknown recipe {self.recipe!r}; choose one of {', '.join(RECIPES)}")
         if self.map_size < 5:
             raise SPTError(f"map size must be >= 5, got {self.map_size}")
-        for name in ("num_train", "num_val", "num_test", "batch_size", "epochs", "evals_per_epoch"):
-            if getattr(self, name) < (0 if name.startswith("num") else 1):
+        for name in ("num_train", "num_val", "num_test", "batch_size", "epochs", "evals_per_epoch",
+                     "train_maps", "val_maps"):
+            if getattr(self, name) < (0 if name.startswith("num") or name.endswith("_maps") else 1):
                 raise SPTError(f"{name} must be positive, got {getattr(self, name)}")
         if self.optimizer not in ("sgd", "adamw", "rmsprop"):
             raise SPTError(f"unknown optimizer {self.optimizer!r}")
@@ -96,7 +102,7 @@ class TrainConfig:
 # Fields added to TrainConfig after runs were stored, with the value every earlier run implicitly had.
 # At that value they are left out of the hash, so stored runs keep their names. Add new fields here;
 # never change an existing default (tests pin the hash of the default configuration).
-HASH_EXEMPT_DEFAULTS = {"q_channels": 600}
+HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": ""}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -162,14 +168,60 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     values.update(RECIPE_DEFAULTS[recipe], recipe=recipe)
     if profile == "paper" and model in BASELINES:
         values["epochs"] = 30  # the GPPN code's schedule
+    values.update(DATA_PER_SETTING.get((profile, task, map_size), {}))
     values.update(PROFILE_PER_SETTING.get((profile, model, task, map_size), {}))
     values.update(dict(task=task, map_size=map_size, profile=profile, model=model, seed=seed))
     values.update(overrides)
+    if isinstance(values.get("init_from"), tuple):  # (task, size): this profile's run of the model there
+        parent_task, parent_size = values["init_from"]
+        values["init_from"] = make_config(parent_task, parent_size, profile, model, seed).run_name
     return TrainConfig(**values)
 
 
-# Per-setting sizing of the cpu profile, from measured throughput (see `spt bench train`).
-# Key: (profile, model, task, map_size). nav M=15 SPT: ~90 maps/s on 2 cores -> 4 epochs of 100k in ~75 min.
+def effective_train_maps(cfg: TrainConfig) -> int:
+    """How many distinct training maps a run sees."""
+    return min(cfg.num_train, cfg.train_maps) if cfg.train_maps else cfg.num_train
+
+
+# Per-setting data of the cpu profile, shared by every planner of the setting (so one test split
+# scores a whole Table 1 column). The large settings get smaller test splits: scoring GPPN on one
+# M=50 map costs ~0.35 s on 2 cores (`spt bench planners`).
+DATA_PER_SETTING: dict = {
+    ("cpu", "nav", 30): dict(num_test=1_000),
+    ("cpu", "nav", 50): dict(num_train=20_000, num_val=500, num_test=500),
+    ("cpu", "manip", 36): dict(num_train=20_000, num_val=500, num_test=500),
+}
+
+# Per-setting sizing of the cpu profile, from measured throughput (`spt bench planners`, stored in
+# data/bench/planners.json; maps/s are for 2 cores). Key: (profile, model, task, map_size).
+# The whole table re-trains in about four hours on a 2-core CPU; every cell is far from the paper
+# profile's 100k maps x 40 (SPT) / 30 (VIN, GPPN) epochs, and the book says so per cell.
+# Two levers, both stated in the book: VIN uses 10 Q channels (Tamar et al.'s grid-world VIN;
+# the GPPN code's 600 cost 15x more) and GPPN 64 hidden channels (the authors' 150 cost 3x more);
+# at M=50 and manipulation M=36 (and GPPN at M=30) a planner is fine-tuned from its own run one size
+# down, as the paper's size-generalisation claim invites, instead of trained from scratch.
+_VIN = dict(q_channels=10)
+_GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
+    # SPT, fast recipe (~105 maps/s at M=15, ~15 at M=30, ~2.3 at M=50, ~70 at M=18, ~8 at M=36)
     ("cpu", "spt", "nav", 15): dict(epochs=4),
+    ("cpu", "spt", "nav", 30): dict(train_maps=10_000, epochs=1, val_maps=200),
+    ("cpu", "spt", "nav", 50): dict(train_maps=1_200, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
+    ("cpu", "spt", "manip", 18): dict(train_maps=30_000, epochs=1, val_maps=500),
+    ("cpu", "spt", "manip", 36): dict(train_maps=4_000, epochs=1, val_maps=100, batch_size=8,
+                                      init_from=("manip", 18)),
+    # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)
+    ("cpu", "vin", "nav", 15): dict(_VIN, epochs=2, val_maps=500),
+    ("cpu", "vin", "nav", 30): dict(_VIN, train_maps=30_000, epochs=1, val_maps=200),
+    ("cpu", "vin", "nav", 50): dict(_VIN, train_maps=5_000, epochs=1, val_maps=100, init_from=("nav", 30)),
+    ("cpu", "vin", "manip", 18): dict(_VIN, epochs=1, val_maps=500),
+    ("cpu", "vin", "manip", 36): dict(_VIN, train_maps=8_000, epochs=1, val_maps=100, init_from=("manip", 18)),
+    # GPPN, native recipe, 64 hidden channels (~38 maps/s at M=15, ~5 at M=30, ~1.1 at M=50, ~16 at M=18, ~2 at M=36)
+    ("cpu", "gppn", "nav", 15): dict(_GPPN, train_maps=20_000, epochs=1, val_maps=500),
+    ("cpu", "gppn", "nav", 30): dict(_GPPN, train_maps=2_000, epochs=1, val_maps=100, init_from=("nav", 15)),
+    ("cpu", "gppn", "nav", 50): dict(_GPPN, train_maps=320, epochs=1, val_maps=50, batch_size=8,
+                                     init_from=("nav", 30)),
+    ("cpu", "gppn", "manip", 18): dict(_GPPN, train_maps=8_000, epochs=1, val_maps=500),
+    ("cpu", "gppn", "manip", 36): dict(_GPPN, train_maps=800, epochs=1, val_maps=100, batch_size=16,
+                                       init_from=("manip", 18)),
 }

@@ -26,9 +26,12 @@ def model_inputs(obstacles: np.ndarray, goals: np.ndarray) -> torch.Tensor:
 
 
 @torch.no_grad()
-def predict(model, data: PlanningData, batch_size: int = 256, device=None) -> np.ndarray:
-    """Model outputs over a dataset: distances ``(N, M, M)`` or action scores ``(N, 4, M, M)``."""
+def predict(model, data: PlanningData, batch_size: int = 0, device=None) -> np.ndarray:
+    """Model outputs over a dataset: distances ``(N, M, M)`` or action scores ``(N, 4, M, M)``.
+
+    ``batch_size`` 0 picks 256 maps at M=15 and fewer for larger maps (same cells per batch)."""
     device = device or next(model.parameters()).device
+    batch_size = batch_size or max(4, int(256 * (15 / data.map_size) ** 2))
     was_training = model.training
     model.eval()
     outs = []

@@ -109,6 +109,11 @@ class RunStore:
         path = self.folder(cfg) / "run.json"
         return read_json(path) if path.is_file() else None
 
+    def record_by_name(self, name: str):
+        """The stored record of the run called ``name`` exactly, or None."""
+        path = self.root / name / "run.json"
+        return read_json(path) if path.is_file() else None
+
     def list(self) -> list[dict]:
         out = []
         for path in sorted(self.root.glob("*/run.json")):

@@ -98,6 +98,10 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
             rows[label] = {k: rec["metrics"][k] for k in METRIC_COLUMNS}
         else:
             rows[label] = {k: _cell(rec) for k in METRIC_COLUMNS}
+    col = SETTINGS.index((task, map_size))
+    for name, vals in TABLE1.items():
+        if vals[col] is not None:
+            rows[name] = {k: (vals[col] if k == "action_accuracy" else "—") for k in METRIC_COLUMNS}
     if peer:
         ckpt = peer_checkpoint(task, map_size)
         if ckpt is not None:
@@ -105,7 +109,60 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
     for spec, label in SANITY.items():
         rows[label] = score(spec, task, map_size, profile)["metrics"]
     df = pd.DataFrame.from_dict(rows, orient="index")[METRIC_COLUMNS]
-    return df.map(lambda v: round(v, 2) if isinstance(v, float) else v)
+    # repro_accuracy and mse are defined on distance predictions; VIN and GPPN output action scores
+    return df.map(lambda v: ("n/a" if math.isnan(v) else round(v, 2)) if isinstance(v, float) else v)
+
+
+PAPER_EPOCHS = {"spt": 40, "vin": 30, "gppn": 30}  # the paper profile: 100k maps x these epochs
+
+
+def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
+    """Per Table 1 cell: what the run was given (maps, epochs, width, start) and whether it had converged."""
+    from .analysis import curve_trend
+    from .config import TrainConfig, effective_train_maps, make_config
+    rows = []
+    for model in models:
+        for task, M in SETTINGS:
+            rec = find_run(model, task, M, profile, store)
+            # what the stored run was given, else what the profile would give it
+            cfg = TrainConfig(**rec["config"]) if rec else make_config(task, M, profile, model)
+            maps = effective_train_maps(cfg)
+            parent = store_config(cfg.init_from, store)
+            width = {"spt": f"d_model {cfg.d_model}", "vin": f"{cfg.q_channels} Q channels",
+                     "gppn": f"{cfg.hidden} hidden"}.get(model, "")
+            done = rec is not None and rec["status"] == "complete"
+            rows.append({
+                "planner": MODEL_LABELS.get(model, model), "setting": SETTING_LABELS[(task, M)], "width": width,
+                "training maps": maps, "epochs": cfg.epochs,
+                "% of paper budget": round(100 * maps * cfg.epochs / (100_000 * PAPER_EPOCHS.get(model, 40)), 2),
+                "start": (f"fine-tuned from {SETTING_LABELS[(parent['task'], parent['map_size'])]}"
+                          if parent else ("fine-tuned from " + cfg.init_from if cfg.init_from else "scratch")),
+                "status": rec["status"] if rec else "not run",
+                "train minutes": round(rec["train_seconds"] / 60, 1) if done else math.nan,
+                "test maps": rec["metrics"]["num_maps"] if done else math.nan,
+                "validation curve at the end": curve_trend(history_frame(rec)) if done else "—",
+                "run": rec["name"] if rec else cfg.run_name,
+            })
+    return pd.DataFrame(rows)
+
+
+def mark_unconverged(table: pd.DataFrame, budget: pd.DataFrame, profile: str = "cpu") -> pd.DataFrame:
+    """Table 1 for display: our cells whose validation curve was still rising at the end get a dagger."""
+    out = table.astype(object).copy()
+    for row in budget.to_dict("records"):
+        label, col = f"{row['planner']} (ours, {profile})", row["setting"]
+        rising = str(row["validation curve at the end"]).startswith("still rising")
+        if label in out.index and rising and isinstance(out.loc[label, col], float):
+            out.loc[label, col] = f"{out.loc[label, col]:.2f} †"
+    return out
+
+
+def store_config(name: str, store=None):
+    """The config stored with run ``name`` (None for "" or a run not in the store)."""
+    if not name:
+        return None
+    rec = (store or RunStore()).record_by_name(name)
+    return rec["config"] if rec else None
 
 
 def history_frame(rec: dict) -> pd.DataFrame:

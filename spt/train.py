@@ -84,6 +84,28 @@ def _wandb(cfg, mode):
                       mode=mode, config=cfg.to_dict(), settings=wandb.Settings(silent=True))
 
 
+def init_weights(model, store: RunStore, name: str) -> None:
+    """Load another run's best weights into ``model`` (fixed positional encodings are rebuilt for its size)."""
+    from .errors import SPTError
+    path = store.root / name / "best.pt"
+    if not path.is_file():
+        raise SPTError(f"init_from run {name} has no best.pt in {store.root}; train that run first")
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    if ckpt.get("model_name") != type(model).__name__.lower():
+        raise SPTError(f"init_from run {name} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
+    state, own = ckpt["state_dict"], model.state_dict()
+    fixed = {k for k, v in state.items() if k.endswith("pos_encoder.pe") and k in own and own[k].shape != v.shape
+             and k not in dict(model.named_parameters())}
+    state = {k: v for k, v in state.items() if k not in fixed}
+    try:
+        missing, unexpected = model.load_state_dict(state, strict=False)
+    except RuntimeError as e:
+        raise SPTError(f"init_from run {name} does not fit this model: {str(e).splitlines()[0]}") from None
+    if unexpected or set(missing) - fixed:
+        raise SPTError(f"init_from run {name} does not fit this model ({len(set(missing) - fixed)} missing, "
+                       f"{len(unexpected)} unexpected tensors)")
+
+
 def _evaluate_split(model, split, cfg, device):
     pred = predict(model, split, device=device)
     with torch.no_grad():
@@ -112,7 +134,13 @@ def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) ->
     set_seed(cfg.seed)
     splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)
     train_set, val_set, test_set = splits["train"], splits["val"], splits["test"]
+    if cfg.train_maps and cfg.train_maps < len(train_set):
+        train_set = train_set.subset(slice(0, cfg.train_maps))
+    if cfg.val_maps and cfg.val_maps < len(val_set):
+        val_set = val_set.subset(slice(0, cfg.val_maps))
     model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).to(device)
+    if cfg.init_from:
+        init_weights(model, store, cfg.init_from)
     opt = make_optimizer(cfg, model)
     N, bs = len(train_set), cfg.batch_size
     steps_per_epoch = max(1, math.ceil(N / bs))
@@ -123,6 +151,7 @@ def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) ->
     base = dict(name=cfg.run_name, config=cfg.to_dict(), **code_version(), device=str(device),
                 data={s: d.sha256 for s, d in splits.items()},
                 data_sizes={s: len(d) for s, d in splits.items()},
+                used_sizes=dict(train=len(train_set), val=len(val_set), test=len(test_set)),
                 removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
     if state_path.is_file():
         st = torch.load(state_path, map_location="cpu", weights_only=False)

@@ -1,0 +1,125 @@
+"""The cpu profile's budget levers: a cap on training/validation maps, and fine-tuning from a stored run."""
+import pytest
+import torch
+
+from spt.config import PROFILE_PER_SETTING, effective_train_maps, make_config
+from spt.errors import SPTError
+from spt.models import build_model
+from spt.models.spt import repro_1d_encoding
+from spt.paper import SETTINGS
+from spt.runs import RunStore
+from spt.train import init_weights, train
+
+TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
+            epochs=1, evals_per_epoch=1, hidden=8, q_channels=4)
+
+
+def tiny(model="spt", size=7, **kw):
+    return make_config("nav", size, "smoke", model=model, overrides=dict(TINY, **kw))
+
+
+def test_every_table1_cell_has_a_cpu_config_and_its_parent_is_a_table1_cell():
+    names = {make_config(t, M, "cpu", m).run_name for t, M in SETTINGS for m in ("spt", "vin", "gppn")}
+    assert len(names) == 15
+    for (profile, model, task, M) in PROFILE_PER_SETTING:
+        cfg = make_config(task, M, profile, model)
+        assert effective_train_maps(cfg) <= cfg.num_train
+        if cfg.init_from:
+            assert cfg.init_from in names and cfg.init_from.startswith(f"{model}-{task}")
+            assert cfg.init_from != cfg.run_name
+    # the paper profile keeps the seed's full settings: no caps, no fine-tuning, the authors' widths
+    for t, M in SETTINGS:
+        for m in ("spt", "vin", "gppn"):
+            cfg = make_config(t, M, "paper", m)
+            assert (cfg.train_maps, cfg.val_maps, cfg.init_from, cfg.num_train) == (0, 0, "", 100_000)
+            assert (cfg.hidden, cfg.q_channels) == (150, 600)
+
+
+def test_train_and_val_caps_are_used_and_recorded(tmp_data):
+    rec = train(tiny(train_maps=20, val_maps=5, batch_size=8), RunStore(tmp_data / "runs"), progress=False)
+    assert rec["used_sizes"]["train"] == 20 and rec["used_sizes"]["val"] == 5
+    assert rec["data_sizes"]["train"] == 48
+    assert rec["history"][-1]["step"] == 3  # ceil(20 / 8) steps in the one epoch
+
+
+@pytest.mark.parametrize("model", ["spt", "vin", "gppn"])
+def test_fine_tuning_starts_from_the_parent_weights_at_another_size(tmp_data, model):
+    store = RunStore(tmp_data / "runs")
+    parent = tiny(model)
+    train(parent, store, progress=False)
+    child = build_model(model, 9, **{k: v for k, v in _kwargs(tiny(model, 9)).items()})
+    init_weights(child, store, parent.run_name)
+    saved = torch.load(store.folder(parent) / "best.pt", weights_only=False)["state_dict"]
+    for k, v in child.state_dict().items():
+        if k.endswith("pos_encoder.pe"):  # a fixed encoding is rebuilt for the new size, not copied
+            assert torch.equal(v, repro_1d_encoding(16, 81))
+        else:
+            assert torch.equal(v, saved[k]), k
+
+
+def test_fine_tuned_run_records_its_parent(tmp_data):
+    store = RunStore(tmp_data / "runs")
+    parent = tiny("vin")
+    train(parent, store, progress=False)
+    rec = train(tiny("vin", 9, init_from=parent.run_name), store, progress=False)
+    assert rec["status"] == "complete" and rec["config"]["init_from"] == parent.run_name
+
+
+def test_bad_init_from_is_a_clear_error(tmp_data):
+    store = RunStore(tmp_data / "runs")
+    with pytest.raises(SPTError, match="has no best.pt"):
+        train(tiny("vin", init_from="vin-nav7-smoke-000000000000"), store, progress=False)
+    train(tiny("spt"), store, progress=False)
+    with pytest.raises(SPTError, match="holds a spt model"):
+        train(tiny("vin", init_from=tiny("spt").run_name), store, progress=False)
+    assert not (store.folder(tiny("vin", init_from=tiny("spt").run_name)) / "run.json").exists()
+
+
+def test_negative_caps_are_refused():
+    with pytest.raises(SPTError, match="train_maps"):
+        tiny(train_maps=-1)
+
+
+def _kwargs(cfg):
+    from spt.models import model_kwargs
+    return model_kwargs(cfg)
+
+
+def _table(spt, vin, gppn, profile="cpu"):
+    import pandas as pd
+    from spt.paper import SETTING_LABELS
+    cols = [SETTING_LABELS[s] for s in SETTINGS]
+    return pd.DataFrame([spt, vin, gppn], columns=cols,
+                        index=[f"{m} (ours, {profile})" for m in ("SPT", "VIN", "GPPN")])
+
+
+def test_claim1_verdict_reads_the_numbers():
+    from spt.analysis import claim1_verdict
+    win = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert "5 of 5" in win and "**holds here**" in win and "+4.00" in win
+    part = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 4 + [99.5]), "cpu")
+    assert "4 of 5" in part and "only in part" in part and "Manip M=36 against it" in part
+    lose = claim1_verdict(_table([90.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert "0 of 5" in lose and "does not hold" in lose
+    missing = claim1_verdict(_table(["not run"] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert "cannot be judged" in missing
+
+
+def test_budget_table_reports_each_cell_and_marks_unconverged(tmp_data):
+    from spt.tables import budget_table, mark_unconverged, table1
+    store = RunStore(tmp_data / "runs")
+    empty = budget_table("smoke", store=store)
+    assert len(empty) == 15 and set(empty["status"]) == {"not run"}
+    cfg = make_config("nav", 15, "smoke", model="spt",
+                      overrides=dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32,
+                                     epochs=1, evals_per_epoch=2, batch_size=8))
+    store_run = train(cfg, store, progress=False)
+    # find_run falls back to any stored run of the setting when the profile's default is absent
+    budget = budget_table("smoke", store=store)
+    row = budget[(budget.planner == "SPT") & (budget.setting == "Nav M=15")].iloc[0]
+    assert row["status"] == "complete" and row["run"] == store_run["name"]
+    table, missing = table1("smoke", sanity=False, store=store)
+    assert len(missing) == 14
+    shown = mark_unconverged(table, budget, "smoke")
+    cell = shown.loc["SPT (ours, smoke)", "Nav M=15"]
+    assert cell.endswith("†") == row["validation curve at the end"].startswith("still rising")
