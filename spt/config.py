@@ -198,17 +198,19 @@ DATA_PER_SETTING: dict = {
 # profile's 100k maps x 40 (SPT) / 30 (VIN, GPPN) epochs, and the book says so per cell.
 # Two levers, both stated in the book: VIN uses 10 Q channels (Tamar et al.'s grid-world VIN;
 # the GPPN code's 600 cost 15x more) and GPPN 64 hidden channels (the authors' 150 cost 3x more);
-# at M=50 and manipulation M=36 (and GPPN at M=30) a planner is fine-tuned from its own run one size
+# at M=50 and manipulation M=36 (and SPT and GPPN at M=30) a planner is fine-tuned from its own run one size
 # down, as the paper's size-generalisation claim invites, instead of trained from scratch.
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
     # SPT, fast recipe (~105 maps/s at M=15, ~15 at M=30, ~2.3 at M=50, ~70 at M=18, ~8 at M=36)
     ("cpu", "spt", "nav", 15): dict(epochs=4),
-    ("cpu", "spt", "nav", 30): dict(train_maps=10_000, epochs=1, val_maps=200),
-    ("cpu", "spt", "nav", 50): dict(train_maps=1_200, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    ("cpu", "spt", "manip", 18): dict(train_maps=30_000, epochs=1, val_maps=500),
-    ("cpu", "spt", "manip", 36): dict(train_maps=4_000, epochs=1, val_maps=100, batch_size=8,
+    # nav M=30 from scratch (10k maps, 28 min) reached 55.9 % (run spt-nav30-cpu-95bd7a136c28, kept in the
+    # store): no better than the M=15 model applied unchanged, so M=30 is fine-tuned from M=15 too.
+    ("cpu", "spt", "nav", 30): dict(train_maps=6_000, epochs=1, val_maps=200, init_from=("nav", 15)),
+    ("cpu", "spt", "nav", 50): dict(train_maps=1_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
+    ("cpu", "spt", "manip", 18): dict(train_maps=25_000, epochs=1, val_maps=500),
+    ("cpu", "spt", "manip", 36): dict(train_maps=3_000, epochs=1, val_maps=100, batch_size=8,
                                       init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)
     ("cpu", "vin", "nav", 15): dict(_VIN, epochs=2, val_maps=500),
@@ -221,7 +223,7 @@ PROFILE_PER_SETTING: dict = {
     ("cpu", "gppn", "nav", 30): dict(_GPPN, train_maps=2_000, epochs=1, val_maps=100, init_from=("nav", 15)),
     ("cpu", "gppn", "nav", 50): dict(_GPPN, train_maps=320, epochs=1, val_maps=50, batch_size=8,
                                      init_from=("nav", 30)),
-    ("cpu", "gppn", "manip", 18): dict(_GPPN, train_maps=8_000, epochs=1, val_maps=500),
+    ("cpu", "gppn", "manip", 18): dict(_GPPN, train_maps=6_000, epochs=1, val_maps=500),
     ("cpu", "gppn", "manip", 36): dict(_GPPN, train_maps=800, epochs=1, val_maps=100, batch_size=16,
                                        init_from=("manip", 18)),
 }

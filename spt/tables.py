@@ -146,6 +146,28 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
     return pd.DataFrame(rows)
 
 
+def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
+    """Stored runs of a profile that are not its Table 1 cells (sweeps, abandoned budgets), with what differs."""
+    from .config import TrainConfig, make_config
+    rows = []
+    for r in (store or RunStore()).list():
+        c = r["config"]
+        if c["profile"] != profile or c["model"] not in MODEL_LABELS:
+            continue
+        default = make_config(c["task"], c["map_size"], profile, c["model"], c["seed"])
+        if r["name"] == default.run_name:
+            continue
+        cfg = TrainConfig(**c)
+        diff = {k: v for k, v in cfg.to_dict().items() if default.to_dict()[k] != v}
+        m = r.get("metrics") or {}
+        rows.append({"run": r["name"], "setting": SETTING_LABELS.get((c["task"], c["map_size"]), ""),
+                     "differs from the Table 1 cell in": ", ".join(f"{k}={v}" for k, v in sorted(diff.items())),
+                     "status": r["status"], "action_accuracy": round(m.get("action_accuracy", math.nan), 2),
+                     "hard_action_accuracy": round(m.get("hard_action_accuracy", math.nan), 2),
+                     "train minutes": round((r.get("train_seconds") or math.nan) / 60, 1)})
+    return pd.DataFrame(rows)
+
+
 def mark_unconverged(table: pd.DataFrame, budget: pd.DataFrame, profile: str = "cpu") -> pd.DataFrame:
     """Table 1 for display: our cells whose validation curve was still rising at the end get a dagger."""
     out = table.astype(object).copy()
