@@ -1,6 +1,8 @@
 """Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from .datasets import generate
@@ -87,10 +89,12 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
     out.append(f"Claim 1 **{verdict}**" + (f" ({', '.join(c for c in done if c not in wins)} against it)."
                                            if 0 < len(wins) < len(done) else "."))
     if budget is not None and len(budget):
-        rising = budget["validation curve at the end"].astype(str).str.startswith("still rising").sum()
-        out.append(f"{rising} of the {len(budget)} runs were still improving when their CPU budget ended, and every "
-                   "run saw a small fraction of the paper's training budget, so this compares budget-limited "
-                   "planners, not converged ones.")
+        curve = budget["validation curve at the end"].astype(str)
+        rising, stuck = curve.str.startswith("still rising").sum(), curve.str.startswith("never left").sum()
+        out.append(f"{rising} of the {len(budget)} runs were still improving when their CPU budget ended"
+                   + (f", {stuck} never left the uniform policy" if stuck else "")
+                   + ", and every run saw a small fraction of the paper's training budget, so this compares "
+                   "budget-limited planners, not converged ones.")
     return " ".join(out)
 
 
@@ -108,10 +112,13 @@ def _span(gaps: dict) -> str:
     return f"{lo:+.2f}" if abs(hi - lo) < 0.005 else f"{lo:+.2f} to {hi:+.2f}"
 
 
-def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05) -> str:
+def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05,
+                cross_entropy: bool = False) -> str:
     """"still rising" / "flat" / "too few evaluations": the last evaluation interval's change in ``metric``."""
     if history is None or len(history) < 2:
         return "too few evaluations"
+    if cross_entropy and history["val_loss"].min() > math.log(4) - 0.005 and history["val_loss"].max() < 1.5:
+        return "never left the uniform policy (val loss ln 4 throughout)"  # cross-entropy over 4 actions
     gain = float(history[metric].iloc[-1] - history[metric].iloc[-2])
     return f"still rising (+{gain:.2f})" if gain > tol else f"flat ({gain:+.2f})"
 

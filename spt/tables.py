@@ -140,7 +140,8 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
                 "status": rec["status"] if rec else "not run",
                 "train minutes": round(rec["train_seconds"] / 60, 1) if done else math.nan,
                 "test maps": rec["metrics"]["num_maps"] if done else math.nan,
-                "validation curve at the end": curve_trend(history_frame(rec)) if done else "—",
+                "validation curve at the end": curve_trend(history_frame(rec), cross_entropy=cfg.loss == "ce_action")
+                if done else "—",
                 "run": rec["name"] if rec else cfg.run_name,
             })
     return pd.DataFrame(rows)
@@ -180,11 +181,15 @@ def mark_unconverged(table: pd.DataFrame, budget: pd.DataFrame, profile: str = "
 
 
 def store_config(name: str, store=None):
-    """The config stored with run ``name`` (None for "" or a run not in the store)."""
+    """The config stored with run ``name``; for a run not in the store, its task and size read off the name."""
+    import re
     if not name:
         return None
     rec = (store or RunStore()).record_by_name(name)
-    return rec["config"] if rec else None
+    if rec:
+        return rec["config"]
+    hit = re.match(r"^[a-z_]+-(nav|manip)(\d+)-", name)
+    return dict(task=hit.group(1), map_size=int(hit.group(2))) if hit else None
 
 
 def history_frame(rec: dict) -> pd.DataFrame:

@@ -123,3 +123,13 @@ def test_budget_table_reports_each_cell_and_marks_unconverged(tmp_data):
     shown = mark_unconverged(table, budget, "smoke")
     cell = shown.loc["SPT (ours, smoke)", "Nav M=15"]
     assert cell.endswith("†") == row["validation curve at the end"].startswith("still rising")
+
+
+def test_curve_trend_names_a_stuck_run():
+    import pandas as pd
+    from spt.analysis import curve_trend
+    stuck = pd.DataFrame(dict(val_loss=[1.3863, 1.3862], val_action_accuracy=[50.7, 50.7]))
+    assert curve_trend(stuck, cross_entropy=True).startswith("never left")
+    assert curve_trend(stuck).startswith("flat")
+    assert curve_trend(pd.DataFrame(dict(val_loss=[9.0, 8.0], val_action_accuracy=[50.0, 52.0]))).startswith("still rising")
+    assert curve_trend(pd.DataFrame(dict(val_loss=[9.0], val_action_accuracy=[50.0]))) == "too few evaluations"

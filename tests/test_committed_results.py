@@ -1,0 +1,28 @@
+"""The committed run store holds every Table 1 cell of the cpu profile, trained with the config the code gives it.
+
+If this fails after a change to the cpu profile's sizing, re-train the changed cells (`make table1`)
+and commit their runs: the book must not render results of a config the code no longer produces.
+"""
+import json
+
+import pytest
+
+from spt.config import TrainConfig, make_config
+from spt.paper import SETTINGS
+from spt.runs import ROOT
+
+CELLS = [(m, t, M) for m in ("spt", "vin", "gppn") for t, M in SETTINGS]
+
+
+@pytest.mark.parametrize("model,task,size", CELLS)
+def test_table1_cell_is_committed_and_matches_its_config(model, task, size):
+    cfg = make_config(task, size, "cpu", model)
+    path = ROOT / "data" / "runs" / cfg.run_name / "run.json"
+    assert path.is_file(), f"{cfg.run_name} is not in the committed run store"
+    rec = json.loads(path.read_text())
+    assert rec["status"] == "complete"
+    assert TrainConfig(**rec["config"]) == cfg
+    assert set(rec["data"]) == {"train", "val", "test"} and all(len(h) == 64 for h in rec["data"].values())
+    assert rec["metrics"]["num_maps"] == rec["data_sizes"]["test"]
+    if cfg.init_from:  # a fine-tuned cell's parent is committed with its weights
+        assert (ROOT / "data" / "runs" / cfg.init_from / "best.pt").is_file()
