@@ -72,8 +72,8 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
         return "Claim 1 cannot be judged yet: no setting has all three planners trained."
     gaps = {c: min(ours["SPT"][c] - ours[m][c] for m in ours if m != "SPT") for c in done}
     wins = [c for c, g in gaps.items() if g > 0]
-    verdict = ("holds here" if len(wins) == len(done) == 5 else
-               "does not hold here" if not wins else "holds here only in part")
+    verdict = ("holds here" if len(wins) == len(done) == 5 else "does not hold here" if not wins else
+               "holds here in most settings" if 2 * len(wins) > len(done) else "does not hold here in most settings")
     from .paper import TABLE1
     paper = {lab: TABLE1["SPT (paper)"][i] - max(TABLE1["VIN (paper)"][i], TABLE1["GPPN (paper)"][i])
              for i, lab in enumerate(SETTING_LABELS[s] for s in SETTINGS)}

@@ -98,7 +98,7 @@ def test_claim1_verdict_reads_the_numbers():
     win = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
     assert "5 of 5" in win and "**holds here**" in win and "+4.00" in win
     part = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 4 + [99.5]), "cpu")
-    assert "4 of 5" in part and "only in part" in part and "Manip M=36 against it" in part
+    assert "4 of 5" in part and "in most settings" in part and "Manip M=36 against it" in part
     lose = claim1_verdict(_table([90.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
     assert "0 of 5" in lose and "does not hold" in lose
     missing = claim1_verdict(_table(["not run"] * 5, [80.0] * 5, [95.0] * 5), "cpu")
