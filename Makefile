@@ -49,7 +49,7 @@ bench: $(STAMP)
 	$(PY) -m spt bench planners
 
 # Table 1: three planners x five settings. Order matters at the cpu profile: a fine-tuned cell
-# (nav M=50, manip M=36, SPT and GPPN nav M=30) starts from the run one size down. About four hours on 2 cores.
+# (nav M=50, manip M=36, SPT and GPPN nav M=30, SPT manip M=18) starts from an earlier run. About four hours on 2 cores.
 MODELS := spt vin gppn
 table1: $(STAMP)
 	for m in $(MODELS); do for s in $(SETTINGS); do \

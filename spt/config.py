@@ -209,7 +209,9 @@ PROFILE_PER_SETTING: dict = {
     # store): no better than the M=15 model applied unchanged, so M=30 is fine-tuned from M=15 too.
     ("cpu", "spt", "nav", 30): dict(train_maps=6_000, epochs=1, val_maps=200, init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=1_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    ("cpu", "spt", "manip", 18): dict(train_maps=25_000, epochs=1, val_maps=500),
+    # manip M=18 from scratch (25k maps, 15 min) never left predicting about the mean distance (53.3 %, run
+    # spt-manip18-cpu-e63b7325cf65, kept in the store); fine-tuned from the nav M=15 run it learns.
+    ("cpu", "spt", "manip", 18): dict(train_maps=25_000, epochs=1, val_maps=500, init_from=("nav", 15)),
     ("cpu", "spt", "manip", 36): dict(train_maps=3_000, epochs=1, val_maps=100, batch_size=8,
                                       init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)

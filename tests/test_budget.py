@@ -25,7 +25,7 @@ def test_every_table1_cell_has_a_cpu_config_and_its_parent_is_a_table1_cell():
         cfg = make_config(task, M, profile, model)
         assert effective_train_maps(cfg) <= cfg.num_train
         if cfg.init_from:
-            assert cfg.init_from in names and cfg.init_from.startswith(f"{model}-{task}")
+            assert cfg.init_from in names and cfg.init_from.startswith(f"{model}-")
             assert cfg.init_from != cfg.run_name
     # the paper profile keeps the seed's full settings: no caps, no fine-tuning, the authors' widths
     for t, M in SETTINGS:
