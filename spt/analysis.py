@@ -8,6 +8,7 @@ import pandas as pd
 from .datasets import generate
 from .metrics import hard_cells
 from .paper import SETTING_LABELS, SETTINGS
+from .tables import is_number
 
 
 def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.DataFrame:
@@ -67,7 +68,7 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
     ours = _our_rows(table, profile)
     if "SPT" not in ours or not any(k in ours for k in ("VIN", "GPPN")):
         return "Claim 1 cannot be judged yet: our VIN and GPPN runs are missing."
-    done = [c for c in table.columns if c != "Overall" and all(_is_number(ours[m][c]) for m in ours)]
+    done = [c for c in table.columns if c != "Overall" and all(is_number(ours[m][c]) for m in ours)]
     if not done:
         return "Claim 1 cannot be judged yet: no setting has all three planners trained."
     gaps = {c: min(ours["SPT"][c] - ours[m][c] for m in ours if m != "SPT") for c in done}
@@ -82,7 +83,7 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
     if hard is not None:
         h = _our_rows(hard, profile)
         hgaps = {c: min(h["SPT"][c] - h[m][c] for m in h if m != "SPT") for c in done
-                 if all(_is_number(h[m][c]) for m in h)}
+                 if all(is_number(h[m][c]) for m in h)}
         if hgaps:
             out.append(f"On the hard cells it beats both in {sum(g > 0 for g in hgaps.values())} of {len(hgaps)} "
                        f"(margin {_span(hgaps)} points).")
@@ -103,13 +104,13 @@ def _our_rows(table, profile):
             if f"{m} (ours, {profile})" in table.index}
 
 
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 def _span(gaps: dict) -> str:
     lo, hi = min(gaps.values()), max(gaps.values())
     return f"{lo:+.2f}" if abs(hi - lo) < 0.005 else f"{lo:+.2f} to {hi:+.2f}"
+
+
+def _last_gain(history: pd.DataFrame, metric: str) -> float:
+    return float(history[metric].iloc[-1] - history[metric].iloc[-2])
 
 
 def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05,
@@ -119,7 +120,7 @@ def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol:
         return "too few evaluations"
     if cross_entropy and history["val_loss"].min() > math.log(4) - 0.005 and history["val_loss"].max() < 1.5:
         return "never left the uniform policy (val loss ln 4 throughout)"  # cross-entropy over 4 actions
-    gain = float(history[metric].iloc[-1] - history[metric].iloc[-2])
+    gain = _last_gain(history, metric)
     return f"still rising (+{gain:.2f})" if gain > tol else f"flat ({gain:+.2f})"
 
 
@@ -127,7 +128,7 @@ def curve_status(history: pd.DataFrame, metric: str = "val_action_accuracy", tol
     """Whether a learning curve was still rising at its last evaluation (by more than ``tol`` points)."""
     if history is None or len(history) < 2:
         return "has too few evaluations to tell whether it was still improving"
-    gain = float(history[metric].iloc[-1] - history[metric].iloc[-2])
+    gain = _last_gain(history, metric)
     if gain > tol:
         return f"was still rising at the end (+{gain:.2f} points over the last evaluation interval)"
     return f"had flattened by the end ({gain:+.2f} points over the last evaluation interval)"

@@ -95,21 +95,26 @@ def matmul_gflops(n: int = 1024, reps: int = 10) -> float:
     return reps * 2 * n ** 3 / (time.perf_counter() - t) / 1e9
 
 
-def train_throughput(model, M: int, batch: int, steps: int) -> float:
-    """Training samples/second (forward, MSE, backward, SGD step) on random inputs."""
+def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2) -> float:
+    """Training samples/second (forward, MSE against random targets, backward, SGD step) on random inputs.
+
+    Works for either output (distances or four action scores): the targets take the output's shape."""
     torch.manual_seed(0)
     opt = torch.optim.SGD(model.parameters(), lr=1e-3)
     x = (torch.rand(batch, 2, M, M) > 0.8).float()
-    y = torch.rand(batch, M, M) * M
+    y = None
     model.train()
     times = []
-    for i in range(steps + 2):
+    for i in range(steps + warmup):
         t = time.perf_counter()
-        loss = ((model(x) - y) ** 2).mean()
+        out = model(x)
+        if y is None:
+            y = torch.rand(out.shape) * M
+        loss = ((out - y) ** 2).mean()
         opt.zero_grad()
         loss.backward()
         opt.step()
-        if i >= 2:  # warm-up steps excluded
+        if i >= warmup:  # warm-up steps excluded
             times.append(time.perf_counter() - t)
     return batch / float(np.median(times))
 
@@ -161,29 +166,11 @@ def bench_planners(quick: bool = False) -> list[dict]:
             cost = (M / 15) ** 2 * (2 * M / 30 if name != "spt" else M / 15)  # rough relative cost
             batch = max(2, min(32, int(32 / cost)))
             steps = 1 if quick else 2
-            train = train_throughput_actions(model, M, batch, steps)
+            train = train_throughput(model, M, batch, steps, warmup=1)
             infer = inference_throughput(model, M, batch, steps)
             rows.append(dict(task=task, map_size=M, model=name, variant=extra, batch=batch,
                              train_maps_per_s=train, infer_maps_per_s=infer))
     return rows
-
-
-def train_throughput_actions(model, M: int, batch: int, steps: int) -> float:
-    """Like train_throughput, for models with either output (distances or four action scores)."""
-    torch.manual_seed(0)
-    opt = torch.optim.SGD(model.parameters(), lr=1e-3)
-    x = (torch.rand(batch, 2, M, M) > 0.8).float()
-    model.train()
-    times = []
-    for i in range(steps + 1):
-        t = time.perf_counter()
-        loss = model(x).float().pow(2).mean()
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        if i >= 1:
-            times.append(time.perf_counter() - t)
-    return batch / float(np.median(times))
 
 
 def run(what: str, quick: bool = False):

@@ -81,8 +81,13 @@ def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, sto
     return df.fillna("—"), missing
 
 
+def is_number(v) -> bool:
+    """A filled Table 1 cell (not "not run", "running", "diverged" or a dash)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
 def _overall(cells):
-    nums = [c for c in cells if isinstance(c, (int, float)) and not isinstance(c, bool)]
+    nums = [c for c in cells if is_number(c)]
     return round(sum(nums) / len(nums), 2) if len(nums) == len(cells) else "—"
 
 
@@ -158,8 +163,8 @@ def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
         default = make_config(c["task"], c["map_size"], profile, c["model"], c["seed"])
         if r["name"] == default.run_name:
             continue
-        cfg = TrainConfig(**c)
-        diff = {k: v for k, v in cfg.to_dict().items() if default.to_dict()[k] != v}
+        wanted = default.to_dict()
+        diff = {k: v for k, v in TrainConfig(**c).to_dict().items() if wanted[k] != v}
         m = r.get("metrics") or {}
         rows.append({"run": r["name"], "setting": SETTING_LABELS.get((c["task"], c["map_size"]), ""),
                      "differs from the Table 1 cell in": ", ".join(f"{k}={v}" for k, v in sorted(diff.items())),

@@ -14,6 +14,7 @@ from tqdm.auto import tqdm
 
 from .config import TrainConfig
 from .datasets import load_or_make_splits
+from .errors import SPTError
 from .inference import default_device, model_inputs, predict
 from .metrics import evaluate, optimal_actions
 from .models import build_model, model_kwargs
@@ -86,16 +87,15 @@ def _wandb(cfg, mode):
 
 def init_weights(model, store: RunStore, name: str) -> None:
     """Load another run's best weights into ``model`` (fixed positional encodings are rebuilt for its size)."""
-    from .errors import SPTError
     path = store.root / name / "best.pt"
     if not path.is_file():
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; train that run first")
     ckpt = torch.load(path, map_location="cpu", weights_only=False)
     if ckpt.get("model_name") != type(model).__name__.lower():
         raise SPTError(f"init_from run {name} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
-    state, own = ckpt["state_dict"], model.state_dict()
+    state, own, learned = ckpt["state_dict"], model.state_dict(), dict(model.named_parameters())
     fixed = {k for k, v in state.items() if k.endswith("pos_encoder.pe") and k in own and own[k].shape != v.shape
-             and k not in dict(model.named_parameters())}
+             and k not in learned}
     state = {k: v for k, v in state.items() if k not in fixed}
     try:
         missing, unexpected = model.load_state_dict(state, strict=False)
@@ -134,9 +134,9 @@ def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) ->
     set_seed(cfg.seed)
     splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)
     train_set, val_set, test_set = splits["train"], splits["val"], splits["test"]
-    if cfg.train_maps and cfg.train_maps < len(train_set):
+    if cfg.train_maps:
         train_set = train_set.subset(slice(0, cfg.train_maps))
-    if cfg.val_maps and cfg.val_maps < len(val_set):
+    if cfg.val_maps:
         val_set = val_set.subset(slice(0, cfg.val_maps))
     model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).to(device)
     if cfg.init_from:
