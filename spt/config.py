@@ -206,7 +206,7 @@ PROFILE_PER_SETTING: dict = {
     # SPT, fast recipe (~105 maps/s at M=15, ~15 at M=30, ~2.3 at M=50, ~70 at M=18, ~8 at M=36)
     ("cpu", "spt", "nav", 15): dict(epochs=4),
     # nav M=30 from scratch (10k maps, 28 min) reached 55.9 % (run spt-nav30-cpu-95bd7a136c28, kept in the
-    # store): no better than the M=15 model applied unchanged, so M=30 is fine-tuned from M=15 too.
+    # store), so M=30 is fine-tuned from M=15 instead (6k maps, 17 min: 83.7 %).
     ("cpu", "spt", "nav", 30): dict(train_maps=6_000, epochs=1, val_maps=200, init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=1_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
     # manip M=18 from scratch (25k maps, 15 min) never left predicting about the mean distance (53.3 %, run
