@@ -34,26 +34,17 @@ book-html: $(STAMP)
 book: execute book-html
 
 # The evaluation store behind the sanity rows and the re-scored reproduction checkpoints.
-SETTINGS := nav:15 nav:30 nav:50 manip:18 manip:36
-PEER := ../shared/peer
 scores: $(STAMP)
-	for s in $(SETTINGS); do for m in oracle euclidean manhattan; do \
-	  $(PY) -m spt score --model $$m --task $${s%%:*} --map-size $${s##*:} --profile $(PROFILE) || exit 1; done; done
-	for c in nav:15:dspt15 nav:30:dspt30 manip:18:dspt18; do t=$${c%%:*}; r=$${c#*:}; \
-	  if [ -f $(PEER)/$${r#*:}.ckpt ]; then $(PY) -m spt score --model repro:$(PEER)/$${r#*:}.ckpt --task $$t --map-size $${r%%:*} --profile $(PROFILE) || exit 1; \
-	  else echo "skipping $${r#*:}: $(PEER)/$${r#*:}.ckpt not present"; fi; done
+	$(PY) -m spt scores --profile $(PROFILE)
 
 bench: $(STAMP)
 	$(PY) -m spt bench data
 	$(PY) -m spt bench train
 	$(PY) -m spt bench planners
 
-# Table 1: three planners x five settings. Order matters at the cpu profile: a fine-tuned cell
-# (nav M=50, manip M=36, SPT and GPPN nav M=30, SPT manip M=18) starts from an earlier run. About four hours on 2 cores.
-MODELS := spt vin gppn
+# Table 1: three planners x five settings, parents before the runs fine-tuned from them.
 table1: $(STAMP)
-	for m in $(MODELS); do for s in $(SETTINGS); do \
-	  $(PY) -m spt train --model $$m --task $${s%%:*} --map-size $${s##*:} --profile $(PROFILE) --quiet || exit 1; done; done
+	$(PY) -m spt table1 --profile $(PROFILE) --quiet
 
 clean-book:
 	rm -rf _build book/_executed

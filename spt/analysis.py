@@ -1,14 +1,13 @@
 """Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
 from __future__ import annotations
 
-import math
 
 import pandas as pd
 
 from .datasets import generate
 from .metrics import hard_cells
 from .paper import SETTING_LABELS, SETTINGS
-from .tables import is_number
+from .curves import Trend, curve_trend, is_number, trend_of
 
 
 def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.DataFrame:
@@ -90,8 +89,8 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
     out.append(f"Claim 1 **{verdict}**" + (f" ({', '.join(c for c in done if c not in wins)} against it)."
                                            if 0 < len(wins) < len(done) else "."))
     if budget is not None and len(budget):
-        curve = budget["validation curve at the end"].astype(str)
-        rising, stuck = curve.str.startswith("still rising").sum(), curve.str.startswith("never left").sum()
+        trends = [trend_of(v) for v in budget["validation curve at the end"]]
+        rising, stuck = trends.count(Trend.RISING), trends.count(Trend.STUCK)
         out.append(f"{rising} of the {len(budget)} runs were still improving when their CPU budget ended"
                    + (f", {stuck} never left the uniform policy" if stuck else "")
                    + ", and every run saw a small fraction of the paper's training budget, so this compares "
@@ -109,26 +108,19 @@ def _span(gaps: dict) -> str:
     return f"{lo:+.2f}" if abs(hi - lo) < 0.005 else f"{lo:+.2f} to {hi:+.2f}"
 
 
-def _last_gain(history: pd.DataFrame, metric: str) -> float:
-    return float(history[metric].iloc[-1] - history[metric].iloc[-2])
-
-
-def curve_trend(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05,
-                cross_entropy: bool = False) -> str:
-    """"still rising" / "flat" / "too few evaluations": the last evaluation interval's change in ``metric``."""
-    if history is None or len(history) < 2:
-        return "too few evaluations"
-    if cross_entropy and history["val_loss"].min() > math.log(4) - 0.005 and history["val_loss"].max() < 1.5:
-        return "never left the uniform policy (val loss ln 4 throughout)"  # cross-entropy over 4 actions
-    gain = _last_gain(history, metric)
-    return f"still rising (+{gain:.2f})" if gain > tol else f"flat ({gain:+.2f})"
-
-
-def curve_status(history: pd.DataFrame, metric: str = "val_action_accuracy", tol: float = 0.05) -> str:
-    """Whether a learning curve was still rising at its last evaluation (by more than ``tol`` points)."""
+def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_hard_action_accuracy"),
+                 tol: float = 0.05) -> str:
+    """In words: were the learning curves (action and hard-cell accuracy) still moving at the last evaluation?"""
     if history is None or len(history) < 2:
         return "has too few evaluations to tell whether it was still improving"
-    gain = _last_gain(history, metric)
-    if gain > tol:
-        return f"was still rising at the end (+{gain:.2f} points over the last evaluation interval)"
-    return f"had flattened by the end ({gain:+.2f} points over the last evaluation interval)"
+    names = {"val_action_accuracy": "action accuracy", "val_hard_action_accuracy": "hard-cell accuracy",
+             "val_pct_opt": "%Opt"}
+    parts = [f"{names.get(m, m)} {history[m].iloc[-2]:.2f} → {history[m].iloc[-1]:.2f}" for m in metrics if m in history]
+    trends = [curve_trend(history, m, tol).trend for m in metrics if m in history]
+    if Trend.RISING in trends:
+        head = "was still rising at the end"
+    elif Trend.FALLING in trends:
+        head = "was falling at the end"
+    else:
+        head = "had flattened by the end"
+    return f"{head} ({', '.join(parts)} over the last evaluation interval)"

@@ -9,9 +9,9 @@ import numpy as np
 import torch
 
 from .datasets import generate
-from .maps import arm_obstacles, arm_joints, navigation_maps
+from .maps import arm_obstacles, arm_joints
 
-SETTINGS = [("nav", 15), ("nav", 30), ("nav", 50), ("manip", 18), ("manip", 36)]
+from .paper import SETTINGS  # noqa: E402  (the five settings, written once)
 
 
 def plain_python_map(task: str, M: int, rng) -> tuple:
@@ -223,8 +223,10 @@ def save_bench(what: str, out) -> None:
 
 def load_bench(what: str):
     """The stored benchmark (flattened for display), or None."""
-    from .runs import data_dir, read_json
+    from .runs import ROOT, data_dir, read_json
     path = data_dir() / "bench" / f"{what}.json"
+    if not path.is_file():  # the committed measurement, when $SPT_DATA points elsewhere
+        path = ROOT / "data" / "bench" / f"{what}.json"
     if not path.is_file():
         return None
     rec = read_json(path)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 from .errors import SPTError
@@ -33,12 +34,23 @@ def _clean(obj):
 
 
 def cmd_generate(a):
-    from .datasets import generate, save
-    if a.map_size < 5:
-        raise SPTError(f"--map-size must be >= 5, got {a.map_size}")
+    from .datasets import check_map_size, check_writable, generate, save
+    check_map_size(a.map_size)
+    if a.num < 1:
+        raise SPTError(f"--num must be >= 1, got {a.num}")
+    check_writable(a.out)  # before the work, not after it
+    warn_dataset_size(a.num, a.map_size)
     data = generate(a.task, a.map_size, a.num, a.seed, a.max_obstacles, progress=not a.quiet)
     save(data, a.out)
     print(f"wrote {len(data)} {a.task} maps of {a.map_size}x{a.map_size} to {a.out} (sha256 {data.sha256[:12]})")
+
+
+def warn_dataset_size(num: int, map_size: int) -> None:
+    """Say what a large dataset will cost before making it (3 bytes a cell while generating)."""
+    gb = 3 * num * map_size * map_size / 1e9
+    if gb > 1:
+        print(f"spt: warning: {num} maps of {map_size}x{map_size} need about {gb:.1f} GB of memory and disk",
+              file=sys.stderr)
 
 
 def cmd_evaluate(a):
@@ -63,15 +75,38 @@ def cmd_score(a):
 
 def cmd_train(a):
     from .config import make_config
-    from .train import train
+    from .runs import RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
-    rec = train(cfg, force=a.force, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
+    stored = RunStore().record(cfg)
+    if stored and stored["status"] in (Status.COMPLETE, Status.DIVERGED) and not a.force:
+        print(f"{cfg.run_name} is stored ({stored['status']}); showing it. Retrain with --force.", file=sys.stderr)
+    else:
+        warn_training_cost(cfg)
+    rec = _start_training(cfg, a)
     if a.json:
         print(json.dumps(_clean({k: rec.get(k) for k in ("name", "status", "metrics", "train_seconds")})))
     else:
         m = rec.get("metrics") or {}
         print(f"{rec['name']}: {rec['status']}" + (f", action_accuracy {m['action_accuracy']:.2f}, "
               f"hard {m['hard_action_accuracy']:.2f}, %opt {m['pct_opt']:.2f}" if m else ""))
+    if rec["status"] == Status.DIVERGED:
+        raise SPTError(f"run {rec['name']} diverged: {rec.get('divergence') or 'at step ' + str(rec.get('diverged_at_step'))}"
+                       f"; lower lr or raise grad_clip (--set lr=...), then retrain with --force")
+
+
+def _start_training(cfg, a) -> dict:
+    from .train import train
+    return train(cfg, force=a.force, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
+
+
+def warn_training_cost(cfg) -> None:
+    """Warn before a run that the stored planner benchmark says will take hours on this machine."""
+    from .plan import estimate_training_hours
+    hours = estimate_training_hours(cfg)
+    if hours is not None and hours > 2:
+        print(f"spt: warning: {cfg.run_name} will take about {hours:.0f} hours here "
+              f"({cfg.profile} profile; estimate from the stored planner benchmark). Ctrl-C stops it; "
+              f"the same command resumes it.", file=sys.stderr)
 
 
 def cmd_runs(a):
@@ -83,10 +118,14 @@ def cmd_runs(a):
         return
     if not runs:
         print("no runs yet")
+        return
+    print(f"{'status':>11}  {'action':>6}  {'hard':>6}  {'minutes':>7}  name")
     for r in runs:
         m = r.get("metrics") or {}
         acc = f"{m['action_accuracy']:.2f}" if m.get("action_accuracy") is not None else "-"
-        print(f"{r['status']:>9}  {acc:>6}  {r['name']}")
+        hard = f"{m['hard_action_accuracy']:.2f}" if m.get("hard_action_accuracy") is not None else "-"
+        mins = f"{r['train_seconds'] / 60:.1f}" if r.get("train_seconds") is not None else "-"
+        print(f"{r['status']:>11}  {acc:>6}  {hard:>6}  {mins:>7}  {r['name']}")
 
 
 def cmd_bench(a):
@@ -97,18 +136,61 @@ def cmd_bench(a):
     print(json.dumps(_clean(out), indent=1) if a.json else bench.format_report(a.what, out))
 
 
+def cmd_table1(a):
+    """Train (or resume, or skip when stored) every Table 1 run of a profile, parents first."""
+    from .plan import table1_configs
+    from .runs import RunStore, Status
+    from .train import train
+    configs = table1_configs(a.profile, models=a.models, seed=a.seed)
+    store = RunStore()
+    for i, cfg in enumerate(configs, 1):
+        rec = store.record(cfg)
+        if rec and rec["status"] == Status.COMPLETE:
+            print(f"[{i}/{len(configs)}] {cfg.run_name}: stored", flush=True)
+            continue
+        if a.dry_run:
+            print(f"[{i}/{len(configs)}] {cfg.run_name}: to train", flush=True)
+            continue
+        print(f"[{i}/{len(configs)}] {cfg.run_name}: training", flush=True)
+        rec = train(cfg, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
+        if rec["status"] != Status.COMPLETE:
+            raise SPTError(f"{cfg.run_name} {rec['status']}: {rec.get('divergence', '')}; later runs may start from it, "
+                           f"so stopping here")
+
+
+def cmd_scores(a):
+    """Fill the evaluation store: the reference predictors on every setting, and the reproduction's checkpoints."""
+    from .evaluation import PEER_CHECKPOINTS, peer_checkpoint, score
+    from .paper import SETTINGS
+    from .predictors import REFERENCE
+    for task, size in SETTINGS:
+        for spec in REFERENCE:
+            m = score(spec, task, size, a.profile, force=a.force)["metrics"]
+            print(f"{spec:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
+    for (task, size), name in PEER_CHECKPOINTS.items():
+        ckpt = peer_checkpoint(task, size)
+        if ckpt is None:
+            print(f"skipping {name}: not present in ../shared/peer/ (the committed scores stay)")
+            continue
+        m = score(f"repro:{ckpt}", task, size, a.profile, force=a.force)["metrics"]
+        print(f"{name:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
+
+
 def cmd_sweep(a):
     from .sweep import run_sweep
     print(f"wrote {run_sweep(a.file, progress=not a.quiet)}")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .config import PROFILES
+    from .datasets import TASKS
+    from .plan import TABLE1_MODELS
     p = argparse.ArgumentParser(prog="spt", description="Differentiable spatial planning: data, models, runs.")
     sub = p.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="generate maps with goals and shortest-path labels")
-    g.add_argument("--task", choices=["nav", "manip"], required=True)
-    g.add_argument("--map-size", type=int, required=True, help="M (>= 5)")
+    g.add_argument("--task", choices=TASKS, required=True)
+    g.add_argument("--map-size", type=int, required=True, help="M (5 to 128)")
     g.add_argument("--num", type=_positive(int), required=True, help="number of maps")
     g.add_argument("--seed", type=_positive(int), default=0)
     g.add_argument("--max-obstacles", type=_positive(int), default=5, help="K: each map has 0..K obstacles")
@@ -125,17 +207,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("score", help="score a predictor on a profile's test split and store the result (data/evals/)")
     s.add_argument("--model", required=True, help="oracle | euclidean | manhattan | repro:CKPT | run:NAME")
-    s.add_argument("--task", choices=["nav", "manip"], required=True)
+    s.add_argument("--task", choices=TASKS, required=True)
     s.add_argument("--map-size", type=int, required=True)
-    s.add_argument("--profile", choices=["smoke", "cpu", "paper"], default="cpu")
+    s.add_argument("--profile", choices=PROFILES, default="cpu")
     s.add_argument("--force", action="store_true", help="recompute even if stored")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_score)
 
     t = sub.add_parser("train", help="train a planner (resumes; returns the stored run when complete)")
-    t.add_argument("--task", choices=["nav", "manip"], default="nav")
+    t.add_argument("--task", choices=TASKS, default="nav")
     t.add_argument("--map-size", type=int, default=15)
-    t.add_argument("--profile", choices=["smoke", "cpu", "paper"], default="cpu")
+    t.add_argument("--profile", choices=PROFILES, default="cpu")
     t.add_argument("--model", default="spt")
     t.add_argument("--seed", type=_positive(int), default=0)
     t.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config field (repeatable)")
@@ -155,6 +237,22 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--save", action="store_true", help="store the result under data/bench/ for the book")
     b.set_defaults(func=cmd_bench)
+    t1 = sub.add_parser("table1", help="train the Table 1 runs of a profile (parents before fine-tunes)",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    t1.add_argument("--profile", choices=PROFILES, default="cpu")
+    t1.add_argument("--models", nargs="+", choices=TABLE1_MODELS, default=list(TABLE1_MODELS))
+    t1.add_argument("--seed", type=_positive(int), default=0)
+    t1.add_argument("--dry-run", action="store_true", help="list what would be trained")
+    t1.add_argument("--no-wandb", action="store_true")
+    t1.add_argument("--quiet", action="store_true")
+    t1.set_defaults(func=cmd_table1)
+
+    sc = sub.add_parser("scores", help="fill the evaluation store (reference predictors, reproduction checkpoints)",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sc.add_argument("--profile", choices=PROFILES, default="cpu")
+    sc.add_argument("--force", action="store_true", help="recompute stored scores")
+    sc.set_defaults(func=cmd_scores)
+
     w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
     w.add_argument("file")
     w.add_argument("--quiet", action="store_true")
@@ -166,8 +264,16 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
+        sys.stdout.flush()
     except SPTError as e:
         print(f"spt: error: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # `spt runs | head -1`: the reader left; not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except OSError as e:  # a file system refusal that reached us unnamed: one line, not a traceback
+        where = f": {e.filename}" if getattr(e, "filename", None) else ""
+        print(f"spt: error: {e.strerror or e}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("spt: interrupted (a resumable state was saved at the last checkpoint)", file=sys.stderr)

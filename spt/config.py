@@ -4,10 +4,15 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 from dataclasses import dataclass, fields
 
-from .datasets import DataConfig, check_task
+from .datasets import DataConfig, check_map_size, check_task
 from .errors import SPTError
+from .models.spt import NORMS, OUTPUT_SCALES, POS_ENCODINGS
+
+MODELS = ("spt", "vin", "gppn", "repro_spt")
+AUGMENTS = ("none", "d8")
 
 PROFILES = ("smoke", "cpu", "paper")
 RECIPES = ("paper", "fast", "native")
@@ -35,6 +40,8 @@ class TrainConfig:
     attn_dropout: float = 0.0   # dropout on attention weights; > 0 forces the slow unfused path on CPU
     encoder_depth: int = 2
     pos_encoding: str = "repro_1d"
+    norm: str = "post"          # post: the paper's post-norm layers; pre: pre-norm (LayerNorm before each block)
+    output_scale: str = "steps" # steps: the model outputs steps; map_size: it outputs steps / M (targets scaled by M)
     hidden: int = 150           # VIN/GPPN hidden channels
     iterations: int = 0         # VIN/GPPN K; 0 = the authors' choice for the map size
     kernel: int = 0             # VIN/GPPN F; 0 = the authors' choice for the map size
@@ -51,6 +58,8 @@ class TrainConfig:
     epochs: int = 40
     grad_clip: float = 1.0
     loss: str = "mse_all"       # mse_all: every cell, -1 targets off the free space (the paper's); mse_free: reachable cells only; ce_action: baselines
+    hard_weight: float = 0.0    # extra loss weight on hard cells (the obstacle-blind heuristic's wrong cells); 0 = off
+    augment: str = "none"       # none | d8: each map drawn under one of the square's 8 symmetries (and a random shift on a torus)
     evals_per_epoch: int = 1
     # budget levers (0 / "" = off): train on the first N training maps, validate on the first N
     # validation maps, start from another stored run's best checkpoint (fine-tuning)
@@ -67,8 +76,7 @@ class TrainConfig:
             raise SPTError(f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}")
         if self.recipe not in RECIPES:
             raise SPTError(f"unknown recipe {self.recipe!r}; choose one of {', '.join(RECIPES)}")
-        if self.map_size < 5:
-            raise SPTError(f"map size must be >= 5, got {self.map_size}")
+        check_map_size(self.map_size)
         for name in ("num_train", "num_val", "num_test", "batch_size", "epochs", "evals_per_epoch",
                      "train_maps", "val_maps"):
             if getattr(self, name) < (0 if name.startswith("num") or name.endswith("_maps") else 1):
@@ -79,6 +87,29 @@ class TrainConfig:
             raise SPTError(f"unknown lr_schedule {self.lr_schedule!r}")
         if self.loss not in ("mse_all", "mse_free", "ce_action"):
             raise SPTError(f"unknown loss {self.loss!r}")
+        _choice("pos_encoding", self.pos_encoding, POS_ENCODINGS)
+        _choice("norm", self.norm, NORMS)
+        _choice("output_scale", self.output_scale, OUTPUT_SCALES)
+        _choice("augment", self.augment, AUGMENTS)
+        _choice("model", self.model, MODELS)
+        for name in ("num_test", "num_val", "d_model", "heads", "layers", "ff", "encoder_depth", "hidden",
+                     "q_channels"):
+            if getattr(self, name) < 1:
+                raise SPTError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.d_model % self.heads:
+            raise SPTError(f"d_model {self.d_model} is not divisible by heads {self.heads}")
+        if self.pos_encoding in ("sincos_2d", "goal_2d") and self.d_model % 4:
+            raise SPTError(f"pos_encoding {self.pos_encoding} needs d_model divisible by 4, got {self.d_model}")
+        if not self.lr > 0 or not math.isfinite(self.lr):
+            raise SPTError(f"lr must be a positive number, got {self.lr}")
+        for name in ("dropout", "attn_dropout"):
+            if not 0.0 <= getattr(self, name) < 1.0:
+                raise SPTError(f"{name} must be in [0, 1), got {getattr(self, name)}")
+        for name in ("weight_decay", "grad_clip", "hard_weight", "warmup_steps", "iterations", "kernel"):
+            if getattr(self, name) < 0:
+                raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if self.hard_weight and self.loss != "mse_free":
+            raise SPTError("hard_weight needs loss=mse_free")
 
     @property
     def data(self) -> DataConfig:
@@ -102,7 +133,8 @@ class TrainConfig:
 # Fields added to TrainConfig after runs were stored, with the value every earlier run implicitly had.
 # At that value they are left out of the hash, so stored runs keep their names. Add new fields here;
 # never change an existing default (tests pin the hash of the default configuration).
-HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": ""}
+HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": "", "norm": "post",
+                        "output_scale": "steps", "hard_weight": 0.0, "augment": "none"}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -122,6 +154,11 @@ PROFILE_DEFAULTS = {
     "cpu": dict(recipe="fast", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
+
+
+def _choice(name: str, value, choices) -> None:
+    if value not in choices:
+        raise SPTError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
 
 
 def coerce(name: str, text: str):

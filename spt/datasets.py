@@ -5,7 +5,6 @@ import dataclasses
 import hashlib
 import json
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from tqdm.auto import tqdm
 
 from . import __version__
 from .errors import SPTError
+from .fileio import atomic_write
 from .labels import distance_labels
 from .maps import manipulation_maps, navigation_maps, random_goals
 
@@ -37,8 +37,7 @@ class DataConfig:
 
     def __post_init__(self):
         check_task(self.task)
-        if self.map_size < 5:
-            raise SPTError(f"map size must be >= 5, got {self.map_size}")
+        check_map_size(self.map_size)
         for name in ("num_train", "num_val", "num_test", "max_obstacles"):
             if getattr(self, name) < 0:
                 raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
@@ -81,6 +80,15 @@ class PlanningData:
         return g
 
 
+MIN_MAP_SIZE, MAX_MAP_SIZE = 5, 128  # 128: a sequence of 16k cells, past what attention over all cells can hold
+
+
+def check_map_size(map_size) -> None:
+    """The one rule for a map size: an integer from 5 to 128."""
+    if isinstance(map_size, bool) or int(map_size) != map_size or not MIN_MAP_SIZE <= map_size <= MAX_MAP_SIZE:
+        raise SPTError(f"map size must be an integer from {MIN_MAP_SIZE} to {MAX_MAP_SIZE}, got {map_size}")
+
+
 def check_task(task: str) -> None:
     if task not in TASKS:
         raise SPTError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
@@ -98,13 +106,12 @@ def array_hash(obstacles, goals, labels) -> str:
 def generate(task: str, map_size: int, num: int, seed, max_obstacles: int = 5, progress: bool = True) -> PlanningData:
     """Generate ``num`` maps with goals and labels; deterministic in (task, size, num, seed, K)."""
     check_task(task)
-    if int(map_size) != map_size or map_size < 5:
-        raise SPTError(f"map size must be an integer >= 5, got {map_size}")
+    check_map_size(map_size)
     if num < 0 or max_obstacles < 0:
         raise SPTError(f"counts must be non-negative (num={num}, max obstacles={max_obstacles})")
     rng = np.random.default_rng(seed)
     make = navigation_maps if task == "nav" else manipulation_maps
-    wrap = task == "manip"
+    wrap = task_wraps(task)
     M = int(map_size)
     obstacles = np.empty((num, M, M), dtype=np.uint8)
     goals = np.empty(num, dtype=np.int32)
@@ -168,18 +175,22 @@ def make_splits(cfg: DataConfig, progress: bool = True) -> dict[str, PlanningDat
 def save(data: PlanningData, path) -> Path:
     """Write atomically: a temporary file in the same folder, then rename."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, obstacles=data.obstacles, goals=data.goals, labels=data.labels,
-                     manifest=np.array(json.dumps(data.manifest)))
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    check_writable(path)
+    atomic_write(path, lambda f: np.savez_compressed(f, obstacles=data.obstacles, goals=data.goals, labels=data.labels,
+                                                     manifest=np.array(json.dumps(data.manifest))))
     return path
+
+
+def check_writable(path) -> None:
+    """Fail early (before hours of work) when ``path`` cannot be written as a file."""
+    path = Path(path)
+    if path.is_dir():
+        raise SPTError(f"{path} is a directory; give a file name such as {path / 'maps.npz'}")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise SPTError(f"cannot write {path}: {parent} is not a writable folder")
 
 
 def load(path, verify: bool = True) -> PlanningData:
@@ -196,8 +207,11 @@ def load(path, verify: bool = True) -> PlanningData:
     except Exception as e:  # zip/pickle/json errors from a damaged file
         raise SPTError(f"{path}: corrupt dataset file ({type(e).__name__}: {e})") from None
     obs, goals, labels = arrays["obstacles"], arrays["goals"], arrays["labels"]
-    if manifest.get("format") != FORMAT:
-        raise SPTError(f"{path}: unknown dataset format {manifest.get('format')!r}")
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        raise SPTError(f"{path}: unknown dataset format {manifest.get('format') if isinstance(manifest, dict) else None!r}")
+    missing = [k for k in MANIFEST_KEYS if k not in manifest]
+    if missing:
+        raise SPTError(f"{path}: manifest lacks {', '.join(missing)}")
     M, N = manifest["map_size"], manifest["num"]
     expect = dict(obstacles=((N, M, M), np.uint8), goals=((N,), np.int32), labels=((N, M, M), np.int16))
     for name, (shape, dtype) in expect.items():
@@ -206,7 +220,40 @@ def load(path, verify: bool = True) -> PlanningData:
             raise SPTError(f"{path}: {name} has shape {a.shape} {a.dtype}, manifest says {shape} {np.dtype(dtype)}")
     if verify and array_hash(obs, goals, labels) != manifest["sha256"]:
         raise SPTError(f"{path}: arrays do not match the manifest hash (file corrupt or edited)")
+    check_manifest(path, manifest, obs, goals, labels)
     return PlanningData(obs, goals, labels, manifest)
+
+
+MANIFEST_KEYS = ("format", "task", "map_size", "num", "wrap", "sha256")
+
+
+def check_manifest(path, manifest: dict, obs, goals, labels, sample: int = 32) -> None:
+    """The manifest fields that change how maps are read or scored must agree with the arrays.
+
+    The hash covers the arrays only, so ``task`` and ``wrap`` are checked against the task's rule and
+    against the labels themselves: those of the first ``sample`` maps are recomputed.
+    """
+    if manifest["task"] not in TASKS:
+        raise SPTError(f"{path}: manifest task {manifest['task']!r} is not one of {', '.join(TASKS)}")
+    if manifest["wrap"] != task_wraps(manifest["task"]):
+        raise SPTError(f"{path}: manifest says task {manifest['task']} with wrap={manifest['wrap']}, "
+                       f"but {manifest['task']} maps {'wrap' if task_wraps(manifest['task']) else 'do not wrap'}")
+    M = manifest["map_size"]
+    if len(goals) and ((goals < 0) | (goals >= M * M)).any():
+        raise SPTError(f"{path}: a goal index lies outside the {M}x{M} map")
+    n = min(sample, len(goals))
+    if n:
+        if obs[np.arange(n)].reshape(n, -1)[np.arange(n), goals[:n]].any():
+            raise SPTError(f"{path}: a goal lies on an obstacle")
+        if not np.array_equal(distance_labels(obs[:n].astype(bool), goals[:n], wrap=manifest["wrap"]), labels[:n]):
+            raise SPTError(f"{path}: labels are not the shortest-path distances of the maps "
+                           f"(manifest task/wrap edited, or the file was made by other code)")
+
+
+def task_wraps(task: str) -> bool:
+    """Whether the task's maps wrap around (the arm's joint angles do; navigation maps do not)."""
+    check_task(task)
+    return task == "manip"
 
 
 def load_or_make_splits(cfg: DataConfig, root="data/datasets", progress: bool = True) -> dict[str, PlanningData]:

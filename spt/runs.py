@@ -6,53 +6,40 @@ unfinished, ``state.pt`` (everything needed to resume). Every file is written at
 """
 from __future__ import annotations
 
-import json
 import os
+import socket
 import subprocess
-import tempfile
+from enum import Enum
 from pathlib import Path
 
 import torch
 
 from .errors import SPTError
-
-ROOT = Path(__file__).resolve().parent.parent
-STATUSES = ("complete", "running", "diverged")
-
-
-def data_dir() -> Path:
-    """``$SPT_DATA`` if set, else the ``data/`` folder beside the package."""
-    return Path(os.environ.get("SPT_DATA", ROOT / "data"))
+from .fileio import (FILE_MODE, ROOT, atomic_write, data_dir, read_json,  # noqa: F401
+                     remove_stale_temporaries, write_json)
 
 
-def _atomic(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_json(path, obj) -> None:
-    _atomic(Path(path), lambda f: f.write((json.dumps(obj, indent=1, sort_keys=True, default=str) + "\n").encode()))
+class Status(str, Enum):
+    """A run's state in ``run.json``; ``INTERRUPTED`` is shown for a "running" run nobody is training."""
+    COMPLETE = "complete"
+    RUNNING = "running"
+    DIVERGED = "diverged"
+    FAILED = "failed"
+    INTERRUPTED = "interrupted"
 
 
 def save_torch(path, obj) -> None:
-    _atomic(Path(path), lambda f: torch.save(obj, f))
+    atomic_write(path, lambda f: torch.save(obj, f))
 
 
-def read_json(path) -> dict:
+def load_torch(path):
+    """A torch file, or ``SPTError`` naming it when it is missing or damaged."""
     try:
-        return json.loads(Path(path).read_text())
+        return torch.load(path, map_location="cpu", weights_only=False)
     except FileNotFoundError:
         raise SPTError(f"file not found: {path}") from None
-    except json.JSONDecodeError as e:
-        raise SPTError(f"{path}: corrupt JSON ({e})") from None
+    except Exception as e:  # truncated zip, unpickling errors
+        raise SPTError(f"{path}: damaged checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:80]})") from None
 
 
 def code_version() -> dict:
@@ -67,34 +54,77 @@ def code_version() -> dict:
     return dict(spt_version=__version__, git_commit=commit or None, git_dirty=dirty, torch_version=torch.__version__)
 
 
+def _process_start(pid: int):
+    """The start time of process ``pid`` (clock ticks since boot), or None where it cannot be read."""
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 class RunLock:
-    """``folder/lock`` holds the PID of the process training the run; a second trainer is refused."""
+    """``folder/lock`` names the host, PID and process start time of the run's trainer; a second
+    trainer is refused. A lock whose process is gone, or whose PID now belongs to another process
+    (same PID, other start time), is stale and taken over."""
 
     def __init__(self, folder: Path):
         self.path = Path(folder) / "lock"
+        self.created_folder = False
+
+    def holder(self):
+        """``(host, pid, start)`` of the lock's holder, or None when unlocked or stale."""
+        try:
+            parts = self.path.read_text().split()
+        except FileNotFoundError:
+            return None
+        try:
+            host, pid, start = (parts + ["", "0", ""])[:3] if len(parts) != 1 else ("", parts[0], "")
+            pid = int(pid)
+        except ValueError:
+            return None
+        if host and host != socket.gethostname():
+            return host, pid, start  # another machine's process: trust the lock
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return None
+        except PermissionError:
+            pass
+        if start and str(_process_start(pid)) != start:
+            return None  # the PID was reused by another process
+        return host, pid, start
 
     def __enter__(self):
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        for _ in range(2):
+        folder = self.path.parent
+        self.created_folder = not folder.exists()
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise SPTError(f"cannot create run folder {folder}: {e.strerror or e}") from None
+        me = f"{socket.gethostname()} {os.getpid()} {_process_start(os.getpid())}"
+        for _ in range(3):
             try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-                os.write(fd, str(os.getpid()).encode())
-                os.close(fd)
-                return self
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, FILE_MODE)
             except FileExistsError:
-                try:
-                    pid = int(self.path.read_text() or 0)
-                    os.kill(pid, 0)
-                except (ValueError, ProcessLookupError, FileNotFoundError):
+                held = self.holder()
+                if held is None:
                     self.path.unlink(missing_ok=True)  # stale: its process is gone
                     continue
-                except PermissionError:
-                    pass
-                raise SPTError(f"run {self.path.parent.name} is being trained by process {pid}") from None
+                host, pid, _ = held
+                raise SPTError(f"run {folder.name} is being trained by process {pid}"
+                               f"{' on ' + host if host else ''}; if it is not, delete {self.path}") from None
+            except OSError as e:
+                raise SPTError(f"cannot lock {self.path}: {e.strerror or e}") from None
+            os.write(fd, me.encode())
+            os.close(fd)
+            return self
         raise SPTError(f"could not lock {self.path}")
 
     def __exit__(self, *exc):
         self.path.unlink(missing_ok=True)
+        folder = self.path.parent
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()  # a start that failed before writing anything leaves no empty folder
 
 
 class RunStore:
@@ -115,10 +145,15 @@ class RunStore:
         return read_json(path) if path.is_file() else None
 
     def list(self) -> list[dict]:
+        """Every stored run, with ``folder`` added and an unfinished run nobody trains shown as interrupted."""
         out = []
         for path in sorted(self.root.glob("*/run.json")):
+            if path.parent.name.startswith("."):
+                continue  # a retrain in progress (``.retrain-NAME``)
             rec = read_json(path)
             rec["folder"] = str(path.parent)
+            if rec.get("status") == Status.RUNNING and RunLock(path.parent).holder() is None:
+                rec["status"] = Status.INTERRUPTED.value
             out.append(rec)
         return out
 
@@ -135,6 +170,8 @@ class RunStore:
         p = Path(name)
         if (p / "run.json").is_file():
             return p
+        if p.is_absolute() or "/" in name or any(ch in name for ch in "*?["):
+            raise SPTError(f"{name} is not a run folder (no run.json there)")
         hits = [d for d in self.root.glob(name + "*") if (d / "run.json").is_file()] if self.root.is_dir() else []
         if len(hits) == 1:
             return hits[0]

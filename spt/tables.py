@@ -7,6 +7,7 @@ import pandas as pd
 
 from .paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
 from .errors import SPTError
+from .curves import Trend, curve_trend, is_number, trend_of
 from .runs import RunStore
 
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
@@ -81,11 +82,6 @@ def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, sto
     return df.fillna("—"), missing
 
 
-def is_number(v) -> bool:
-    """A filled Table 1 cell (not "not run", "running", "diverged" or a dash)."""
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 def _overall(cells):
     nums = [c for c in cells if is_number(c)]
     return round(sum(nums) / len(nums), 2) if len(nums) == len(cells) else "—"
@@ -123,7 +119,6 @@ PAPER_EPOCHS = {"spt": 40, "vin": 30, "gppn": 30}  # the paper profile: 100k map
 
 def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
     """Per Table 1 cell: what the run was given (maps, epochs, width, start) and whether it had converged."""
-    from .analysis import curve_trend
     from .config import TrainConfig, effective_train_maps, make_config
     rows = []
     for model in models:
@@ -179,7 +174,7 @@ def mark_unconverged(table: pd.DataFrame, budget: pd.DataFrame, profile: str = "
     out = table.astype(object).copy()
     for row in budget.to_dict("records"):
         label, col = f"{row['planner']} (ours, {profile})", row["setting"]
-        rising = str(row["validation curve at the end"]).startswith("still rising")
+        rising = trend_of(row["validation curve at the end"]) is Trend.RISING
         if label in out.index and rising and isinstance(out.loc[label, col], float):
             out.loc[label, col] = f"{out.loc[label, col]:.2f} †"
     return out

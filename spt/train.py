@@ -5,7 +5,9 @@ import math
 import os
 import random
 import shutil
+import sys
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -16,9 +18,11 @@ from .config import TrainConfig
 from .datasets import load_or_make_splits
 from .errors import SPTError
 from .inference import default_device, model_inputs, predict
-from .metrics import evaluate, optimal_actions
+from .augment import augment_batch
+from .metrics import evaluate, hard_cells, optimal_actions
 from .models import build_model, model_kwargs
-from .runs import RunLock, RunStore, code_version, data_dir, save_torch, write_json
+from .runs import (RunLock, RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
+                   save_torch, write_json)
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
 
@@ -34,14 +38,20 @@ def set_seed(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def loss_fn(kind: str, out: torch.Tensor, labels: torch.Tensor, wrap: bool = False) -> torch.Tensor:
-    """mse_all / mse_free for distance outputs; ce_action for action scores (B, 4, M, M)."""
+def loss_fn(kind: str, out: torch.Tensor, labels: torch.Tensor, wrap: bool = False,
+            weight: torch.Tensor | None = None) -> torch.Tensor:
+    """mse_all / mse_free for distance outputs; ce_action for action scores (B, 4, M, M).
+
+    ``weight`` (B, M, M), where given, weighs each cell's squared error (mse_free only)."""
     if kind == "mse_all":
         target = torch.where(labels < 0, -1.0, labels.float())
         return F.mse_loss(out.float(), target)
     if kind == "mse_free":
         mask = labels >= 0
-        return ((out.float() - labels.float()) ** 2)[mask].mean()
+        sq = (out.float() - labels.float()) ** 2
+        if weight is None:
+            return sq[mask].mean()
+        return (sq * weight)[mask].sum() / weight[mask].sum()
     if kind == "ce_action":  # cross-entropy against a uniform target over the set of optimal actions
         opt = torch.from_numpy(optimal_actions(labels.cpu().numpy(), wrap)).to(out.device)
         counted = opt.any(dim=1)
@@ -72,7 +82,7 @@ def lr_at(cfg: TrainConfig, step: int, steps_per_epoch: int) -> float:
     return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(1.0, frac)))
 
 
-def _wandb(cfg, mode):
+def _wandb(cfg, mode, run_id: str):
     if mode == "disabled" or os.environ.get("CI") or os.environ.get("WANDB_MODE") == "disabled":
         return None
     try:
@@ -81,7 +91,7 @@ def _wandb(cfg, mode):
         return None
     folder = data_dir() / "wandb"
     folder.mkdir(parents=True, exist_ok=True)
-    return wandb.init(project="spt-book", name=cfg.run_name, id=cfg.run_name, resume="allow", dir=str(folder),
+    return wandb.init(project="spt-book", name=cfg.run_name, id=run_id, resume="allow", dir=str(folder),
                       mode=mode, config=cfg.to_dict(), settings=wandb.Settings(silent=True))
 
 
@@ -90,7 +100,7 @@ def init_weights(model, store: RunStore, name: str) -> None:
     path = store.root / name / "best.pt"
     if not path.is_file():
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; train that run first")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    ckpt = load_torch(path)
     if ckpt.get("model_name") != type(model).__name__.lower():
         raise SPTError(f"init_from run {name} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
     state, own, learned = ckpt["state_dict"], model.state_dict(), dict(model.named_parameters())
@@ -113,137 +123,248 @@ def _evaluate_split(model, split, cfg, device):
     return loss, evaluate(pred, split.labels, split.goals, split.wrap)
 
 
+def retrain_folder(store: RunStore, cfg: TrainConfig):
+    """Where ``--force`` trains a stored run, aside, so the stored result survives until the new one is complete."""
+    return store.root / f".retrain-{cfg.run_name}"
+
+
 def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, progress: bool = True,
           wandb_mode: str = "offline", device=None, stop_after_steps: int | None = None) -> dict:
-    """Train ``cfg`` (or resume it, or return its stored result) and return its run record."""
+    """Train ``cfg`` (or resume it, or return its stored result) and return its run record.
+
+    ``force`` retrains a stored run in a folder aside and replaces the stored run only when the
+    new one is complete; an interrupted forced retrain resumes when forced again.
+    """
     store = store or RunStore()
     record = store.record(cfg)
-    if record and record["status"] in ("complete", "diverged") and not force:
+    finished = record and record["status"] in (Status.COMPLETE, Status.DIVERGED)
+    if finished and not force:
         return record
     with RunLock(store.folder(cfg)):
-        return _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps)
+        if force and not finished:  # nothing stored to protect: start over in place
+            (store.folder(cfg) / "state.pt").unlink(missing_ok=True)
+        folder = retrain_folder(store, cfg) if finished else store.folder(cfg)
+        run = _Run(cfg, store, folder, device, progress, wandb_mode, forced=force)
+        try:
+            rec = run.fit(stop_after_steps)
+        except (Interrupted, KeyboardInterrupt):
+            raise
+        except Exception as e:
+            run.mark_failed(e)
+            raise
+        if folder != store.folder(cfg) and rec["status"] == Status.COMPLETE:
+            _replace(folder, store.folder(cfg))
+        elif folder != store.folder(cfg):  # a forced retrain that diverged: keep the stored run
+            shutil.rmtree(folder, ignore_errors=True)
+        return rec
 
 
-def _train(cfg, store, force, progress, wandb_mode, device, stop_after_steps) -> dict:
-    folder = store.folder(cfg)
-    if force and folder.exists():
-        for path in folder.iterdir():
-            if path.name != "lock":
-                shutil.rmtree(path) if path.is_dir() else path.unlink()
-    device = torch.device(device) if device else default_device()
-    set_seed(cfg.seed)
-    splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)
-    train_set, val_set, test_set = splits["train"], splits["val"], splits["test"]
-    if cfg.train_maps:
-        train_set = train_set.subset(slice(0, cfg.train_maps))
-    if cfg.val_maps:
-        val_set = val_set.subset(slice(0, cfg.val_maps))
-    model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).to(device)
-    if cfg.init_from:
-        init_weights(model, store, cfg.init_from)
-    opt = make_optimizer(cfg, model)
-    N, bs = len(train_set), cfg.batch_size
-    steps_per_epoch = max(1, math.ceil(N / bs))
-    total_steps = cfg.epochs * steps_per_epoch
-    eval_steps = {round(steps_per_epoch * (e + (i + 1) / cfg.evals_per_epoch))
-                  for e in range(cfg.epochs) for i in range(cfg.evals_per_epoch)}
-    state_path = folder / "state.pt"
-    base = dict(name=cfg.run_name, config=cfg.to_dict(), **code_version(), device=str(device),
-                data={s: d.sha256 for s, d in splits.items()},
-                data_sizes={s: len(d) for s, d in splits.items()},
-                used_sizes=dict(train=len(train_set), val=len(val_set), test=len(test_set)),
-                removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
-    if state_path.is_file():
-        st = torch.load(state_path, map_location="cpu", weights_only=False)
-        model.load_state_dict(st["model"])
-        opt.load_state_dict(st["optimizer"])
-        torch.set_rng_state(st["torch_rng"])
-        step, history, best, train_seconds = st["step"], st["history"], st["best"], st["train_seconds"]
-        loss_sum, loss_n = st["loss_sum"], st["loss_n"]
-    else:
-        step, history, best, train_seconds, loss_sum, loss_n = 0, [], None, 0.0, 0.0, 0
-        write_json(folder / "run.json", dict(base, status="running", history=[]))
+def _replace(new, old) -> None:
+    """Swap a completed retrain into the stored run's place (the old run is deleted last)."""
+    trash = old.with_name(f".old-{old.name}")
+    shutil.rmtree(trash, ignore_errors=True)
+    os.replace(old, trash)
+    os.replace(new, old)
+    shutil.rmtree(trash, ignore_errors=True)
 
-    def save_state():
-        save_torch(state_path, dict(model=model.state_dict(), optimizer=opt.state_dict(), step=step,
-                                    torch_rng=torch.get_rng_state(), history=history, best=best,
-                                    train_seconds=train_seconds, loss_sum=loss_sum, loss_n=loss_n))
-        write_json(folder / "run.json", dict(base, status="running", history=history, best=best))
 
-    run = _wandb(cfg, wandb_mode)
-    obstacles, goals, labels = train_set.obstacles, train_set.goals, train_set.labels
-    bar = tqdm(total=total_steps, initial=step, desc=cfg.run_name, unit="step", disable=not progress)
-    model.train()
-    last_save = time.time()
-    t0 = time.perf_counter()
-    order_epoch, order = -1, None
-    while step < total_steps:
-        epoch, k = divmod(step, steps_per_epoch)
-        if epoch != order_epoch:  # the epoch's shuffle depends on (seed, epoch) only, so resuming repeats it
-            order_epoch, order = epoch, np.random.default_rng([cfg.seed, epoch]).permutation(N)
-        idx = order[k * bs:(k + 1) * bs]
-        x = model_inputs(obstacles[idx], goals[idx]).to(device)
-        y = torch.from_numpy(labels[idx]).to(device)
-        for group in opt.param_groups:
-            group["lr"] = lr_at(cfg, step, steps_per_epoch)
-        loss = loss_fn(cfg.loss, model(x), y, train_set.wrap)
+@dataclass
+class _Progress:
+    """What a checkpoint must hold to resume bit-identically."""
+    step: int = 0
+    history: list = field(default_factory=list)
+    best: dict | None = None
+    train_seconds: float = 0.0
+    loss_sum: float = 0.0
+    loss_n: int = 0
+
+
+class _Run:
+    """One training run in named parts: set-up, resume, step, evaluate, checkpoint, finish."""
+
+    def __init__(self, cfg, store, folder, device, progress, wandb_mode, forced=False):
+        self.cfg, self.store, self.folder, self.show = cfg, store, folder, progress
+        self.device = torch.device(device) if device else default_device()
+        self.wandb_mode = wandb_mode
+        self.wandb_id = f"{cfg.run_name}-r{int(time.time())}" if forced else cfg.run_name
+        self.state_path = folder / "state.pt"
+        self.base = None
+
+    # -- set-up -------------------------------------------------------------------------------
+    def setup(self):
+        cfg = self.cfg
+        folder = self.folder
+        folder.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(folder)  # we hold the lock: any temporary file is a killed writer's
+        set_seed(cfg.seed)
+        splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=self.show)
+        self.train_set, self.val_set, self.test_set = splits["train"], splits["val"], splits["test"]
+        if cfg.train_maps:
+            self.train_set = self.train_set.subset(slice(0, cfg.train_maps))
+        if cfg.val_maps:
+            self.val_set = self.val_set.subset(slice(0, cfg.val_maps))
+        self.model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).to(self.device)
+        if cfg.init_from:
+            init_weights(self.model, self.store, cfg.init_from)
+        self.opt = make_optimizer(cfg, self.model)
+        self.N = len(self.train_set)
+        self.steps_per_epoch = max(1, math.ceil(self.N / cfg.batch_size))
+        self.total_steps = cfg.epochs * self.steps_per_epoch
+        self.eval_steps = {round(self.steps_per_epoch * (e + (i + 1) / cfg.evals_per_epoch))
+                           for e in range(cfg.epochs) for i in range(cfg.evals_per_epoch)}
+        self.base = dict(name=cfg.run_name, config=cfg.to_dict(), **code_version(), device=str(self.device),
+                         data={s: d.sha256 for s, d in splits.items()},
+                         data_sizes={s: len(d) for s, d in splits.items()},
+                         used_sizes=dict(train=len(self.train_set), val=len(self.val_set), test=len(self.test_set)),
+                         removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
+
+    # -- resume ---------------------------------------------------------------------------------
+    def resume(self) -> _Progress:
+        if self.state_path.is_file():
+            try:
+                st = load_torch(self.state_path)
+                self.model.load_state_dict(st["model"])
+                self.opt.load_state_dict(st["optimizer"])
+                torch.set_rng_state(st["torch_rng"])
+                return _Progress(st["step"], st["history"], st["best"], st["train_seconds"], st["loss_sum"],
+                                 st["loss_n"])
+            except (SPTError, KeyError, RuntimeError, ValueError) as e:
+                print(f"spt: warning: {self.state_path} is damaged ({str(e).splitlines()[0][:120]}); "
+                      f"training {self.cfg.run_name} again from the start", file=sys.stderr)
+                self.state_path.unlink(missing_ok=True)
+                self.setup()  # fresh model, optimiser and seed, exactly as an uninterrupted run starts
+        self.write_record(Status.RUNNING, _Progress())
+        return _Progress()
+
+    # -- one step -------------------------------------------------------------------------------
+    def batch(self, step: int, order: np.ndarray):
+        cfg, data = self.cfg, self.train_set
+        k = step % self.steps_per_epoch
+        idx = order[k * cfg.batch_size:(k + 1) * cfg.batch_size]
+        obs, goals, lab = data.obstacles[idx], data.goals[idx], data.labels[idx]
+        if cfg.augment == "d8":  # the draw depends on (seed, step) only, so resuming repeats it
+            obs, goals, lab = augment_batch(obs, goals, lab, np.random.default_rng([cfg.seed, 8, step]), data.wrap)
+        weight = None
+        if cfg.hard_weight > 0:
+            weight = torch.from_numpy(1.0 + cfg.hard_weight * hard_cells(lab, goals, data.wrap)).float()
+            weight = weight.to(self.device)
+        x = model_inputs(obs, goals).to(self.device)
+        return x, torch.from_numpy(np.ascontiguousarray(lab)).to(self.device), weight
+
+    def step(self, step: int, order: np.ndarray) -> torch.Tensor:
+        x, y, weight = self.batch(step, order)
+        for group in self.opt.param_groups:
+            group["lr"] = lr_at(self.cfg, step, self.steps_per_epoch)
+        loss = loss_fn(self.cfg.loss, self.model(x), y, self.train_set.wrap, weight)
         if not torch.isfinite(loss):
-            rec = dict(base, status="diverged", diverged_at_step=step, history=history, best=best,
-                       train_seconds=train_seconds + time.perf_counter() - t0)
-            write_json(folder / "run.json", rec)
-            state_path.unlink(missing_ok=True)
-            bar.close()
-            if run:
-                run.finish(exit_code=1)
-            return rec
-        opt.zero_grad(set_to_none=True)
+            return loss
+        self.opt.zero_grad(set_to_none=True)
         loss.backward()
-        if cfg.grad_clip > 0:
-            torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
-        opt.step()
-        step += 1
-        loss_value = float(loss.detach())
-        loss_sum, loss_n = loss_sum + loss_value, loss_n + 1
-        bar.update(1)
-        bar.set_postfix(loss=f"{loss_value:.3f}",
-                        maps_s=f"{step * bs / max(1e-9, train_seconds + time.perf_counter() - t0):.0f}")
-        if step in eval_steps or step == total_steps:
-            val_loss, val = _evaluate_split(model, val_set, cfg, device)
-            train_seconds += time.perf_counter() - t0
-            t0 = time.perf_counter()
-            point = dict(step=step, epoch=step / steps_per_epoch, samples=min(step * bs, cfg.epochs * N),
-                         train_seconds=round(train_seconds, 2), train_loss=loss_sum / max(1, loss_n),
-                         val_loss=val_loss, lr=opt.param_groups[0]["lr"],
-                         **{f"val_{m}": val[m] for m in ("action_accuracy", "hard_action_accuracy", "pct_opt")})
-            history.append(point)
-            loss_sum, loss_n = 0.0, 0
-            if run:
-                run.log(point, step=step)
-            if best is None or val_loss < best["val_loss"]:
-                best = dict(step=step, epoch=point["epoch"], val_loss=val_loss)
-                save_torch(folder / "best.pt", dict(state_dict=model.state_dict(), model_name=cfg.model,
-                                                    map_size=cfg.map_size, model_kwargs=model_kwargs(cfg),
-                                                    config=cfg.to_dict(), step=step))
-            save_state()
-            last_save = time.time()
-        elif time.time() - last_save > CHECKPOINT_SECONDS:
-            train_seconds += time.perf_counter() - t0
-            t0 = time.perf_counter()
-            save_state()
-            last_save = time.time()
-        if stop_after_steps is not None and step >= stop_after_steps:
+        if self.cfg.grad_clip > 0:
+            torch.nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.grad_clip)
+        self.opt.step()
+        return loss
+
+    # -- evaluate and checkpoint ------------------------------------------------------------------
+    def evaluate_point(self, p: _Progress, elapsed: float = 0.0) -> dict:
+        started = time.perf_counter()
+        val_loss, val = _evaluate_split(self.model, self.val_set, self.cfg, self.device)
+        p.train_seconds += elapsed + time.perf_counter() - started
+        point = dict(step=p.step, epoch=p.step / self.steps_per_epoch,
+                     samples=min(p.step * self.cfg.batch_size, self.cfg.epochs * self.N),
+                     train_seconds=round(p.train_seconds, 2), train_loss=p.loss_sum / max(1, p.loss_n),
+                     val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],
+                     **{f"val_{m}": val[m] for m in ("action_accuracy", "hard_action_accuracy", "pct_opt")})
+        p.history.append(point)
+        p.loss_sum, p.loss_n = 0.0, 0
+        if p.best is None or val_loss < p.best["val_loss"]:
+            p.best = dict(step=p.step, epoch=point["epoch"], val_loss=val_loss)
+            save_torch(self.folder / "best.pt", dict(state_dict=self.model.state_dict(), model_name=self.cfg.model,
+                                                     map_size=self.cfg.map_size, model_kwargs=model_kwargs(self.cfg),
+                                                     config=self.cfg.to_dict(), step=p.step))
+        return point
+
+    def checkpoint(self, p: _Progress) -> None:
+        save_torch(self.state_path, dict(model=self.model.state_dict(), optimizer=self.opt.state_dict(), step=p.step,
+                                         torch_rng=torch.get_rng_state(), history=p.history, best=p.best,
+                                         train_seconds=p.train_seconds, loss_sum=p.loss_sum, loss_n=p.loss_n))
+        self.write_record(Status.RUNNING, p)
+
+    def write_record(self, status: Status, p: _Progress, **extra) -> dict:
+        rec = dict(self.base, status=status.value, history=p.history, best=p.best, **extra)
+        write_json(self.folder / "run.json", rec)
+        return rec
+
+    def mark_failed(self, error: Exception) -> None:
+        """An unexpected error after the record was written: say so instead of "running" forever."""
+        if self.base and (self.folder / "run.json").is_file():
+            from .runs import read_json
+            try:
+                rec = read_json(self.folder / "run.json")
+                rec.update(status=Status.FAILED.value, error=f"{type(error).__name__}: {error}"[:300])
+                write_json(self.folder / "run.json", rec)
+            except SPTError:
+                pass
+
+    # -- the loop ---------------------------------------------------------------------------------
+    def fit(self, stop_after_steps=None) -> dict:
+        self.setup()
+        p = self.resume()
+        cfg = self.cfg
+        run = _wandb(cfg, self.wandb_mode, self.wandb_id)
+        bar = tqdm(total=self.total_steps, initial=p.step, desc=cfg.run_name, unit="step", disable=not self.show)
+        self.model.train()
+        last_save, t0 = time.time(), time.perf_counter()
+        order_epoch, order = -1, None
+        try:
+            while p.step < self.total_steps:
+                epoch = p.step // self.steps_per_epoch
+                if epoch != order_epoch:  # the epoch's shuffle depends on (seed, epoch) only, so resuming repeats it
+                    order_epoch, order = epoch, np.random.default_rng([cfg.seed, epoch]).permutation(self.N)
+                loss = self.step(p.step, order)
+                if not torch.isfinite(loss):
+                    p.train_seconds += time.perf_counter() - t0
+                    self.state_path.unlink(missing_ok=True)
+                    cause = f"training loss became {float(loss.detach())} at step {p.step} (lr {self.opt.param_groups[0]['lr']:.3g})"
+                    if run:
+                        run.finish(exit_code=1)
+                    return self.write_record(Status.DIVERGED, p, diverged_at_step=p.step, divergence=cause,
+                                             train_seconds=p.train_seconds)
+                p.step += 1
+                loss_value = float(loss.detach())
+                p.loss_sum, p.loss_n = p.loss_sum + loss_value, p.loss_n + 1
+                bar.update(1)
+                bar.set_postfix(loss=f"{loss_value:.3f}", maps_s=f"{p.step * cfg.batch_size / max(1e-9, p.train_seconds + time.perf_counter() - t0):.0f}")
+                if run:
+                    run.log({"train/loss": loss_value, "train/lr": self.opt.param_groups[0]["lr"]}, step=p.step)
+                if p.step in self.eval_steps or p.step == self.total_steps:
+                    # validation time counts as training time (it is spent to choose the checkpoint)
+                    point = self.evaluate_point(p, time.perf_counter() - t0)
+                    t0 = time.perf_counter()
+                    if run:
+                        run.log({f"val/{k[4:]}" if k.startswith("val_") else k: v for k, v in point.items()},
+                                step=p.step)
+                    self.checkpoint(p)
+                    last_save = time.time()
+                elif time.time() - last_save > CHECKPOINT_SECONDS:
+                    p.train_seconds += time.perf_counter() - t0
+                    t0 = time.perf_counter()
+                    self.checkpoint(p)
+                    last_save = time.time()
+                if stop_after_steps is not None and p.step >= stop_after_steps:
+                    raise Interrupted(f"stopped after {p.step} steps")
+        finally:
             bar.close()
-            raise Interrupted(f"stopped after {step} steps")
-    bar.close()
-    train_seconds += time.perf_counter() - t0
-    best_model = torch.load(folder / "best.pt", map_location="cpu", weights_only=False)
-    model.load_state_dict(best_model["state_dict"])
-    test_loss, metrics = _evaluate_split(model, test_set, cfg, device)
-    rec = dict(base, status="complete", history=history, best=best, train_seconds=round(train_seconds, 2),
-               metrics=dict(metrics, test_loss=test_loss))
-    write_json(folder / "run.json", rec)
-    state_path.unlink(missing_ok=True)
-    if run:
-        run.summary.update(metrics)
-        run.finish()
-    return rec
+        p.train_seconds += time.perf_counter() - t0
+        return self.finish(p, run)
+
+    def finish(self, p: _Progress, run) -> dict:
+        self.model.load_state_dict(load_torch(self.folder / "best.pt")["state_dict"])
+        test_loss, metrics = _evaluate_split(self.model, self.test_set, self.cfg, self.device)
+        rec = self.write_record(Status.COMPLETE, p, train_seconds=round(p.train_seconds, 2),
+                                metrics=dict(metrics, test_loss=test_loss))
+        self.state_path.unlink(missing_ok=True)
+        if run:
+            run.summary.update({f"test/{k}": v for k, v in metrics.items()})
+            run.finish()
+        return rec

@@ -1,6 +1,7 @@
 """Model registry: every planner is built as ``build_model(name, map_size, **hparams)``."""
 from __future__ import annotations
 
+from ..datasets import task_wraps
 from ..errors import SPTError
 from .reference import ReproSPT  # noqa: F401
 from .gppn import GPPN
@@ -21,11 +22,12 @@ def model_kwargs(cfg) -> dict:
     """The constructor arguments a config gives its model."""
     if cfg.model == "spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout,
-                    attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding)
+                    attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding,
+                    norm=cfg.norm, output_scale=cfg.output_scale, wrap=task_wraps(cfg.task))
     if cfg.model == "repro_spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
     return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,
-                wrap=cfg.task == "manip")
+                wrap=task_wraps(cfg.task))
 
 
 def build_model(name: str, map_size: int, **hparams):

@@ -11,7 +11,9 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none")
+POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
+NORMS = ("post", "pre")
+OUTPUT_SCALES = ("steps", "map_size")
 
 
 def repro_1d_encoding(d_model: int, length: int) -> torch.Tensor:
@@ -41,6 +43,50 @@ def sincos_2d_encoding(d_model: int, map_size: int) -> torch.Tensor:
     return torch.cat(parts, dim=0)[None]
 
 
+def goal_offset_encoding(d_model: int, goals: torch.Tensor, map_size: int, wrap: bool) -> torch.Tensor:
+    """Sinusoids of every cell's (row, column) offset from the goal, ``(B, M*M, d_model)``.
+
+    Size-agnostic: frequencies are fixed in radians per cell (1 down to 1/100), so a cell at the same
+    offset from the goal gets the same vector at any map size. On a torus the offsets wrap to the
+    shorter way round.
+    """
+    if d_model % 4:
+        raise ValueError("goal_2d needs d_model divisible by 4")
+    quarter = d_model // 4
+    freq = torch.exp(torch.arange(quarter, device=goals.device).float() * (-math.log(100.0) / max(1, quarter - 1)))
+    idx = torch.arange(map_size, device=goals.device)
+    gr, gc = torch.div(goals, map_size, rounding_mode="floor"), goals % map_size
+    dr = idx[None, :] - gr[:, None]
+    dc = idx[None, :] - gc[:, None]
+    if wrap:
+        dr = (dr + map_size // 2) % map_size - map_size // 2
+        dc = (dc + map_size // 2) % map_size - map_size // 2
+    ar, ac = dr.float()[..., None] * freq, dc.float()[..., None] * freq   # (B, M, quarter)
+    rows = torch.cat([ar.sin(), ar.cos()], -1)[:, :, None, :].expand(-1, -1, map_size, -1)
+    cols = torch.cat([ac.sin(), ac.cos()], -1)[:, None, :, :].expand(-1, map_size, -1, -1)
+    return torch.cat([rows, cols], -1).reshape(len(goals), map_size * map_size, d_model)
+
+
+class EdgeEmbedding(nn.Module):
+    """A learned vector for each cell's distance to each of the four map edges, clipped at ``reach``.
+
+    Tells a goal-relative encoding where the map ends, with no table tied to the map size.
+    """
+
+    def __init__(self, d_model: int, reach: int = 4):
+        super().__init__()
+        self.reach = reach
+        self.table = nn.Parameter(torch.zeros(4, reach + 1, d_model))
+
+    def forward(self, map_size: int) -> torch.Tensor:
+        idx = torch.arange(map_size, device=self.table.device)
+        near = idx.clamp(max=self.reach)
+        far = (map_size - 1 - idx).clamp(max=self.reach)
+        top, bottom = self.table[0, near], self.table[2, far]          # (M, d) by row
+        left, right = self.table[3, near], self.table[1, far]          # (M, d) by column
+        return ((top + bottom)[:, None, :] + (left + right)[None, :, :]).reshape(map_size * map_size, -1)
+
+
 class SelfAttention(nn.Module):
     def __init__(self, d_model: int, heads: int, dropout: float):
         super().__init__()
@@ -62,10 +108,13 @@ class SelfAttention(nn.Module):
 
 
 class EncoderLayer(nn.Module):
-    """Post-norm transformer layer with ReLU feed-forward, as ``nn.TransformerEncoderLayer``."""
+    """Transformer layer with ReLU feed-forward, as ``nn.TransformerEncoderLayer``: post-norm (the
+    paper's) or pre-norm (``norm_first``)."""
 
-    def __init__(self, d_model: int, heads: int, ff: int, dropout: float, attn_dropout: float = 0.0):
+    def __init__(self, d_model: int, heads: int, ff: int, dropout: float, attn_dropout: float = 0.0,
+                 norm: str = "post"):
         super().__init__()
+        self.pre_norm = norm == "pre"
         self.self_attn = SelfAttention(d_model, heads, attn_dropout)
         self.linear1 = nn.Linear(d_model, ff)
         self.linear2 = nn.Linear(ff, d_model)
@@ -75,6 +124,10 @@ class EncoderLayer(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         p = self.dropout if self.training else 0.0
+        if self.pre_norm:
+            x = x + F.dropout(self.self_attn(self.norm1(x)), p, self.training)
+            h = F.dropout(F.relu(self.linear1(self.norm2(x))), p, self.training)
+            return x + F.dropout(self.linear2(h), p, self.training)
         x = self.norm1(x + F.dropout(self.self_attn(x), p, self.training))
         h = F.dropout(F.relu(self.linear1(x)), p, self.training)
         return self.norm2(x + F.dropout(self.linear2(h), p, self.training))
@@ -93,13 +146,19 @@ class SPT(nn.Module):
 
     def __init__(self, map_size: int, d_model: int = 64, heads: int = 8, layers: int = 5, ff: int = 512,
                  dropout: float = 0.1, attn_dropout: float = 0.0, encoder_depth: int = 2,
-                 pos_encoding: str = "repro_1d"):
+                 pos_encoding: str = "repro_1d", norm: str = "post", output_scale: str = "steps",
+                 wrap: bool = False):
         super().__init__()
+        if norm not in NORMS:
+            raise ValueError(f"unknown norm {norm!r}; choose one of {', '.join(NORMS)}")
+        if output_scale not in OUTPUT_SCALES:
+            raise ValueError(f"unknown output_scale {output_scale!r}; choose one of {', '.join(OUTPUT_SCALES)}")
         if pos_encoding not in POS_ENCODINGS:
             raise ValueError(f"unknown pos_encoding {pos_encoding!r}; choose one of {', '.join(POS_ENCODINGS)}")
         if encoder_depth < 1:
             raise ValueError("encoder_depth must be >= 1")
-        self.map_size = map_size
+        self.map_size, self.d_model, self.wrap = map_size, d_model, wrap
+        self.pos_encoding, self.output_scale = pos_encoding, output_scale
         enc = [nn.Linear(2, d_model)]  # 1x1 convolutions are linear maps over the channel axis
         for _ in range(encoder_depth - 1):
             enc += [nn.ReLU(), nn.Linear(d_model, d_model)]
@@ -109,20 +168,35 @@ class SPT(nn.Module):
             self.pos_encoder = _Buffer(repro_1d_encoding(d_model, L))
         elif pos_encoding == "sincos_2d":
             self.pos_encoder = _Buffer(sincos_2d_encoding(d_model, map_size))
+        elif pos_encoding == "goal_2d":
+            if d_model % 4:
+                raise ValueError("goal_2d needs d_model divisible by 4")
+            self.edges = None if wrap else EdgeEmbedding(d_model)
         elif pos_encoding == "learned":
             self.pos_encoder = _Learned(d_model, L)
         else:
             self.pos_encoder = _Buffer(torch.zeros(1, d_model, L))
-        self.layers = nn.ModuleList(EncoderLayer(d_model, heads, ff, dropout, attn_dropout) for _ in range(layers))
+        self.layers = nn.ModuleList(EncoderLayer(d_model, heads, ff, dropout, attn_dropout, norm)
+                                    for _ in range(layers))
+        self.final_norm = nn.LayerNorm(d_model) if norm == "pre" else None
         self.decoder = nn.Linear(d_model, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         B, C, M, _ = x.shape
         h = self.encoder(x.flatten(2).transpose(1, 2))  # (B, L, d)
-        h = h + self.pos_encoder.pe.transpose(1, 2)
+        if self.pos_encoding == "goal_2d":
+            goals = x[:, 1].flatten(1).argmax(1)
+            h = h + goal_offset_encoding(self.d_model, goals, M, self.wrap)
+            if self.edges is not None:
+                h = h + self.edges(M)
+        else:
+            h = h + self.pos_encoder.pe.transpose(1, 2)
         for layer in self.layers:
             h = layer(h)
-        return self.decoder(h).view(B, M, M)
+        if self.final_norm is not None:
+            h = self.final_norm(h)
+        out = self.decoder(h).view(B, M, M)
+        return out * M if self.output_scale == "map_size" else out
 
 
 class _Buffer(nn.Module):

@@ -1,0 +1,90 @@
+"""Files that are never half-written: atomic, fsynced writes, JSON records, stale temporary files."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from .errors import SPTError
+
+ROOT = Path(__file__).resolve().parent.parent
+FILE_MODE = 0o644  # run stores are shared: files readable by everyone (mkstemp alone gives 0600)
+
+
+def data_dir() -> Path:
+    """``$SPT_DATA`` if set, else the ``data/`` folder beside the package."""
+    return Path(os.environ.get("SPT_DATA", ROOT / "data"))
+
+
+def atomic_write(path, write) -> None:
+    """Write ``path`` through ``write(file)`` into a temporary file, fsync it, then rename it into place.
+
+    A reader sees the old file or the new one, never half of one, even after a power cut. An
+    unwritable location is a one-line ``SPTError``.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    except OSError as e:
+        raise SPTError(f"cannot write {path}: {e.strerror or e}") from None
+    try:
+        os.fchmod(fd, FILE_MODE)
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        _fsync_dir(path.parent)
+    except BaseException as e:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise SPTError(f"cannot write {path}: {e.strerror or e}") from None
+        raise
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def remove_stale_temporaries(folder, older_than: float = 0.0) -> int:
+    """Delete ``*.tmp`` files left in ``folder`` by killed writers; returns how many."""
+    n = 0
+    for tmp in Path(folder).glob("*.tmp") if Path(folder).is_dir() else ():
+        try:
+            if time.time() - tmp.stat().st_mtime >= older_than:
+                tmp.unlink()
+                n += 1
+        except OSError:
+            pass
+    return n
+
+
+def write_json(path, obj) -> None:
+    atomic_write(path, lambda f: f.write((json.dumps(obj, indent=1, sort_keys=True, default=str) + "\n").encode()))
+
+
+def read_json(path) -> dict:
+    try:
+        obj = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise SPTError(f"file not found: {path}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise SPTError(f"{path}: corrupt JSON ({e}); restore it (git checkout -- {path}) or delete its folder") from None
+    except OSError as e:
+        raise SPTError(f"cannot read {path}: {e.strerror or e}") from None
+    if not isinstance(obj, dict):
+        raise SPTError(f"{path}: expected a JSON object; restore it (git checkout -- {path}) or delete its folder")
+    return obj

@@ -1,0 +1,54 @@
+"""What to run: the five Table 1 settings, the order their runs must train in, and what a run will cost."""
+from __future__ import annotations
+
+from .paper import SETTINGS
+
+TABLE1_MODELS = ("spt", "vin", "gppn")
+
+
+def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) -> list:
+    """The Table 1 configurations of ``profile``, each after the run it is fine-tuned from."""
+    from .config import make_config
+    pending = [make_config(task, size, profile, model, seed) for model in models for task, size in SETTINGS]
+    by_name = {c.run_name: c for c in pending}
+    ordered, placed = [], set()
+
+    def place(cfg, chain=()):
+        if cfg.run_name in placed:
+            return
+        if cfg.init_from in chain:
+            raise ValueError(f"init_from cycle through {cfg.init_from}")
+        if cfg.init_from in by_name:
+            place(by_name[cfg.init_from], chain + (cfg.run_name,))
+        ordered.append(cfg)
+        placed.add(cfg.run_name)
+
+    for cfg in pending:
+        place(cfg)
+    return ordered
+
+
+def _bench_rate(model: str, task: str, map_size: int, cfg) -> float | None:
+    """Training maps/s of the closest stored planner benchmark row (same model, setting, width)."""
+    from .bench import load_bench
+    bench = load_bench("planners")
+    if not bench:
+        return None
+    rows = [r for r in bench["rows"] if r["model"] == model and r["task"] == task and r["map_size"] == map_size]
+    width = {"vin": ("q_channels", cfg.q_channels), "gppn": ("hidden", cfg.hidden)}.get(model)
+    exact = [r for r in rows if width and r["variant"].get(width[0]) == width[1]]
+    pick = exact or [r for r in rows if not r["variant"]] or rows
+    return pick[0]["train_maps_per_s"] if pick else None
+
+
+def estimate_training_hours(cfg) -> float | None:
+    """Hours ``cfg`` needs on this machine without a GPU, from the stored benchmark; None when unknown
+    (or when CUDA is present: the benchmark was measured on a CPU)."""
+    import torch
+    from .config import effective_train_maps
+    if torch.cuda.is_available():
+        return None
+    rate = _bench_rate(cfg.model, cfg.task, cfg.map_size, cfg)
+    if not rate:
+        return None
+    return effective_train_maps(cfg) * cfg.epochs / rate / 3600

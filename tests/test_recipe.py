@@ -1,0 +1,90 @@
+"""The levers of the fast recipe: augmentation, size-agnostic position, pre-norm, scaled targets, fine-tuning."""
+import numpy as np
+import pytest
+import torch
+
+from spt.augment import augment_batch
+from spt.config import make_config
+from spt.datasets import generate
+from spt.labels import distance_labels
+from spt.models import build_model
+from spt.models.spt import SPT, goal_offset_encoding
+from spt.runs import RunStore
+from spt.train import init_weights, train
+
+
+@pytest.mark.parametrize("task,M", [("nav", 9), ("manip", 10)])
+def test_augmentation_moves_labels_with_the_map(task, M):
+    d = generate(task, M, 64, seed=5, progress=False)
+    obs, goals, lab = augment_batch(d.obstacles, d.goals, d.labels, np.random.default_rng(0), wrap=d.wrap)
+    assert obs.shape == d.obstacles.shape and not np.array_equal(obs, d.obstacles)
+    assert (obs.reshape(len(goals), -1)[np.arange(len(goals)), goals] == 0).all()  # goals stay on free cells
+    assert np.array_equal(distance_labels(obs.astype(bool), goals, wrap=d.wrap), lab)  # still shortest paths
+    assert sorted(np.bincount(lab.ravel() + 2)) == sorted(np.bincount(d.labels.ravel() + 2))  # same values, moved
+
+
+def test_goal_offset_encoding_is_the_same_at_the_same_offset_in_a_larger_map():
+    small, large = 9, 20
+    r0, c0 = 4, 7  # where the small map sits inside the large one
+    g_small = torch.tensor([3 * small + 5])
+    g_large = torch.tensor([(3 + r0) * large + (5 + c0)])
+    a = goal_offset_encoding(32, g_small, small, wrap=False).view(small, small, 32)
+    b = goal_offset_encoding(32, g_large, large, wrap=False).view(large, large, 32)
+    torch.testing.assert_close(a, b[r0:r0 + small, c0:c0 + small])
+
+
+def test_token_embedding_away_from_edges_does_not_depend_on_map_size():
+    torch.manual_seed(0)
+    m9 = SPT(9, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d")
+    torch.nn.init.normal_(m9.edges.table)
+    m20 = SPT(20, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d")
+    m20.load_state_dict(m9.state_dict())
+    captured = {}
+    for name, m in (("small", m9), ("large", m20)):
+        m.layers[0].register_forward_pre_hook(lambda mod, inp, name=name: captured.__setitem__(name, inp[0]))
+    x9, x20 = torch.zeros(1, 2, 9, 9), torch.zeros(1, 2, 20, 20)
+    x9[0, 1, 4, 4], x20[0, 1, 10, 10] = 1, 1  # the goal at the centre of each map's middle
+    with torch.no_grad():
+        m9(x9), m20(x20)
+    reach = m9.edges.reach  # cells at least `reach` from every edge of both maps
+    a = captured["small"].view(9, 9, 16)[reach:9 - reach, reach:9 - reach]
+    b = captured["large"].view(20, 20, 16)[10 - 4 + reach:10 - 4 + 9 - reach, 10 - 4 + reach:10 - 4 + 9 - reach]
+    torch.testing.assert_close(a, b)
+
+
+def test_pre_norm_and_scaled_output_build_and_differ():
+    torch.manual_seed(0)
+    x = (torch.rand(2, 2, 7, 7) > 0.8).float()
+    post = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0)
+    pre = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0, norm="pre")
+    pre.load_state_dict(post.state_dict(), strict=False)
+    assert not torch.allclose(pre(x), post(x))
+    scaled = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0, output_scale="map_size")
+    scaled.load_state_dict(post.state_dict())
+    torch.testing.assert_close(scaled(x), 7 * post(x))
+
+
+def test_fine_tune_across_sizes_loads_every_learned_weight(tmp_data):
+    store = RunStore(tmp_data / "runs")
+    over = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=4, layers=1, ff=32, batch_size=16, epochs=1,
+                pos_encoding="goal_2d", norm="pre")
+    parent = make_config("nav", 7, "smoke", overrides=over)
+    train(parent, store, progress=False)
+    child_cfg = make_config("nav", 11, "smoke", overrides=dict(over, init_from=parent.run_name))
+    child = build_model("spt", 11, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d", norm="pre")
+    init_weights(child, store, child_cfg.init_from)
+    saved = torch.load(store.folder(parent) / "best.pt", weights_only=False)["state_dict"]
+    for k, v in child.state_dict().items():
+        torch.testing.assert_close(v, saved[k])
+
+
+def test_hard_weighted_loss_and_augmented_run_resume_identically(tmp_data):
+    from spt.train import Interrupted
+    cfg = make_config("nav", 7, "smoke", overrides=dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=4,
+                                                         layers=1, ff=32, batch_size=16, epochs=2, evals_per_epoch=2,
+                                                         augment="d8", hard_weight=4.0, pos_encoding="goal_2d"))
+    whole = train(cfg, RunStore(tmp_data / "a"), progress=False)
+    store = RunStore(tmp_data / "b")
+    with pytest.raises(Interrupted):
+        train(cfg, store, progress=False, stop_after_steps=4)
+    assert train(cfg, store, progress=False)["metrics"] == whole["metrics"]
