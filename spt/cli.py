@@ -177,8 +177,11 @@ def cmd_scores(a):
 
 
 def cmd_sweep(a):
-    from .sweep import run_sweep
-    print(f"wrote {run_sweep(a.file, progress=not a.quiet)}")
+    from .sweep import run_sweep, summary
+    out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
+                        scheduler=a.scheduler, scheduler_file=a.scheduler_file)
+    print(summary(df))
+    print(f"results: {out}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -255,6 +258,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
     w.add_argument("file")
+    w.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="local: a process pool on this machine; dask: a Dask cluster sharing the run store")
+    w.add_argument("--workers", type=_positive(int), default=0,
+                   help="local pool size (default 1: one run uses every core; threads = cores / workers)")
+    w.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT")
+    w.add_argument("--scheduler-file", help="Dask scheduler file (as dask-jobqueue or dask-scheduler write it)")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func=cmd_sweep)
     return p

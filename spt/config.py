@@ -59,6 +59,7 @@ class TrainConfig:
     grad_clip: float = 1.0
     loss: str = "mse_all"       # mse_all: every cell, -1 targets off the free space (the paper's); mse_free: reachable cells only; ce_action: baselines
     hard_weight: float = 0.0    # extra loss weight on hard cells (the obstacle-blind heuristic's wrong cells); 0 = off
+    diff_weight: float = 0.0    # weight of a loss on the step between neighbouring cells (what the greedy action reads); 0 = off
     augment: str = "none"       # none | d8: each map drawn under one of the square's 8 symmetries (and a random shift on a torus)
     evals_per_epoch: int = 1
     # budget levers (0 / "" = off): train on the first N training maps, validate on the first N
@@ -105,11 +106,11 @@ class TrainConfig:
         for name in ("dropout", "attn_dropout"):
             if not 0.0 <= getattr(self, name) < 1.0:
                 raise SPTError(f"{name} must be in [0, 1), got {getattr(self, name)}")
-        for name in ("weight_decay", "grad_clip", "hard_weight", "warmup_steps", "iterations", "kernel"):
+        for name in ("weight_decay", "grad_clip", "hard_weight", "diff_weight", "warmup_steps", "iterations", "kernel"):
             if getattr(self, name) < 0:
                 raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if self.hard_weight and self.loss != "mse_free":
-            raise SPTError("hard_weight needs loss=mse_free")
+        if (self.hard_weight or self.diff_weight) and self.loss != "mse_free":
+            raise SPTError("hard_weight and diff_weight need loss=mse_free")
 
     @property
     def data(self) -> DataConfig:
@@ -134,7 +135,8 @@ class TrainConfig:
 # At that value they are left out of the hash, so stored runs keep their names. Add new fields here;
 # never change an existing default (tests pin the hash of the default configuration).
 HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": "", "norm": "post",
-                        "output_scale": "steps", "hard_weight": 0.0, "augment": "none"}
+                        "output_scale": "steps", "hard_weight": 0.0, "augment": "none",
+                        "diff_weight": 0.0}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).

@@ -44,35 +44,85 @@ def load_spec(path) -> dict:
     return spec
 
 
-def run_sweep(path, progress: bool = True) -> Path:
-    """Run every point (stored runs are reused) and write ``data/sweeps/<name>.csv``."""
+RESULT_COLUMNS = ("run", "status", "train_seconds", "action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc",
+                  "mse", "test_loss", "val_action_accuracy", "val_hard_action_accuracy", "val_pct_opt", "val_loss")
+
+
+def sweep_configs(spec: dict) -> list:
+    """The TrainConfig of every point of a trainer sweep, all checked before anything trains."""
+    from .config import make_config
+    base = dict(spec["train"])
+    bad = set(base) - set(IDENTITY)
+    if bad:
+        raise SPTError(f"'train' takes {', '.join(IDENTITY)}; put {sorted(bad)} in the points")
+    return [make_config(**{**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
+                           **{k: p[k] for k in IDENTITY if k in p}},
+                        overrides={k: v for k, v in p.items() if k not in IDENTITY}) for p in spec["points"]]
+
+
+def point_row(point: dict, rec: dict) -> dict:
+    """One CSV row: the point's parameters, then its run's test metrics and best validation point."""
+    m = rec.get("metrics") or {}
+    best = (rec.get("best") or {}).get("step")
+    val = next((h for h in rec.get("history") or [] if h["step"] == best), {})
+    row = dict(point, run=rec["name"], status=rec["status"], train_seconds=rec.get("train_seconds"))
+    row.update({k: m.get(k) for k in RESULT_COLUMNS if k in m or k in ("action_accuracy",)})
+    row.update({k: val.get(k) for k in ("val_action_accuracy", "val_hard_action_accuracy", "val_pct_opt", "val_loss")})
+    return row
+
+
+def results_frame(rows: list[dict], points: list[dict]) -> pd.DataFrame:
+    """Rows in point order, columns in a fixed order: point keys as first written, then RESULT_COLUMNS."""
+    keys = []
+    for p in points:
+        keys += [k for k in p if k not in keys]
+    cols = keys + [c for c in RESULT_COLUMNS if any(c in r for r in rows)]
+    return pd.DataFrame(rows).reindex(columns=cols)
+
+
+def write_if_changed(df: pd.DataFrame, path: Path) -> bool:
+    """Write the CSV only when its text changes (a re-run of a finished sweep leaves the tree clean)."""
+    from .fileio import atomic_write
+    text = df.to_csv(index=False)
+    if path.is_file() and path.read_text() == text:
+        return False
+    atomic_write(path, lambda f: f.write(text.encode()))
+    return True
+
+
+def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
+              scheduler_file=None) -> tuple[Path, pd.DataFrame]:
+    """Run every point (stored runs are reused) and write ``data/sweeps/<name>.csv``; returns it and its rows."""
     from .runs import data_dir
     spec = load_spec(path)
-    rows = []
     if "train" in spec:
-        from .config import make_config
-        from .train import train
-        base = dict(spec["train"])
-        bad = set(base) - set(IDENTITY)
-        if bad:
-            raise SPTError(f"'train' takes {', '.join(IDENTITY)}; put {sorted(bad)} in the points")
-        configs = [make_config(**{**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
-                                  **{k: p[k] for k in IDENTITY if k in p}},
-                               overrides={k: v for k, v in p.items() if k not in IDENTITY}) for p in spec["points"]]
-        for p, cfg in zip(spec["points"], configs):  # all configs checked before anything trains
-            rec = train(cfg, progress=progress)
-            rows.append(dict(p, run=rec["name"], status=rec["status"], train_seconds=rec.get("train_seconds"),
-                             **(rec.get("metrics") or {})))
+        from .executor import run_configs
+        configs = sweep_configs(spec)
+        records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress)
+        rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
     else:
         from .book import BOOK, execute_chapter
+        rows = []
         for i, p in enumerate(spec["points"]):
             params = dict(PROFILE=spec.get("profile", "cpu"), **p)
             out = execute_chapter(spec["chapter"], params, BOOK / "_sweeps" / spec["name"] / f"{spec['chapter']}-{i}.ipynb")
             rows.append(dict(params, notebook=str(out)))
+    df = results_frame(rows, spec["points"])
     out = data_dir() / "sweeps" / f"{spec['name']}.csv"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows).to_csv(out, index=False)
-    return out
+    write_if_changed(df, out)
+    return out, df
+
+
+def summary(df: pd.DataFrame) -> str:
+    """The sweep's results as a short text table (what ``spt sweep`` prints)."""
+    shown = [c for c in df.columns if c not in ("run", "test_loss", "val_loss", "pct_suc", "mse")]
+    return df[shown].to_string(index=False, float_format=lambda v: f"{v:.2f}")
+
+
+def list_sweeps() -> list[str]:
+    """Names of every stored sweep (``data/sweeps/*.csv``)."""
+    from .runs import data_dir
+    return sorted(p.stem for p in (data_dir() / "sweeps").glob("*.csv"))
 
 
 def load_results(name: str):

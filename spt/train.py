@@ -61,6 +61,30 @@ def loss_fn(kind: str, out: torch.Tensor, labels: torch.Tensor, wrap: bool = Fal
     raise ValueError(kind)
 
 
+def difference_loss(out: torch.Tensor, labels: torch.Tensor, wrap: bool = False) -> torch.Tensor:
+    """Mean squared error of the step from each reachable cell to its reachable neighbours.
+
+    The greedy action depends only on how a cell's neighbours compare, so this loss trains that
+    comparison directly instead of the absolute distance (whose smooth errors do not change actions).
+    """
+    out, lab = out.float(), labels.float()
+    ok = labels >= 0
+    total, count = out.new_zeros(()), 0
+    for dim in (-1, -2):
+        if wrap:
+            nxt = lambda t: torch.roll(t, -1, dims=dim)  # noqa: E731
+            a, b, la, lb, va, vb = out, nxt(out), lab, nxt(lab), ok, nxt(ok)
+        else:
+            n = out.shape[dim]
+            first = lambda t: t.narrow(dim, 0, n - 1)  # noqa: E731
+            second = lambda t: t.narrow(dim, 1, n - 1)  # noqa: E731
+            a, b, la, lb, va, vb = first(out), second(out), first(lab), second(lab), first(ok), second(ok)
+        both = va & vb
+        total = total + (((a - b) - (la - lb)) ** 2)[both].sum()
+        count += int(both.sum())
+    return total / max(1, count)
+
+
 def make_optimizer(cfg: TrainConfig, model):
     if cfg.optimizer == "sgd":
         return torch.optim.SGD(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -255,7 +279,10 @@ class _Run:
         x, y, weight = self.batch(step, order)
         for group in self.opt.param_groups:
             group["lr"] = lr_at(self.cfg, step, self.steps_per_epoch)
-        loss = loss_fn(self.cfg.loss, self.model(x), y, self.train_set.wrap, weight)
+        out = self.model(x)
+        loss = loss_fn(self.cfg.loss, out, y, self.train_set.wrap, weight)
+        if self.cfg.diff_weight > 0:
+            loss = loss + self.cfg.diff_weight * difference_loss(out, y, self.train_set.wrap)
         if not torch.isfinite(loss):
             return loss
         self.opt.zero_grad(set_to_none=True)

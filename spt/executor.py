@@ -1,0 +1,100 @@
+"""Where sweep points train: a local process pool (default) or a Dask cluster sharing the run store.
+
+Every point is a ``TrainConfig``; a worker trains it into the run store (``$SPT_DATA``, which on a
+cluster must be a shared file system) and returns its record. The run lock keeps two workers off
+the same run, stored runs are returned without training, and results do not depend on where a
+point ran: a run's result is a function of its config alone.
+"""
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from tqdm.auto import tqdm
+
+from .errors import SPTError
+
+EXECUTORS = ("local", "dask")
+
+
+def train_point(config: dict, data_root: str | None = None, threads: int = 0) -> dict:
+    """Train one point in this process (a pool or Dask worker) and return its run record."""
+    import torch
+    from .config import TrainConfig
+    from .train import train
+    if data_root:
+        os.environ["SPT_DATA"] = data_root
+    if threads:
+        torch.set_num_threads(threads)
+    return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"))
+
+
+def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
+    """(workers, threads per worker) for this machine: by default one worker using every core,
+    since one SPT run already keeps all cores of a small machine busy."""
+    cores = cores or os.cpu_count() or 1
+    workers = max(1, min(workers or 1, cores))
+    return workers, max(1, cores // workers)
+
+
+def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: str | None = None,
+                scheduler_file: str | None = None, progress: bool = True) -> list[dict]:
+    """Train every config (duplicates once) and return their records in the order given."""
+    if executor not in EXECUTORS:
+        raise SPTError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
+    unique = {}
+    for cfg in configs:
+        unique.setdefault(cfg.run_name, cfg)
+    from .runs import data_dir
+    root = str(data_dir())
+    if executor == "dask":
+        done = _run_dask(list(unique.values()), root, scheduler, scheduler_file, progress)
+    else:
+        done = _run_local(list(unique.values()), root, workers, progress)
+    return [done[c.run_name] for c in configs]
+
+
+def _run_local(configs, root, workers, progress) -> dict:
+    workers, threads = local_layout(workers)
+    bar = tqdm(total=len(configs), desc="sweep", unit="run", disable=not progress)
+    out = {}
+    if workers == 1:  # in this process: progress of the run itself stays visible, tracebacks stay simple
+        from .train import train
+        for cfg in configs:
+            bar.set_postfix_str(cfg.run_name)
+            out[cfg.run_name] = train(cfg, progress=progress)
+            bar.update(1)
+        bar.close()
+        return out
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(train_point, c.to_dict(), root, threads): c.run_name for c in configs}
+        for f in as_completed(futures):
+            out[futures[f]] = f.result()
+            bar.update(1)
+    bar.close()
+    return out
+
+
+def _run_dask(configs, root, scheduler, scheduler_file, progress) -> dict:
+    try:
+        from dask.distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise SPTError("the dask executor needs dask.distributed: pip install 'distributed'") from None
+    if not scheduler and not scheduler_file:
+        raise SPTError("--executor dask needs --scheduler tcp://HOST:PORT or --scheduler-file FILE")
+    try:
+        client = Client(scheduler_file=scheduler_file) if scheduler_file else Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError) as e:
+        raise SPTError(f"cannot reach the Dask scheduler {scheduler or scheduler_file}: {e}") from None
+    try:
+        futures = {client.submit(train_point, c.to_dict(), root, 0, key=f"spt-{c.run_name}", pure=False): c.run_name
+                   for c in configs}
+        out = {}
+        bar = tqdm(total=len(configs), desc="sweep (dask)", unit="run", disable=not progress)
+        for f in dask_completed(list(futures)):
+            out[futures[f]] = f.result()
+            bar.update(1)
+        bar.close()
+        return out
+    finally:
+        client.close()

@@ -1,0 +1,47 @@
+"""Sweeps: stable results on re-run, a printed summary, and the same runs through a real Dask cluster."""
+import pytest
+
+from spt.executor import local_layout, run_configs
+from spt.runs import RunStore
+from spt.sweep import list_sweeps, run_sweep, summary
+
+POINT = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers: 1, ff: 32, batch_size: 16, epochs: 1"
+
+
+def write_sweep(path, name="tiny"):
+    path.write_text(f"name: {name}\ntrain: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
+                    f"  - {POINT}, lr: 0.001}}\n  - {POINT}, lr: 0.002, seed: 1}}\n")
+    return path
+
+
+def test_rerunning_a_finished_sweep_leaves_its_csv_untouched(tmp_data, tmp_path):
+    spec = write_sweep(tmp_path / "tiny.yaml")
+    out, df = run_sweep(spec, progress=False)
+    text, stamp = out.read_text(), out.stat().st_mtime_ns
+    assert list(df.columns[:3]) == ["num_train", "num_val", "num_test"] and len(df) == 2
+    assert "action_accuracy" in summary(df) and "val_hard_action_accuracy" in df.columns
+    out2, _ = run_sweep(spec, progress=False)
+    assert out2.read_text() == text and out2.stat().st_mtime_ns == stamp
+    assert list_sweeps() == ["tiny"]
+
+
+def test_local_layout_uses_every_core():
+    assert local_layout(0, cores=2) == (1, 2)
+    assert local_layout(2, cores=2) == (2, 1)
+    assert local_layout(8, cores=4) == (4, 1)
+
+
+def test_a_sweep_on_a_dask_cluster_fills_the_shared_store(tmp_data, tmp_path, monkeypatch):
+    distributed = pytest.importorskip("dask.distributed")
+    from spt.sweep import load_spec, sweep_configs
+    configs = sweep_configs(load_spec(write_sweep(tmp_path / "tiny.yaml")))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:
+        records = run_configs(configs, "dask", scheduler=cluster.scheduler_address, progress=False)
+    assert [r["status"] for r in records] == ["complete", "complete"]
+    stored = {r["name"]: r for r in RunStore(tmp_data / "runs").list()}
+    assert set(stored) == {c.run_name for c in configs}
+    monkeypatch.setenv("SPT_DATA", str(tmp_path / "elsewhere"))  # the same points trained here, from scratch
+    local = run_configs(configs, "local", progress=False)
+    for a, b in zip(local, records):  # equal up to summation order (a worker may use another thread count)
+        assert a["metrics"] == pytest.approx(b["metrics"], rel=1e-6)
