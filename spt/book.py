@@ -26,19 +26,62 @@ def source(chapter: str) -> Path:
     return path
 
 
+def chapter_parameters(chapter: str) -> dict:
+    """The chapter's parameters and their defaults: the names its ``parameters`` cell assigns."""
+    import ast
+    import jupytext
+    nb = jupytext.read(source(chapter))
+    cell = next((c for c in nb.cells if "parameters" in c.get("metadata", {}).get("tags", [])), None)
+    if cell is None:
+        return {}
+    out = {}
+    for node in ast.parse(cell.source).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            out[node.targets[0].id] = ast.literal_eval(node.value)
+    return out
+
+
+def check_parameters(chapter: str, parameters: dict) -> None:
+    """A mistyped parameter is an error that lists the chapter's parameters, not a silent default."""
+    known = chapter_parameters(chapter)
+    unknown = [k for k in parameters if k not in known]
+    if unknown:
+        raise SPTError(f"chapter {chapter} has no parameter {', '.join(unknown)}; its parameters: "
+                       + ", ".join(f"{k} (default {v!r})" for k, v in known.items()))
+
+
+def planned_training(chapter: str, parameters: dict) -> list:
+    """The configs a chapter will train because the store lacks them (only the models chapter trains)."""
+    if chapter != "models":
+        return []
+    from .config import make_config
+    from .runs import RunStore, Status
+    p = {**chapter_parameters(chapter), **parameters}
+    if not p.get("TRAIN_MISSING", True):
+        return []
+    cfg = make_config(p["TASK"], p["MAP_SIZE"], p["PROFILE"], p["MODEL"], p["SEED"])
+    rec = RunStore().record(cfg)
+    return [] if rec and rec["status"] in (Status.COMPLETE, Status.DIVERGED) else [cfg]
+
+
 def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, progress: bool = False) -> Path:
-    """Run one chapter with papermill; the output notebook appears only when execution succeeded."""
+    """Run one chapter with papermill; the output notebook appears only when execution succeeded.
+
+    ``progress`` shows papermill's cell bar and streams the cells' output (a training run's progress
+    included) to this terminal."""
     import jupytext
     import papermill as pm
     src = source(chapter)
+    check_parameters(chapter, parameters)
     output = Path(output or BOOK / f"{chapter}.ipynb")
     output.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         nb_in, nb_out = Path(tmp) / f"{chapter}.ipynb", Path(tmp) / "out.ipynb"
         jupytext.write(jupytext.read(src), nb_in)
+        os.environ["SPT_PROGRESS"] = "1" if progress else "0"  # the kernel inherits it: chapters show training bars
         try:
             pm.execute_notebook(str(nb_in), str(nb_out), parameters=parameters, cwd=str(BOOK),
-                                kernel_name="python3", progress_bar=progress, log_output=False)
+                                kernel_name="python3", progress_bar=progress, log_output=progress)
         except pm.PapermillExecutionError as e:
             raise SPTError(f"chapter {chapter} failed in cell {e.exec_count}: {e.ename}: {e.evalue}") from None
         tmp_out = output.with_suffix(".ipynb.tmp")
@@ -47,13 +90,38 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
     return output
 
 
-def execute(profile: str = "cpu", chapters=None, parameters=None) -> list[Path]:
-    params = dict(PROFILE=profile, **(parameters or {}))
+EXECUTED = BOOK / "_executed"  # re-executed chapters land here unless an output is named
+
+
+def default_output(chapter: str, parameters: dict) -> Path:
+    """Where a re-executed chapter goes: ``book/_executed/<chapter>-<param>-<value>….ipynb``, never the book's own."""
+    tag = "-".join(f"{k.lower()}-{v}" for k, v in sorted(parameters.items()))
+    return EXECUTED / (f"{chapter}-{tag}.ipynb" if tag else f"{chapter}.ipynb")
+
+
+def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path | None = None,
+            progress: bool = False) -> list[Path]:
+    """Execute chapters. The whole book (no ``chapters``) writes ``book/<chapter>.ipynb`` for the build;
+    chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built book is untouched."""
+    from .plan import estimate_training_hours
+    parameters = dict(parameters or {})
+    params = dict(PROFILE=profile, **parameters)
+    whole_book = not chapters
+    chapters = chapters or EXECUTION_ORDER
+    if output and len(chapters) != 1:
+        raise SPTError("--out names one notebook; give exactly one --chapter with it")
+    for ch in chapters:
+        check_parameters(ch, params)
     out = []
-    for ch in chapters or EXECUTION_ORDER:
+    for ch in chapters:
+        for cfg in planned_training(ch, params):
+            hours = estimate_training_hours(cfg)
+            cost = f"about {hours * 60:.0f} minutes here" if hours is not None else "an unknown time (no benchmark)"
+            print(f"{ch}: trains {cfg.run_name} first ({cost}); it is stored for next time", flush=True)
+        target = BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output else default_output(ch, parameters)
         t = time.perf_counter()
-        out.append(execute_chapter(ch, params))
-        print(f"executed {ch:<11} ({time.perf_counter() - t:5.1f} s)", flush=True)
+        out.append(execute_chapter(ch, params, target, progress=progress))
+        print(f"executed {ch:<11} ({time.perf_counter() - t:5.1f} s) -> {target}", flush=True)
     return out
 
 
@@ -72,10 +140,13 @@ def main(argv=None) -> int:
     e = sub.add_parser("execute", help="run chapters through papermill into book/*.ipynb")
     e.add_argument("--profile", default="cpu", choices=["smoke", "cpu", "paper"])
     e.add_argument("--chapter", action="append", help="only these chapters (repeatable)")
-    e.add_argument("-p", nargs=2, action="append", metavar=("NAME", "VALUE"), help="extra parameter")
+    e.add_argument("-p", nargs=2, action="append", metavar=("NAME", "VALUE"), help="a chapter parameter")
+    e.add_argument("--out", help="the output notebook (one --chapter); default book/_executed/<chapter>-<params>.ipynb")
+    e.add_argument("--quiet", action="store_true", help="no progress or cell output")
     a = p.parse_args(argv)
     try:
-        execute(a.profile, a.chapter, {k: _value(v) for k, v in a.p or []})
+        execute(a.profile, a.chapter, {k: _value(v) for k, v in a.p or []}, a.out,
+                progress=bool(a.chapter) and not a.quiet)
     except SPTError as err:
         print(f"spt.book: error: {err}", file=sys.stderr)
         return 2

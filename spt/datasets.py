@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
 from . import __version__
 from .errors import SPTError

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
 from .errors import SPTError
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 import torch.nn.functional as F
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
 from .config import TrainConfig
 from .datasets import load_or_make_splits

@@ -54,3 +54,16 @@ def test_sweep_rejects_unknown_override_before_training(tmp_data, tmp_path):
 def test_repo_sweep_files_parse():
     for p in (SRC.parents[1] / "sweeps").glob("*.yaml"):
         assert load_spec(p)["points"]
+
+
+def test_a_mistyped_chapter_parameter_is_an_error_listing_the_real_ones():
+    from spt.book import check_parameters
+    check_parameters("models", {"PROFILE": "smoke", "MAP_SIZE": 30})
+    with pytest.raises(SPTError, match=r"no parameter MAPSIZE; its parameters: PROFILE .*MAP_SIZE \(default 15\)"):
+        check_parameters("models", {"MAPSIZE": 30})
+
+
+def test_re_executed_chapters_do_not_overwrite_the_books_notebooks():
+    from spt.book import BOOK, default_output
+    out = default_output("models", {"PROFILE": "smoke", "MAP_SIZE": 30})
+    assert out.parent == BOOK / "_executed" and out.name == "models-map_size-30-profile-smoke.ipynb"
