@@ -5,7 +5,7 @@ Trainer sweep::
     train: {task: nav, map_size: 15, profile: cpu}     # also model, seed
     points:
       - {recipe: paper, num_train: 20000, epochs: 2}   # TrainConfig overrides
-      - {recipe: fast, num_train: 20000, epochs: 2}
+      - {recipe: fast, num_train: 20000, epochs: 2, label: "our recipe"}   # label: kept in the CSV only
 
 Chapter sweep (each point becomes papermill parameters)::
 
@@ -23,6 +23,7 @@ import yaml
 from .errors import SPTError
 
 IDENTITY = ("task", "map_size", "profile", "model", "seed")
+LABEL = "label"  # a point's optional description: kept in the CSV, not passed to the trainer
 
 
 def load_spec(path) -> dict:
@@ -57,7 +58,8 @@ def sweep_configs(spec: dict) -> list:
         raise SPTError(f"'train' takes {', '.join(IDENTITY)}; put {sorted(bad)} in the points")
     return [make_config(**{**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
                            **{k: p[k] for k in IDENTITY if k in p}},
-                        overrides={k: v for k, v in p.items() if k not in IDENTITY}) for p in spec["points"]]
+                        overrides={k: v for k, v in p.items() if k not in IDENTITY and k != LABEL})
+            for p in spec["points"]]
 
 
 def point_row(point: dict, rec: dict) -> dict:

@@ -10,7 +10,7 @@ POINT = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers:
 
 def write_sweep(path, name="tiny"):
     path.write_text(f"name: {name}\ntrain: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
-                    f"  - {POINT}, lr: 0.001}}\n  - {POINT}, lr: 0.002, seed: 1}}\n")
+                    f"  - {POINT}, lr: 0.001, label: first}}\n  - {POINT}, lr: 0.002, seed: 1}}\n")
     return path
 
 
@@ -23,6 +23,7 @@ def test_rerunning_a_finished_sweep_leaves_its_csv_untouched(tmp_data, tmp_path)
     out2, _ = run_sweep(spec, progress=False)
     assert out2.read_text() == text and out2.stat().st_mtime_ns == stamp
     assert list_sweeps() == ["tiny"]
+    assert df["label"].iloc[0] == "first" and "label" not in df["run"].iloc[0]
 
 
 def test_local_layout_uses_every_core():
