@@ -95,12 +95,16 @@ def matmul_gflops(n: int = 1024, reps: int = 10) -> float:
     return reps * 2 * n ** 3 / (time.perf_counter() - t) / 1e9
 
 
-def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2) -> float:
-    """Training samples/second (forward, MSE against random targets, backward, SGD step) on random inputs.
+def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2, optimizer=None) -> float:
+    """Training samples/second (forward, MSE against random targets, backward, optimizer step) on random inputs.
 
     Works for either output (distances or four action scores): the targets take the output's shape."""
+    return batch / float(np.median(_train_step_times(model, M, batch, steps, warmup, optimizer)))
+
+
+def _train_step_times(model, M, batch, steps, warmup=2, optimizer=None, profile_step=False):
     torch.manual_seed(0)
-    opt = torch.optim.SGD(model.parameters(), lr=1e-3)
+    opt = optimizer or torch.optim.SGD(model.parameters(), lr=1e-3)
     x = (torch.rand(batch, 2, M, M) > 0.8).float()
     y = None
     model.train()
@@ -116,10 +120,42 @@ def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2) -> 
         opt.step()
         if i >= warmup:  # warm-up steps excluded
             times.append(time.perf_counter() - t)
-    return batch / float(np.median(times))
+    return times
+
+
+# Where a training step's time goes, by the operator's name (self time, torch.profiler).
+STEP_PARTS = {"attention": ("attention", "flash", "sdpa", "softmax"),
+              "matmul": ("addmm", "::mm", "bmm", "matmul", "linear")}
+
+
+def step_breakdown(model, M: int, batch: int, optimizer) -> dict:
+    """Share of one training step's CPU time in attention, the other matrix products and the rest."""
+    from torch.profiler import ProfilerActivity, profile
+    _train_step_times(model, M, batch, 1, 1, optimizer)
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        _train_step_times(model, M, batch, 2, 0, optimizer)
+    parts = dict.fromkeys([*STEP_PARTS, "rest"], 0.0)
+    for ev in prof.key_averages():
+        name = ev.key.lower()
+        part = next((k for k, keys in STEP_PARTS.items() if any(w in name for w in keys)), "rest")
+        parts[part] += ev.self_cpu_time_total
+    total = sum(parts.values()) or 1.0
+    return {k: v / total for k, v in parts.items()}
+
+
+def profile_config():
+    """The configuration the cpu profile trains SPT with at navigation M=15, its model and its optimizer."""
+    from .config import make_config
+    from .models import build_model, model_kwargs
+    from .train import make_optimizer
+    cfg = make_config("nav", 15, "cpu")
+    model = build_model("spt", 15, **model_kwargs(cfg))
+    return cfg, model, make_optimizer(cfg, model)
 
 
 def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
+    """Training throughput of our SPT against the reference, and of the cpu profile's configuration
+    against the machine's measured fp32 matmul peak (``fraction_of_peak``)."""
     from .models import ReproSPT, SPT
     steps = 5 if quick else 20
     ref = train_throughput(ReproSPT(M, dropout=0.1), M, batch, steps)
@@ -127,6 +163,10 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     ours_nodrop = train_throughput(SPT(M, dropout=0.0), M, batch, steps)
     ref_nodrop = train_throughput(ReproSPT(M, dropout=0.0), M, batch, steps)
     flops = 3 * spt_flops_per_map(M)  # training ~ 3x forward
+    cfg, model, opt = profile_config()
+    prof_flops = 3 * spt_flops_per_map(cfg.map_size, cfg.d_model, cfg.layers, cfg.ff)
+    prof_rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt)
+    breakdown = step_breakdown(model, cfg.map_size, cfg.batch_size, opt)
     peak = matmul_gflops()
     return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=peak,
                 reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
@@ -134,7 +174,11 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 ratio_nodropout_vs_reference=ours_nodrop / ref,
                 ratio_nodropout_vs_reference_nodropout=ours_nodrop / ref_nodrop,
                 spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
-                reference_gflops=ref * flops / 1e9)
+                reference_gflops=ref * flops / 1e9,
+                profile_config={k: getattr(cfg, k) for k in ("map_size", "d_model", "heads", "layers", "ff",
+                                                             "norm", "pos_encoding", "batch_size", "optimizer")},
+                profile_maps_per_s=prof_rate, profile_gflops=prof_rate * prof_flops / 1e9,
+                fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown)
 
 
 # The variants the cpu profile chooses between (see config.PROFILE_PER_SETTING).
@@ -203,7 +247,20 @@ def format_report(what: str, out) -> str:
         f"({o['spt_nodropout_gflops']:.1f} GFLOP/s)  ratio {o['ratio_nodropout_vs_reference']:.1f}x vs reference",
         f"  reference, dropout 0: {o['reference_nodropout_maps_per_s']:7.1f} maps/s  "
         f"(spt dropout 0 is {o['ratio_nodropout_vs_reference_nodropout']:.2f}x this: most of the gain is dropout)",
+        *profile_lines(o),
     ])
+
+
+def profile_lines(o: dict) -> list[str]:
+    """The cpu profile's configuration: throughput, fraction of peak, where a step's time goes."""
+    if "fraction_of_peak" not in o:
+        return []
+    c = o["profile_config"]
+    parts = ", ".join(f"{k} {v:.0%}" for k, v in o["step_breakdown"].items())
+    return [f"  cpu profile (d {c['d_model']}, {c['heads']} heads, ff {c['ff']}, {c['norm']}-norm, batch "
+            f"{c['batch_size']}, {c['optimizer']}): {o['profile_maps_per_s']:7.1f} maps/s "
+            f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of peak",
+            f"    step time: {parts}"]
 
 
 def save_bench(what: str, out) -> None:

@@ -15,7 +15,7 @@ from . import __version__
 from .errors import SPTError
 from .fileio import atomic_write
 from .labels import distance_labels
-from .maps import manipulation_maps, navigation_maps, random_goals
+from .maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, navigation_maps, random_goals
 
 TASKS = ("nav", "manip")
 FORMAT = "spt-dataset/1"
@@ -80,7 +80,6 @@ class PlanningData:
         return g
 
 
-MIN_MAP_SIZE, MAX_MAP_SIZE = 5, 128  # 128: a sequence of 16k cells, past what attention over all cells can hold
 
 
 def check_map_size(map_size) -> None:

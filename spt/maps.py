@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
+MIN_MAP_SIZE, MAX_MAP_SIZE = 5, 128  # 128: a sequence of 16k cells, past what attention over all cells can hold
 CHUNK = 4096  # maps rasterised at once; bounds memory at about CHUNK * K * M * M floats
 
 
 def _check_size(map_size: int, max_obstacles: int) -> None:
-    if int(map_size) != map_size or map_size < 5:
-        raise ValueError(f"map size must be an integer >= 5, got {map_size}")
+    if int(map_size) != map_size or map_size < MIN_MAP_SIZE:
+        raise ValueError(f"map size must be an integer >= {MIN_MAP_SIZE}, got {map_size}")
     if int(max_obstacles) != max_obstacles or max_obstacles < 0:
         raise ValueError(f"max obstacles must be a non-negative integer, got {max_obstacles}")
 
