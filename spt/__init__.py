@@ -1,2 +1,37 @@
-"""spt: a re-executable reproduction of *Differentiable Spatial Planning using Transformers*."""
+"""spt: a re-executable reproduction of *Differentiable Spatial Planning using Transformers*.
+
+The public API, for notebooks and scripts (imported on first use, so ``import spt`` stays quick)::
+
+    import spt
+    data = spt.generate("nav", 15, 1000, seed=0)                 # maps, goals, true distances
+    spt.evaluate_predictions(spt.load_predictor("euclidean")(data), data)
+    cfg = spt.make_config("nav", 15, "smoke")                    # one frozen config per run
+    rec = spt.train_run(cfg)                                     # trained, resumed or read from the store
+    spt.RunStore().list()                                        # every stored run
+"""
 __version__ = "0.1.0"
+
+_API = {
+    "generate": "datasets", "load": "datasets", "PlanningData": "datasets",
+    "make_config": "config", "TrainConfig": "config",
+    "train_run": ("train", "train"),   # spt.train is the module
+    "RunStore": "runs", "Status": "runs",
+    "evaluate_predictions": "evaluation", "evaluate_model": "evaluation", "load_predictor": "evaluation",
+    "score": "evaluation",
+    "build_model": "models",
+    "table1": "tables", "metrics_table": "tables",
+    "SPTError": "errors",
+}
+__all__ = sorted(_API)
+
+
+def __getattr__(name):
+    if name in _API:
+        import importlib
+        module, attr = _API[name] if isinstance(_API[name], tuple) else (_API[name], name)
+        return getattr(importlib.import_module(f".{module}", __name__), attr)
+    raise AttributeError(f"module 'spt' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

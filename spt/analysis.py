@@ -44,15 +44,16 @@ def metric_comparison(profile: str = "cpu", settings=SETTINGS, specs=("oracle", 
 
 
 def peer_rescoring(profile: str = "cpu") -> pd.DataFrame | None:
-    """The reproduction's released checkpoints on our test sets; None when the files are absent."""
-    from .evaluation import PEER_CHECKPOINTS, peer_checkpoint, score
+    """The reproduction's released checkpoints on our test sets (stored scores, or scored now from the
+    files); None when neither is there."""
+    from .evaluation import PEER_CHECKPOINTS, peer_score
     rows = []
-    for (task, M) in PEER_CHECKPOINTS:
-        ckpt = peer_checkpoint(task, M)
-        if ckpt is None:
+    for (task, M), name in PEER_CHECKPOINTS.items():
+        rec = peer_score(task, M, profile)
+        if rec is None:
             continue
-        m = score(f"repro:{ckpt}", task, M, profile)["metrics"]
-        rows.append(dict(setting=SETTING_LABELS[(task, M)], checkpoint=ckpt.name, **{
+        m = rec["metrics"]
+        rows.append(dict(setting=SETTING_LABELS[(task, M)], checkpoint=name, **{
             k: m[k] for k in ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse")}))
     return pd.DataFrame(rows).round(2) if rows else None
 

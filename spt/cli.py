@@ -204,12 +204,12 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="score a model or reference predictor on a dataset")
     e.add_argument("--data", required=True, help="dataset .npz from `spt generate`")
     e.add_argument("--model", required=True,
-                   help="oracle | euclidean | manhattan | repro:CKPT | run:NAME (a stored run)")
+                   help="oracle | euclidean | manhattan | random | constant | repro:CKPT | run:NAME (a stored run) | transfer:NAME (its weights at the data's map size)")
     e.add_argument("--json", action="store_true", help="print one JSON object")
     e.set_defaults(func=cmd_evaluate)
 
     s = sub.add_parser("score", help="score a predictor on a profile's test split and store the result (data/evals/)")
-    s.add_argument("--model", required=True, help="oracle | euclidean | manhattan | repro:CKPT | run:NAME")
+    s.add_argument("--model", required=True, help="oracle | euclidean | manhattan | random | constant | repro:CKPT | run:NAME")
     s.add_argument("--task", choices=TASKS, required=True)
     s.add_argument("--map-size", type=int, required=True)
     s.add_argument("--profile", choices=PROFILES, default="cpu")

@@ -15,7 +15,8 @@ PEER_CHECKPOINTS = {("nav", 15): "dspt15.ckpt", ("nav", 30): "dspt30.ckpt", ("ma
 
 
 def load_predictor(spec: str):
-    """``oracle`` | ``euclidean`` | ``manhattan`` | ``repro:PATH`` | ``run:NAME`` -> callable(data) -> prediction."""
+    """``oracle`` | ``euclidean`` | ``manhattan`` | ``random`` | ``constant`` | ``repro:PATH`` | ``run:NAME`` |
+    ``transfer:NAME`` -> callable(data) -> prediction."""
     if spec in REFERENCE:
         return lambda data: reference_predict(spec, data)
     kind, _, arg = spec.partition(":")
@@ -23,8 +24,12 @@ def load_predictor(spec: str):
         model = load_repro_checkpoint(arg)
     elif kind == "run" and arg:
         model = load_run_model(RunStore().resolve(arg))
+    elif kind == "transfer" and arg:  # zero-shot: the run's weights rebuilt for each dataset's map size
+        folder = RunStore().resolve(arg)
+        return lambda data: predict(load_run_model(folder, map_size=data.map_size), data)
     else:
-        raise SPTError(f"unknown model {spec!r}; use oracle, euclidean, manhattan, repro:CKPT or run:NAME")
+        raise SPTError(f"unknown model {spec!r}; use oracle, euclidean, manhattan, random, constant, repro:CKPT, "
+                       "run:NAME or transfer:NAME (a run's weights at another map size)")
 
     def run(data: PlanningData):
         if getattr(model, "map_size", data.map_size) != data.map_size:
@@ -33,8 +38,10 @@ def load_predictor(spec: str):
     return run
 
 
-def evaluate_predictions(pred, data: PlanningData) -> dict:
-    return evaluate(pred, data.labels, data.goals, data.wrap)
+def evaluate_predictions(pred, data: PlanningData, intervals: bool = True) -> dict:
+    """Every metric of a prediction (distances ``(N, M, M)`` or action scores ``(N, 4, M, M)``) on ``data``,
+    with map-level bootstrap 95 % intervals (``ci95``) unless ``intervals`` is False."""
+    return evaluate(pred, data.labels, data.goals, data.wrap, intervals=intervals)
 
 
 def evaluate_model(spec: str, data) -> dict:
@@ -79,3 +86,18 @@ def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool
                data_sha256=data.sha256, metrics=metrics, **code_version())
     write_json(path, rec)
     return rec
+
+
+def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):
+    """The reproduction's checkpoint for a setting scored on the profile's test split: from the evaluation
+    store when it holds the score (committed, so a clone without the checkpoints keeps it), else scored
+    now from ``../shared/peer/``; None when neither exists."""
+    from .config import make_config
+    name = PEER_CHECKPOINTS.get((task, map_size))
+    if name is None:
+        return None
+    spec = f"repro:{Path(peer_dir or PEER_DIR) / name}"
+    cached = eval_folder() / f"{_tag(spec)}-{make_config(task, map_size, profile).data.key}.json"
+    if not cached.is_file() and peer_checkpoint(task, map_size, peer_dir) is None:
+        return None
+    return score(spec, task, map_size, profile)

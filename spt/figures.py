@@ -9,6 +9,13 @@ from .maps import arm_joints, arm_obstacles, configuration_space
 from .paper import SETTING_LABELS
 
 
+def _done(fig):
+    """Lay out and close the figure: returned as a cell's last value, a notebook draws it once."""
+    fig.tight_layout()
+    plt.close(fig)
+    return fig
+
+
 def _distance_image(labels):
     img = labels.astype(float)
     img[labels < 0] = np.nan
@@ -32,8 +39,7 @@ def plot_samples(task: str, map_size: int, n: int = 3, seed: int = 0):
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle(SETTING_LABELS.get((task, map_size), f"{task} M={map_size}"))
-    fig.tight_layout()
-    return fig
+    return _done(fig)
 
 
 def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
@@ -61,8 +67,7 @@ def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
     b.set_xlabel("joint 2 index j (angle 2πj/M)")
     b.set_ylabel("joint 1 index i (angle 2πi/M)")
     b.set_title(f"configuration space M={map_size} (wraps)")
-    fig.tight_layout()
-    return fig
+    return _done(fig)
 
 
 def plot_learning_curves(frames: dict):
@@ -80,30 +85,53 @@ def plot_learning_curves(frames: dict):
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
     b.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _done(fig)
 
 
 def plot_prediction(pred: np.ndarray, data: PlanningData, index: int = 0, title: str = "prediction"):
-    """Obstacles and goal, true distances, predicted distances, and the cells the greedy policy gets wrong."""
+    """True distances, predicted distances (one colour scale, with a bar) and the cells where the greedy
+    policy on the prediction is not optimal; the goal is a red star in every panel."""
     from .metrics import _pick, greedy_actions, optimal_actions
     lab = data.labels[index:index + 1]
     p = pred[index:index + 1]
     act = greedy_actions(p, lab == -1, data.wrap)
     wrong = (lab >= 1) & ~_pick(optimal_actions(lab, data.wrap), act)
-    fig, axes = plt.subplots(1, 3, figsize=(10, 3.4))
-    axes[0].imshow(_distance_image(lab[0]), cmap="viridis")
-    axes[0].set_title("true steps to goal")
+    true = _distance_image(lab[0])
     shown = p[0].astype(float).copy()
     shown[lab[0] < 0] = np.nan
-    axes[1].imshow(shown, cmap="viridis")
-    axes[1].set_title(title)
+    top = np.nanmax(true) if np.isfinite(true).any() else 1.0
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
+    for ax, img, name in ((axes[0], true, "true steps to goal"), (axes[1], shown, title)):
+        im = ax.imshow(img, cmap="viridis", vmin=0, vmax=top)
+        ax.set_title(name)
+        fig.colorbar(im, ax=ax, fraction=0.046, label="steps")
     axes[2].imshow(data.obstacles[index], cmap="Greys", vmin=0, vmax=1)
     rr, cc = np.nonzero(wrong[0])
-    axes[2].plot(cc, rr, "rx", ms=6)
+    axes[2].plot(cc, rr, "x", color="tab:orange", ms=6, mew=2)
     axes[2].set_title(f"non-optimal greedy actions: {len(rr)}")
+    gr, gc = divmod(int(data.goals[index]), data.map_size)
     for ax in axes:
+        ax.plot(gc, gr, "r*", ms=12)
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.tight_layout()
-    return fig
+    return _done(fig)
+
+
+def plot_levers(df):
+    """Validation action and hard-cell accuracy of each lever of a lever sweep, with its training minutes."""
+    labels = [str(x) for x in df["label"]]
+    y = np.arange(len(df))[::-1]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 0.45 * len(df) + 1.2), sharey=True)
+    for ax, col, name in ((a, "val_action_accuracy", "val action accuracy (%)"),
+                          (b, "val_hard_action_accuracy", "val hard-cell accuracy (%)")):
+        ax.barh(y, df[col], color="tab:blue")
+        lo = float(np.nanmin(df[col]))
+        ax.set_xlim(max(0.0, lo - (100 - lo) * 0.3), 100)
+        ax.set_xlabel(name)
+        ax.grid(axis="x", alpha=0.3)
+        for yi, v in zip(y, df[col]):
+            ax.text(v, yi, f" {v:.1f}", va="center", fontsize=8)
+    for yi, t in zip(y, df["train_seconds"] / 60):
+        b.text(101, yi, f"{t:.1f} min", va="center", fontsize=8)
+    a.set_yticks(y, labels, fontsize=8)
+    return _done(fig)

@@ -74,12 +74,31 @@ def load_repro_checkpoint(path) -> SPT:
     return model.eval()
 
 
-def load_run_model(folder, device=None):
-    """The best checkpoint of a stored run, rebuilt from the config saved inside it."""
+def load_weights(model, ckpt: dict, source: str) -> None:
+    """Load a checkpoint's weights into ``model``, which may be built for another map size: fixed
+    positional encodings are rebuilt for the model's size; anything else that does not fit is an error."""
+    if ckpt.get("model_name") != type(model).__name__.lower():
+        raise SPTError(f"{source} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
+    state, own, learned = ckpt["state_dict"], model.state_dict(), dict(model.named_parameters())
+    fixed = {k for k, v in state.items() if k.endswith("pos_encoder.pe") and k in own and own[k].shape != v.shape
+             and k not in learned}
+    state = {k: v for k, v in state.items() if k not in fixed}
+    try:
+        missing, unexpected = model.load_state_dict(state, strict=False)
+    except RuntimeError as e:
+        raise SPTError(f"{source} does not fit this model: {str(e).splitlines()[0]}") from None
+    if unexpected or set(missing) - fixed:
+        raise SPTError(f"{source} does not fit this model ({len(set(missing) - fixed)} missing, "
+                       f"{len(unexpected)} unexpected tensors)")
+
+
+def load_run_model(folder, device=None, map_size: int | None = None):
+    """The best checkpoint of a stored run, rebuilt from the config saved inside it; with ``map_size``,
+    rebuilt for that map size (zero-shot transfer; the weights must not depend on the size)."""
     path = Path(folder) / "best.pt"
     if not path.is_file():
         raise SPTError(f"run {folder} has no best.pt checkpoint")
     ckpt = torch.load(path, map_location="cpu", weights_only=False)
-    model = build_model(ckpt["model_name"], ckpt["map_size"], **ckpt["model_kwargs"])
-    model.load_state_dict(ckpt["state_dict"])
+    model = build_model(ckpt["model_name"], map_size or ckpt["map_size"], **ckpt["model_kwargs"])
+    load_weights(model, ckpt, f"run {Path(folder).name}")
     return model.to(device or "cpu").eval()

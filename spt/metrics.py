@@ -148,12 +148,36 @@ def repro_accuracy(pred: np.ndarray, labels: np.ndarray) -> float:
     return float(per_map.mean())
 
 
-def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool, chunk: int = 512) -> dict:
-    """All metrics (percentages 0-100, ``mse`` in squared steps) for one batch of predictions."""
+# Per-map counts behind the ratio metrics: metric -> (numerator, denominator).
+RATIOS = {"action_accuracy": ("correct", "cells"), "hard_action_accuracy": ("hard_correct", "hard"),
+          "pct_opt": ("opt", "cells")}
+
+
+def bootstrap_intervals(per_map: dict, reps: int = 1000, seed: int = 0, level: float = 0.95) -> dict:
+    """Map-level bootstrap: resample maps with replacement and pool their cells; ``{metric: [lo, hi]}``."""
+    n = len(per_map["cells"])
+    if n == 0:
+        return {k: [float("nan"), float("nan")] for k in RATIOS}
+    idx = np.random.default_rng(seed).integers(0, n, size=(reps, n))
+    out = {}
+    for name, (num, den) in RATIOS.items():
+        a, b = per_map[num][idx].sum(1), per_map[den][idx].sum(1)
+        vals = 100.0 * a / np.maximum(b, 1)
+        lo, hi = np.quantile(vals, [(1 - level) / 2, (1 + level) / 2])
+        out[name] = [float(lo), float(hi)]
+    return out
+
+
+def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool, chunk: int = 512,
+             intervals: bool = False) -> dict:
+    """All metrics (percentages 0-100, ``mse`` in squared steps) for one batch of predictions.
+
+    With ``intervals``, ``ci95`` holds map-level bootstrap 95 % intervals of the ratio metrics."""
     pred, labels, goals = np.asarray(pred), np.asarray(labels), np.asarray(goals)
     if labels.ndim != 3 or pred.shape[0] != labels.shape[0] or pred.shape[-2:] != labels.shape[-2:]:
         raise SPTError(f"prediction shape {pred.shape} does not fit labels {labels.shape}")
     sums = dict(cells=0, correct=0, hard=0, hard_correct=0, opt=0, suc=0, sq=0.0, reach=0)
+    per_map = {k: [] for k in ("cells", "correct", "hard", "hard_correct", "opt")}
     for s in range(0, len(labels), chunk):
         p, lab, g = pred[s:s + chunk], labels[s:s + chunk], goals[s:s + chunk]
         counted = lab >= 1
@@ -162,6 +186,9 @@ def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool
         good = _pick(optimal, act) & counted
         hard = hard_cells(lab, g, wrap, optimal)
         hit = steps_to_goal(act, g, wrap)
+        for key, mask in (("cells", counted), ("correct", good), ("hard", hard), ("hard_correct", good & hard),
+                          ("opt", (hit == lab) & counted)):
+            per_map[key].append(mask.sum(axis=(1, 2)))
         sums["cells"] += int(counted.sum())
         sums["correct"] += int(good.sum())
         sums["hard"] += int(hard.sum())
@@ -177,6 +204,10 @@ def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool
         return 100.0 * a / b if b else float("nan")
 
     is_dist = pred.ndim == 3
+    extra = {}
+    if intervals:
+        extra["ci95"] = bootstrap_intervals({k: np.concatenate(v) if v else np.zeros(0, int)
+                                             for k, v in per_map.items()})
     return dict(
         action_accuracy=pct(sums["correct"], sums["cells"]),
         hard_action_accuracy=pct(sums["hard_correct"], sums["hard"]),
@@ -187,4 +218,5 @@ def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool
         hard_cell_share=pct(sums["hard"], sums["cells"]),
         num_cells=sums["cells"],
         num_maps=int(len(labels)),
+        **extra,
     )

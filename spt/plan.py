@@ -52,3 +52,18 @@ def estimate_training_hours(cfg) -> float | None:
     if not rate:
         return None
     return effective_train_maps(cfg) * cfg.epochs / rate / 3600
+
+
+def missing_table1_note(profile: str, store=None) -> str:
+    """One sentence on the Table 1 cells of ``profile`` not in the store, and what filling them costs."""
+    from .runs import RunStore
+    store = store or RunStore()
+    missing = [c for c in table1_configs(profile) if store.record(c) is None]
+    if not missing:
+        return f"Every Table 1 cell of the {profile} profile is in the run store."
+    hours = [estimate_training_hours(c) for c in missing]
+    cost = (f"about {sum(hours) * 60:.0f} minutes of training on this machine, from the stored throughput benchmark"
+            if all(h is not None for h in hours) else "a cost the stored benchmark cannot estimate here")
+    return (f"{len(missing)} of {len(table1_configs(profile))} Table 1 cells of the {profile} profile are not in "
+            f"the run store and read \"not run\" (building the book trains only the models chapter's run); "
+            f"`make table1 PROFILE={profile}` trains them: {cost}.")

@@ -21,7 +21,23 @@ def manhattan(data: PlanningData) -> np.ndarray:
     return heuristic_distance(data.goals, data.map_size, data.wrap, "manhattan").astype(np.float32)
 
 
-REFERENCE = {"oracle": oracle, "euclidean": euclidean, "manhattan": manhattan}
+def random_policy(data: PlanningData) -> np.ndarray:
+    """Chance: a uniformly random valid action at every cell, as action scores ``(N, 4, M, M)``.
+
+    Seeded by the data's hash, so a split always gets the same draw."""
+    rng = np.random.default_rng(int(data.sha256[:8], 16) if data.sha256 else 0)
+    return rng.random((len(data.labels), 4, data.map_size, data.map_size)).astype(np.float32)
+
+
+def constant_policy(data: PlanningData) -> np.ndarray:
+    """Chance: the same action everywhere (up; where up is blocked, the next valid one of right, down, left)."""
+    scores = np.array([4, 3, 2, 1], dtype=np.float32)[None, :, None, None]
+    return np.broadcast_to(scores, (len(data.labels), 4, data.map_size, data.map_size)).copy()
+
+
+REFERENCE = {"oracle": oracle, "euclidean": euclidean, "manhattan": manhattan,
+             "random": random_policy, "constant": constant_policy}
+CHANCE = ("random", "constant")
 
 
 def reference_predict(name: str, data: PlanningData) -> np.ndarray:

@@ -128,10 +128,15 @@ class RunLock:
 
 
 class RunStore:
+    """The run store: one folder per run under ``data/runs/`` (or ``$SPT_DATA/runs``), named by the
+    config's hash, holding ``run.json`` (config, data hashes, code version, history, test metrics) and
+    the checkpoints ``best.pt`` / ``state.pt``."""
+
     def __init__(self, root=None):
         self.root = Path(root) if root else data_dir() / "runs"
 
     def folder(self, cfg) -> Path:
+        """Where ``cfg``'s run lives (whether or not it exists yet)."""
         return self.root / cfg.run_name
 
     def record(self, cfg):

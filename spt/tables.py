@@ -13,7 +13,8 @@ from .runs import RunStore
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
 MODEL_LABELS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
 SANITY = {"oracle": "Oracle (true distances)", "euclidean": "Euclidean (obstacle-blind)",
-          "manhattan": "Manhattan (obstacle-blind)"}
+          "manhattan": "Manhattan (obstacle-blind)", "random": "Chance: random valid action",
+          "constant": "Chance: constant action"}
 
 
 def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
@@ -90,7 +91,7 @@ def _overall(cells):
 def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt", "vin", "gppn"), peer=True,
                   store=None) -> pd.DataFrame:
     """Every metric for one setting: our runs, the re-scored reproduction checkpoint, the sanity rows."""
-    from .evaluation import peer_checkpoint, score
+    from .evaluation import peer_score, score
     rows = {}
     for model in models:
         rec = find_run(model, task, map_size, profile, store)
@@ -104,9 +105,9 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
         if vals[col] is not None:
             rows[name] = {k: (vals[col] if k == "action_accuracy" else "—") for k in METRIC_COLUMNS}
     if peer:
-        ckpt = peer_checkpoint(task, map_size)
-        if ckpt is not None:
-            rows["SPT (reproduction's checkpoint)"] = score(f"repro:{ckpt}", task, map_size, profile)["metrics"]
+        peer_rec = peer_score(task, map_size, profile)
+        if peer_rec is not None:
+            rows["SPT (reproduction's checkpoint)"] = peer_rec["metrics"]
     for spec, label in SANITY.items():
         rows[label] = score(spec, task, map_size, profile)["metrics"]
     df = pd.DataFrame.from_dict(rows, orient="index")[METRIC_COLUMNS]

@@ -17,7 +17,7 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 from .config import TrainConfig
 from .datasets import load_or_make_splits
 from .errors import SPTError
-from .inference import default_device, model_inputs, predict
+from .inference import default_device, load_weights, model_inputs, predict
 from .augment import augment_batch
 from .metrics import evaluate, hard_cells, optimal_actions
 from .models import build_model, model_kwargs
@@ -124,27 +124,14 @@ def init_weights(model, store: RunStore, name: str) -> None:
     path = store.root / name / "best.pt"
     if not path.is_file():
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; train that run first")
-    ckpt = load_torch(path)
-    if ckpt.get("model_name") != type(model).__name__.lower():
-        raise SPTError(f"init_from run {name} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
-    state, own, learned = ckpt["state_dict"], model.state_dict(), dict(model.named_parameters())
-    fixed = {k for k, v in state.items() if k.endswith("pos_encoder.pe") and k in own and own[k].shape != v.shape
-             and k not in learned}
-    state = {k: v for k, v in state.items() if k not in fixed}
-    try:
-        missing, unexpected = model.load_state_dict(state, strict=False)
-    except RuntimeError as e:
-        raise SPTError(f"init_from run {name} does not fit this model: {str(e).splitlines()[0]}") from None
-    if unexpected or set(missing) - fixed:
-        raise SPTError(f"init_from run {name} does not fit this model ({len(set(missing) - fixed)} missing, "
-                       f"{len(unexpected)} unexpected tensors)")
+    load_weights(model, load_torch(path), f"init_from run {name}")
 
 
-def _evaluate_split(model, split, cfg, device):
+def _evaluate_split(model, split, cfg, device, intervals=False):
     pred = predict(model, split, device=device)
     with torch.no_grad():
         loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels), split.wrap))
-    return loss, evaluate(pred, split.labels, split.goals, split.wrap)
+    return loss, evaluate(pred, split.labels, split.goals, split.wrap, intervals=intervals)
 
 
 def retrain_folder(store: RunStore, cfg: TrainConfig):
@@ -387,7 +374,7 @@ class _Run:
 
     def finish(self, p: _Progress, run) -> dict:
         self.model.load_state_dict(load_torch(self.folder / "best.pt")["state_dict"])
-        test_loss, metrics = _evaluate_split(self.model, self.test_set, self.cfg, self.device)
+        test_loss, metrics = _evaluate_split(self.model, self.test_set, self.cfg, self.device, intervals=True)
         rec = self.write_record(Status.COMPLETE, p, train_seconds=round(p.train_seconds, 2),
                                 metrics=dict(metrics, test_loss=test_loss))
         self.state_path.unlink(missing_ok=True)

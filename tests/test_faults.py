@@ -204,3 +204,11 @@ def test_written_files_are_readable_by_others(tmp_path):
     for name in ("r.json", "d.npz"):
         assert stat.S_IMODE((tmp_path / name).stat().st_mode) & 0o044 == 0o044
     assert json.loads((tmp_path / "r.json").read_text()) == {"a": 1}
+
+
+def test_the_package_exposes_its_public_api_lazily():
+    import spt
+    assert callable(spt.generate) and callable(spt.train_run) and spt.RunStore().root.name == "runs"
+    assert set(spt.__all__) <= set(dir(spt))
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        spt.nothing

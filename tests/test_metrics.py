@@ -170,3 +170,36 @@ def test_shape_errors_are_clear(nav):
         evaluate(np.zeros((3, 15, 15)), nav.labels, nav.goals, False)
     with pytest.raises(SPTError, match="action scores"):
         greedy_actions(np.zeros((2, 3, 15, 15)), nav.obstacles[:2].astype(bool), False)
+
+
+def test_bootstrap_interval_holds_the_estimate_and_narrows_with_more_maps():
+    from spt.predictors import random_policy
+    small, large = generate("nav", 15, 40, seed=5, progress=False), generate("nav", 15, 400, seed=5, progress=False)
+    widths = []
+    for d in (small, large):
+        m = evaluate(random_policy(d), d.labels, d.goals, d.wrap, intervals=True)
+        for k in ("action_accuracy", "hard_action_accuracy", "pct_opt"):
+            lo, hi = m["ci95"][k]
+            assert lo <= m[k] <= hi
+        widths.append(m["ci95"]["action_accuracy"][1] - m["ci95"]["action_accuracy"][0])
+    assert widths[1] < widths[0] / 2
+    o = evaluate(oracle(large), large.labels, large.goals, large.wrap, intervals=True)
+    assert o["ci95"]["action_accuracy"] == [100.0, 100.0]
+
+
+def test_chance_policies_choose_valid_actions_and_are_reproducible():
+    from spt.metrics import greedy_actions
+    from spt.predictors import constant_policy, random_policy
+    d = generate("nav", 15, 50, seed=6, progress=False)
+    assert np.array_equal(random_policy(d), random_policy(d))
+    blocked = d.labels == -1
+    for pred in (random_policy(d), constant_policy(d)):
+        act = greedy_actions(pred, blocked, d.wrap)
+        free = d.labels >= 1
+        assert (act[free] >= 0).all()  # every counted cell has a valid neighbour: a valid action is chosen
+    act = greedy_actions(constant_policy(d), blocked, d.wrap)
+    up_free = np.zeros_like(blocked)
+    up_free[:, 1:] = ~blocked[:, :-1]
+    assert (act[(d.labels >= 1) & up_free] == 0).all()  # "up" wherever up is valid
+    m = evaluate(random_policy(d), d.labels, d.goals, d.wrap)
+    assert 35 < m["action_accuracy"] < 70  # near chance, far from a planner

@@ -88,3 +88,20 @@ def test_hard_weighted_loss_and_augmented_run_resume_identically(tmp_data):
     with pytest.raises(Interrupted):
         train(cfg, store, progress=False, stop_after_steps=4)
     assert train(cfg, store, progress=False)["metrics"] == whole["metrics"]
+
+
+def test_a_run_evaluated_zero_shot_at_another_size(tmp_data):
+    from spt.errors import SPTError
+    from spt.evaluation import load_predictor
+    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    rec = train(make_config("nav", 7, "smoke", overrides=dict(tiny, pos_encoding="goal_2d", norm="pre")),
+                progress=False, wandb_mode="disabled")
+    big = generate("nav", 11, 4, seed=2, progress=False)
+    pred = load_predictor(f"transfer:{rec['name']}")(big)
+    assert pred.shape == (4, 11, 11) and np.isfinite(pred).all()
+    with pytest.raises(SPTError, match="built for M=7"):
+        load_predictor(f"run:{rec['name']}")(big)
+    learned = train(make_config("nav", 7, "smoke", overrides=dict(tiny, pos_encoding="learned")),
+                    progress=False, wandb_mode="disabled")
+    with pytest.raises(SPTError, match="does not fit"):
+        load_predictor(f"transfer:{learned['name']}")(big)
