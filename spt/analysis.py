@@ -125,3 +125,35 @@ def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_har
     else:
         head = "had flattened by the end"
     return f"{head} ({', '.join(parts)} over the last evaluation interval)"
+
+
+def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30), ("nav", 50)),
+                  model: str = "spt") -> pd.DataFrame:
+    """The source setting's run at larger sizes: unchanged (zero-shot, its weights rebuilt for the size),
+    and the profile's run there (fine-tuned from it), beside the Euclidean heuristic and the reproduction's
+    checkpoint where one exists. Every number is a score on the target setting's test split."""
+    from .config import make_config
+    from .evaluation import peer_score, score
+    from .runs import RunStore
+    src = make_config(*source, profile, model)
+    store = RunStore()
+    if store.record(src) is None:
+        return pd.DataFrame()
+    rows = []
+    for task, M in targets:
+        zero = score(f"transfer:{src.run_name}", task, M, profile)["metrics"]
+        tuned = store.record(make_config(task, M, profile, model))
+        euclid = score("euclidean", task, M, profile)["metrics"]
+        peer = peer_score(task, M, profile)
+        done = tuned is not None and tuned["status"] == "complete"
+        rows.append({
+            "setting": SETTING_LABELS[(task, M)],
+            "zero-shot action %": zero["action_accuracy"], "zero-shot hard %": zero["hard_action_accuracy"],
+            "fine-tuned action %": tuned["metrics"]["action_accuracy"] if done else float("nan"),
+            "fine-tuned hard %": tuned["metrics"]["hard_action_accuracy"] if done else float("nan"),
+            "fine-tune minutes": tuned["train_seconds"] / 60 if done else float("nan"),
+            "Euclidean action %": euclid["action_accuracy"],
+            "reproduction's checkpoint action %": peer["metrics"]["action_accuracy"] if peer else float("nan"),
+            "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
+        })
+    return pd.DataFrame(rows).set_index("setting").round(2)

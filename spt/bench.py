@@ -86,8 +86,9 @@ def spt_flops_per_map(M: int, d=64, layers=5, ff=512) -> float:
     return 2.0 * (L * (2 * d + d * d) + layers * per_layer + L * d)
 
 
-def matmul_gflops(n: int = 1024, reps: int = 10) -> float:
-    a, b = torch.randn(n, n), torch.randn(n, n)
+def matmul_gflops(n: int = 1024, reps: int = 10, dtype=torch.float32) -> float:
+    """Measured GFLOP/s of an n x n matrix product (fp32 by default; bf16 uses AMX where the CPU has it)."""
+    a, b = torch.randn(n, n, dtype=dtype), torch.randn(n, n, dtype=dtype)
     a @ b
     t = time.perf_counter()
     for _ in range(reps):
@@ -95,14 +96,15 @@ def matmul_gflops(n: int = 1024, reps: int = 10) -> float:
     return reps * 2 * n ** 3 / (time.perf_counter() - t) / 1e9
 
 
-def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2, optimizer=None) -> float:
+def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2, optimizer=None,
+                     bf16: bool = False) -> float:
     """Training samples/second (forward, MSE against random targets, backward, optimizer step) on random inputs.
 
     Works for either output (distances or four action scores): the targets take the output's shape."""
-    return batch / float(np.median(_train_step_times(model, M, batch, steps, warmup, optimizer)))
+    return batch / float(np.median(_train_step_times(model, M, batch, steps, warmup, optimizer, bf16)))
 
 
-def _train_step_times(model, M, batch, steps, warmup=2, optimizer=None, profile_step=False):
+def _train_step_times(model, M, batch, steps, warmup=2, optimizer=None, bf16=False):
     torch.manual_seed(0)
     opt = optimizer or torch.optim.SGD(model.parameters(), lr=1e-3)
     x = (torch.rand(batch, 2, M, M) > 0.8).float()
@@ -111,7 +113,9 @@ def _train_step_times(model, M, batch, steps, warmup=2, optimizer=None, profile_
     times = []
     for i in range(steps + warmup):
         t = time.perf_counter()
-        out = model(x)
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            out = model(x)
+        out = out.float()
         if y is None:
             y = torch.rand(out.shape) * M
         loss = ((out - y) ** 2).mean()
@@ -128,12 +132,12 @@ STEP_PARTS = {"attention": ("attention", "flash", "sdpa", "softmax"),
               "matmul": ("addmm", "::mm", "bmm", "matmul", "linear")}
 
 
-def step_breakdown(model, M: int, batch: int, optimizer) -> dict:
+def step_breakdown(model, M: int, batch: int, optimizer, bf16: bool = False) -> dict:
     """Share of one training step's CPU time in attention, the other matrix products and the rest."""
     from torch.profiler import ProfilerActivity, profile
-    _train_step_times(model, M, batch, 1, 1, optimizer)
+    _train_step_times(model, M, batch, 1, 1, optimizer, bf16)
     with profile(activities=[ProfilerActivity.CPU]) as prof:
-        _train_step_times(model, M, batch, 2, 0, optimizer)
+        _train_step_times(model, M, batch, 2, 0, optimizer, bf16)
     parts = dict.fromkeys([*STEP_PARTS, "rest"], 0.0)
     for ev in prof.key_averages():
         name = ev.key.lower()
@@ -165,9 +169,11 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     flops = 3 * spt_flops_per_map(M)  # training ~ 3x forward
     cfg, model, opt = profile_config()
     prof_flops = 3 * spt_flops_per_map(cfg.map_size, cfg.d_model, cfg.layers, cfg.ff)
-    prof_rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt)
-    breakdown = step_breakdown(model, cfg.map_size, cfg.batch_size, opt)
+    bf16 = cfg.precision == "bf16"
+    prof_rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt, bf16=bf16)
+    breakdown = step_breakdown(model, cfg.map_size, cfg.batch_size, opt, bf16)
     peak = matmul_gflops()
+    peak_bf16 = matmul_gflops(dtype=torch.bfloat16)
     return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=peak,
                 reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
                 reference_nodropout_maps_per_s=ref_nodrop, spt_nodropout_maps_per_s=ours_nodrop,
@@ -176,7 +182,9 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
                 reference_gflops=ref * flops / 1e9,
                 profile_config={k: getattr(cfg, k) for k in ("map_size", "d_model", "heads", "layers", "ff",
-                                                             "norm", "pos_encoding", "batch_size", "optimizer")},
+                                                             "norm", "pos_encoding", "batch_size", "optimizer",
+                                                             "precision")},
+                bf16_matmul_gflops=peak_bf16,
                 profile_maps_per_s=prof_rate, profile_gflops=prof_rate * prof_flops / 1e9,
                 fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown)
 
@@ -258,8 +266,9 @@ def profile_lines(o: dict) -> list[str]:
     c = o["profile_config"]
     parts = ", ".join(f"{k} {v:.0%}" for k, v in o["step_breakdown"].items())
     return [f"  cpu profile (d {c['d_model']}, {c['heads']} heads, ff {c['ff']}, {c['norm']}-norm, batch "
-            f"{c['batch_size']}, {c['optimizer']}): {o['profile_maps_per_s']:7.1f} maps/s "
-            f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of peak",
+            f"{c['batch_size']}, {c['optimizer']}, {c.get('precision', 'fp32')}): {o['profile_maps_per_s']:7.1f} maps/s "
+            f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of the fp32 matmul peak "
+            f"(bf16 matmul peak: {o.get('bf16_matmul_gflops', float('nan')):.0f} GFLOP/s)",
             f"    step time: {parts}"]
 
 

@@ -13,6 +13,7 @@ from .models.spt import NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
 MODELS = ("spt", "vin", "gppn", "repro_spt")
 AUGMENTS = ("none", "d8")
+PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
 RECIPES = ("paper", "fast", "native")
@@ -61,6 +62,7 @@ class TrainConfig:
     hard_weight: float = 0.0    # extra loss weight on hard cells (the obstacle-blind heuristic's wrong cells); 0 = off
     diff_weight: float = 0.0    # weight of a loss on the step between neighbouring cells (what the greedy action reads); 0 = off
     augment: str = "none"       # none | d8: each map drawn under one of the square's 8 symmetries (and a random shift on a torus)
+    precision: str = "fp32"     # fp32 | bf16: the training forward pass under bfloat16 autocast (evaluation stays fp32)
     evals_per_epoch: int = 1
     # budget levers (0 / "" = off): train on the first N training maps, validate on the first N
     # validation maps, start from another stored run's best checkpoint (fine-tuning)
@@ -92,6 +94,7 @@ class TrainConfig:
         _choice("norm", self.norm, NORMS)
         _choice("output_scale", self.output_scale, OUTPUT_SCALES)
         _choice("augment", self.augment, AUGMENTS)
+        _choice("precision", self.precision, PRECISIONS)
         _choice("model", self.model, MODELS)
         for name in ("num_test", "num_val", "d_model", "heads", "layers", "ff", "encoder_depth", "hidden",
                      "q_channels"):
@@ -136,7 +139,7 @@ class TrainConfig:
 # never change an existing default (tests pin the hash of the default configuration).
 HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": "", "norm": "post",
                         "output_scale": "steps", "hard_weight": 0.0, "augment": "none",
-                        "diff_weight": 0.0}
+                        "diff_weight": 0.0, "precision": "fp32"}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -156,6 +159,13 @@ PROFILE_DEFAULTS = {
     "cpu": dict(recipe="fast", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
+
+
+def recipe_fields(recipe: str) -> dict:
+    """The fields a recipe sets (what the models chapter prints)."""
+    if recipe not in RECIPE_DEFAULTS:
+        raise SPTError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
+    return dict(RECIPE_DEFAULTS[recipe])
 
 
 def _choice(name: str, value, choices) -> None:

@@ -36,12 +36,19 @@ def load_spec(path) -> dict:
         raise SPTError(f"{path}: not valid YAML ({e.__class__.__name__})") from None
     if not isinstance(spec, dict) or not isinstance(spec.get("points"), list) or not spec["points"]:
         raise SPTError(f"{path}: a sweep needs a non-empty list 'points'")
-    unknown = set(spec) - {"train", "chapter", "profile", "points", "name"}
+    unknown = set(spec) - {"train", "chapter", "profile", "points", "name", "seeds"}
     if unknown or ("train" in spec) == ("chapter" in spec):
         raise SPTError(f"{path}: a sweep has exactly one of 'train' or 'chapter' (unknown keys: {sorted(unknown)})")
     if not all(isinstance(p, dict) for p in spec["points"]):
         raise SPTError(f"{path}: every point must be a mapping of parameter names to values")
     spec.setdefault("name", path.stem)
+    seeds = spec.pop("seeds", None)
+    if seeds is not None:  # every point once per seed
+        if not isinstance(seeds, list) or not seeds or not all(isinstance(x, int) for x in seeds):
+            raise SPTError(f"{path}: 'seeds' must be a non-empty list of integers")
+        if any("seed" in p for p in spec["points"]):
+            raise SPTError(f"{path}: give seeds either in 'seeds' or in the points, not both")
+        spec["points"] = [dict(p, seed=x) for p in spec["points"] for x in seeds]
     return spec
 
 
@@ -119,6 +126,35 @@ def summary(df: pd.DataFrame) -> str:
     """The sweep's results as a short text table (what ``spt sweep`` prints)."""
     shown = [c for c in df.columns if c not in ("run", "test_loss", "val_loss", "pct_suc", "mse")]
     return df[shown].to_string(index=False, float_format=lambda v: f"{v:.2f}")
+
+
+def lever_table(df: pd.DataFrame) -> pd.DataFrame:
+    """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
+    maps = df["train_maps"] * df.get("epochs", 1)
+    out = pd.DataFrame({"lever": df["label"],
+                        "val action %": df["val_action_accuracy"].round(2),
+                        "val hard-cell %": df["val_hard_action_accuracy"].round(1),
+                        "val %Opt": df["val_pct_opt"].round(1),
+                        "train minutes": (df["train_seconds"] / 60).round(1),
+                        "maps/s": (maps / df["train_seconds"]).round(0),
+                        "run": df["run"]})
+    out.index = range(1, len(out) + 1)
+    return out
+
+
+def seed_summary(df: pd.DataFrame, by: str = "label",
+                 metrics=("action_accuracy", "hard_action_accuracy", "pct_opt", "val_loss")) -> pd.DataFrame:
+    """Per point (grouped by ``by``): the number of seeds, and each metric's mean and 95 % t-interval half-width."""
+    from scipy import stats
+    rows = []
+    for key, g in df.groupby(by, sort=False):
+        row = {by: key, "seeds": len(g)}
+        for m in metrics:
+            v = g[m].astype(float).dropna()
+            row[m] = v.mean()
+            row[f"{m} ±"] = (stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5) if len(v) > 1 else float("nan")
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def list_sweeps() -> list[str]:

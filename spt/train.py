@@ -266,7 +266,9 @@ class _Run:
         x, y, weight = self.batch(step, order)
         for group in self.opt.param_groups:
             group["lr"] = lr_at(self.cfg, step, self.steps_per_epoch)
-        out = self.model(x)
+        with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.precision == "bf16"):
+            out = self.model(x)
+        out = out.float()
         loss = loss_fn(self.cfg.loss, out, y, self.train_set.wrap, weight)
         if self.cfg.diff_weight > 0:
             loss = loss + self.cfg.diff_weight * difference_loss(out, y, self.train_set.wrap)

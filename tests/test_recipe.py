@@ -105,3 +105,15 @@ def test_a_run_evaluated_zero_shot_at_another_size(tmp_data):
                     progress=False, wandb_mode="disabled")
     with pytest.raises(SPTError, match="does not fit"):
         load_predictor(f"transfer:{learned['name']}")(big)
+
+
+def test_bf16_training_keeps_fp32_distances_and_learns(tmp_data):
+    tiny = dict(num_train=64, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=2)
+    cfg = make_config("nav", 7, "smoke", overrides=dict(tiny, precision="bf16"))
+    rec = train(cfg, progress=False, wandb_mode="disabled")
+    assert rec["status"] == "complete" and rec["history"][-1]["train_loss"] < rec["history"][0]["train_loss"] * 1.5
+    model = build_model("spt", 7, d_model=16, heads=2, layers=1, ff=32)
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        out = model(torch.zeros(2, 2, 7, 7))
+    assert out.dtype == torch.float32  # the decoder runs outside autocast
+    assert make_config("nav", 7, "smoke", overrides=tiny).run_name != cfg.run_name

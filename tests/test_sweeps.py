@@ -46,3 +46,25 @@ def test_a_sweep_on_a_dask_cluster_fills_the_shared_store(tmp_data, tmp_path, mo
     local = run_configs(configs, "local", progress=False)
     for a, b in zip(local, records):  # equal up to summation order (a worker may use another thread count)
         assert a["metrics"] == pytest.approx(b["metrics"], rel=1e-6)
+
+
+def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
+    import pandas as pd
+
+    from spt.errors import SPTError
+    from spt.sweep import load_spec, seed_summary, sweep_configs
+    path = tmp_path / "grid.yaml"
+    path.write_text("train: {task: nav, map_size: 7, profile: smoke}\nseeds: [0, 1, 2]\n"
+                    "points:\n  - {label: a, layers: 1}\n  - {label: b, layers: 2}\n")
+    spec = load_spec(path)
+    configs = sweep_configs(spec)
+    assert [(c.layers, c.seed) for c in configs] == [(1, 0), (1, 1), (1, 2), (2, 0), (2, 1), (2, 2)]
+    df = pd.DataFrame({"label": ["a"] * 3 + ["b"], "action_accuracy": [90.0, 92.0, 94.0, 80.0],
+                       "hard_action_accuracy": [1.0] * 4, "pct_opt": [1.0] * 4, "val_loss": [1.0] * 4})
+    out = seed_summary(df).set_index("label")
+    assert out.loc["a", "seeds"] == 3 and out.loc["a", "action_accuracy"] == 92.0
+    assert 4.9 < out.loc["a", "action_accuracy ±"] < 5.0  # t(0.975, 2) * 2 / sqrt(3) = 4.97
+    assert pd.isna(out.loc["b", "action_accuracy ±"])
+    path.write_text("train: {task: nav, map_size: 7, profile: smoke}\nseeds: [0]\npoints:\n  - {seed: 1}\n")
+    with pytest.raises(SPTError, match="not both"):
+        load_spec(path)

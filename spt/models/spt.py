@@ -195,7 +195,8 @@ class SPT(nn.Module):
             h = layer(h)
         if self.final_norm is not None:
             h = self.final_norm(h)
-        out = self.decoder(h).view(B, M, M)
+        with torch.autocast(h.device.type, enabled=False):  # distances keep fp32 resolution under bf16 autocast
+            out = self.decoder(h.float()).view(B, M, M)
         return out * M if self.output_scale == "map_size" else out
 
 
