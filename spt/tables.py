@@ -23,7 +23,8 @@ def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
     for r in (store or RunStore()).list():
         c, m = r["config"], r.get("metrics") or {}
         rows.append(dict(name=r["name"], model=c["model"], task=c["task"], map_size=c["map_size"],
-                         profile=c["profile"], seed=c["seed"], status=r["status"], num_train=c["num_train"],
+                         profile=c["profile"], seed=c["seed"], status=r["status"],
+                         training_maps=min(c["num_train"], c.get("train_maps") or c["num_train"]),
                          epochs=c["epochs"], recipe=c["recipe"], train_minutes=(r.get("train_seconds") or math.nan) / 60,
                          **{k: m.get(k, math.nan) for k in METRIC_COLUMNS}))
     return pd.DataFrame(rows)
@@ -66,7 +67,7 @@ def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, sto
     rows, missing = {}, []
     if metric == "action_accuracy":
         for name, vals in TABLE1.items():
-            rows[name] = vals + [OVERALL[name]]
+            rows[name] = vals + [_reported_overall(name, vals)]
     for model in models:
         cells = []
         for task, M in SETTINGS:
@@ -81,6 +82,13 @@ def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, sto
             rows[label] = cells + [_overall(cells)]
     df = pd.DataFrame.from_dict(rows, orient="index", columns=cols + ["Overall"])
     return df.fillna("—"), missing
+
+
+def _reported_overall(name: str, vals: list):
+    """A quoted row's Overall: the mean of its cells, with the reported figure where that differs."""
+    nums = [v for v in vals if v is not None]
+    mean = round(sum(nums) / len(nums), 2)
+    return mean if abs(mean - OVERALL[name]) < 0.01 else f"{mean:.2f} (reported {OVERALL[name]:.2f})"
 
 
 def _overall(cells):

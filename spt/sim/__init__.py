@@ -1,0 +1,12 @@
+"""First-person views of navigation maps, from a simulator: one interface, two backends.
+
+``pybullet`` (the default, embedded): every map becomes a 3-D scene of boxes rendered on the CPU.
+``habitat``: a user's own Habitat scene (Gibson, HM3D) cut into cells, where ``habitat_sim`` imports.
+
+    from spt.sim import Camera, make_simulator
+    sim = make_simulator("pybullet", Camera(image_size=32))
+    views = sim.render(obstacles, seed=0)     # Views: rgb, depth, poses of every free cell x 4 headings
+"""
+from __future__ import annotations
+
+from .base import BACKENDS, HEADINGS, Camera, Simulator, Views, make_simulator  # noqa: F401
