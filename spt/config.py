@@ -11,13 +11,15 @@ from .datasets import DataConfig, check_map_size, check_task
 from .errors import SPTError
 from .models.spt import NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
-MODELS = ("spt", "vin", "gppn", "repro_spt")
+MODELS = ("spt", "vin", "gppn", "repro_spt", "mapper")
+MAPPER_LOSSES = ("planning", "map", "sparse", "noisy")
 AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "native")
+RECIPES = ("paper", "fast", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
+OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,17 @@ class TrainConfig:
     diff_weight: float = 0.0    # weight of a loss on the step between neighbouring cells (what the greedy action reads); 0 = off
     augment: str = "none"       # none | d8: each map drawn under one of the square's 8 symmetries (and a random shift on a torus)
     precision: str = "fp32"     # fp32 | bf16: the training forward pass under bfloat16 autocast (evaluation stays fp32)
+    # the mapper (model=mapper): views -> obstacle map -> the frozen SPT of run planner_run -> distances
+    mapper_loss: str = "planning"  # planning: loss on the SPT's distances only; map: supervised on the true map;
+                                   # sparse: distances along sparse_paths paths per map only; noisy: distances + noise
+    planner_run: str = ""       # the frozen SPT ("" = the profile's navigation M=15 run)
+    views_per_map: int = 24     # positions per map whose four views the mapper sees
+    image_size: int = 16        # rendered view size (pixels)
+    mapper_inputs: str = "rgbd" # rgbd | rgb | depth
+    depth_noise: float = 0.0    # std of Gaussian noise on depth, in cells (training and evaluation)
+    label_noise: float = 0.0    # std of Gaussian noise on the distance targets, in steps (mapper_loss=noisy)
+    sparse_paths: int = 4       # optimal paths per map whose cells carry a target (mapper_loss=sparse)
+    test_maps: int = 0          # score on the first N test maps (0 = all): rendering views costs time
     evals_per_epoch: int = 1
     # budget levers (0 / "" = off): train on the first N training maps, validate on the first N
     # validation maps, start from another stored run's best checkpoint (fine-tuning)
@@ -95,6 +108,17 @@ class TrainConfig:
         _choice("output_scale", self.output_scale, OUTPUT_SCALES)
         _choice("augment", self.augment, AUGMENTS)
         _choice("precision", self.precision, PRECISIONS)
+        _choice("mapper_loss", self.mapper_loss, MAPPER_LOSSES)
+        _choice("mapper_inputs", self.mapper_inputs, ("rgbd", "rgb", "depth"))
+        if self.model == "mapper":
+            if self.task != "nav":
+                raise SPTError("the mapper works on navigation maps (first-person views need a floor plan)")
+            if self.mapper_loss == "noisy" and not self.label_noise > 0:
+                raise SPTError("mapper_loss=noisy needs label_noise > 0")
+            if not 8 <= self.image_size <= 256:
+                raise SPTError(f"image_size must be from 8 to 256 pixels, got {self.image_size}")
+            if self.views_per_map < 1 or self.sparse_paths < 1:
+                raise SPTError("views_per_map and sparse_paths must be >= 1")
         _choice("model", self.model, MODELS)
         for name in ("num_test", "num_val", "d_model", "heads", "layers", "ff", "encoder_depth", "hidden",
                      "q_channels"):
@@ -109,7 +133,8 @@ class TrainConfig:
         for name in ("dropout", "attn_dropout"):
             if not 0.0 <= getattr(self, name) < 1.0:
                 raise SPTError(f"{name} must be in [0, 1), got {getattr(self, name)}")
-        for name in ("weight_decay", "grad_clip", "hard_weight", "diff_weight", "warmup_steps", "iterations", "kernel"):
+        for name in ("weight_decay", "grad_clip", "hard_weight", "diff_weight", "warmup_steps", "iterations", "kernel",
+                     "depth_noise", "label_noise", "test_maps"):
             if getattr(self, name) < 0:
                 raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
         if (self.hard_weight or self.diff_weight) and self.loss != "mse_free":
@@ -139,7 +164,9 @@ class TrainConfig:
 # never change an existing default (tests pin the hash of the default configuration).
 HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": "", "norm": "post",
                         "output_scale": "steps", "hard_weight": 0.0, "augment": "none",
-                        "diff_weight": 0.0, "precision": "fp32"}
+                        "diff_weight": 0.0, "precision": "fp32", "mapper_loss": "planning", "planner_run": "",
+                        "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
+                        "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -151,6 +178,9 @@ RECIPE_DEFAULTS = {
     # VIN/GPPN as in the GPPN code: cross-entropy on optimal actions, RMSprop lr 1e-3 eps 1e-6, batch 32, clip 40.
     "native": dict(optimizer="rmsprop", lr=1e-3, lr_schedule="constant", lr_decay=1.0, warmup_steps=0,
                    weight_decay=0.0, batch_size=32, grad_clip=40.0, loss="ce_action", dropout=0.0),
+    # the mapper: AdamW on its own weights (the SPT it plans with stays frozen)
+    "mapper": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=50,
+                   weight_decay=0.0, batch_size=8, grad_clip=1.0, loss="mse_free", dropout=0.0),
 }
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
@@ -211,7 +241,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     for key, value in overrides.items():
         coerce(key, str(value))  # unknown keys fail here too
     values = dict(PROFILE_DEFAULTS[profile])
-    recipe = overrides.get("recipe", "native" if model in BASELINES else values["recipe"])
+    recipe = overrides.get("recipe", OWN_RECIPE.get(model, values["recipe"]))
     if recipe not in RECIPE_DEFAULTS:
         raise SPTError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
     values.update(RECIPE_DEFAULTS[recipe], recipe=recipe)
@@ -220,11 +250,23 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     values.update(DATA_PER_SETTING.get((profile, task, map_size), {}))
     values.update(PROFILE_PER_SETTING.get((profile, model, task, map_size), {}))
     values.update(dict(task=task, map_size=map_size, profile=profile, model=model, seed=seed))
+    if model == "mapper":
+        values.update(MAPPER_PER_PROFILE[profile])
     values.update(overrides)
+    if model == "mapper" and not values.get("planner_run"):
+        values["planner_run"] = make_config("nav", map_size, profile, "spt").run_name
     if isinstance(values.get("init_from"), tuple):  # (task, size): this profile's run of the model there
         parent_task, parent_size = values["init_from"]
         values["init_from"] = make_config(parent_task, parent_size, profile, model, seed).run_name
     return TrainConfig(**values)
+
+
+# The mapper's budget per profile: how many maps get rendered views (train / val / test) and epochs.
+MAPPER_PER_PROFILE = {
+    "smoke": dict(train_maps=16, val_maps=8, test_maps=8, epochs=1, evals_per_epoch=1),
+    "cpu": dict(train_maps=2_000, val_maps=100, test_maps=500, epochs=4, evals_per_epoch=2),
+    "paper": dict(train_maps=20_000, val_maps=500, test_maps=5_000, epochs=20, evals_per_epoch=1, image_size=64),
+}
 
 
 def effective_train_maps(cfg: TrainConfig) -> int:

@@ -155,7 +155,7 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
         if force and not finished:  # nothing stored to protect: start over in place
             (store.folder(cfg) / "state.pt").unlink(missing_ok=True)
         folder = retrain_folder(store, cfg) if finished else store.folder(cfg)
-        run = _Run(cfg, store, folder, device, progress, wandb_mode, forced=force)
+        run = run_class(cfg)(cfg, store, folder, device, progress, wandb_mode, forced=force)
         try:
             rec = run.fit(stop_after_steps)
         except (Interrupted, KeyboardInterrupt):
@@ -168,6 +168,14 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
         elif folder != store.folder(cfg):  # a forced retrain that diverged: keep the stored run
             shutil.rmtree(folder, ignore_errors=True)
         return rec
+
+
+def run_class(cfg):
+    """The training loop a config's model needs: planners share ``_Run``; the mapper has its own."""
+    if cfg.model == "mapper":
+        from .mapper_train import MapperRun
+        return MapperRun
+    return _Run
 
 
 def _replace(new, old) -> None:
@@ -284,21 +292,30 @@ class _Run:
     # -- evaluate and checkpoint ------------------------------------------------------------------
     def evaluate_point(self, p: _Progress, elapsed: float = 0.0) -> dict:
         started = time.perf_counter()
-        val_loss, val = _evaluate_split(self.model, self.val_set, self.cfg, self.device)
+        val_loss, val = self.evaluate(self.val_set)
         p.train_seconds += elapsed + time.perf_counter() - started
         point = dict(step=p.step, epoch=p.step / self.steps_per_epoch,
                      samples=min(p.step * self.cfg.batch_size, self.cfg.epochs * self.N),
                      train_seconds=round(p.train_seconds, 2), train_loss=p.loss_sum / max(1, p.loss_n),
                      val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],
-                     **{f"val_{m}": val[m] for m in ("action_accuracy", "hard_action_accuracy", "pct_opt")})
+                     **{f"val_{m}": val[m] for m in self.VAL_METRICS if m in val})
         p.history.append(point)
         p.loss_sum, p.loss_n = 0.0, 0
         if p.best is None or val_loss < p.best["val_loss"]:
             p.best = dict(step=p.step, epoch=point["epoch"], val_loss=val_loss)
             save_torch(self.folder / "best.pt", dict(state_dict=self.model.state_dict(), model_name=self.cfg.model,
-                                                     map_size=self.cfg.map_size, model_kwargs=model_kwargs(self.cfg),
+                                                     map_size=self.cfg.map_size, model_kwargs=self.model_kwargs(),
                                                      config=self.cfg.to_dict(), step=p.step))
         return point
+
+    VAL_METRICS = ("action_accuracy", "hard_action_accuracy", "pct_opt")
+
+    def evaluate(self, split, intervals: bool = False):
+        """(loss, metrics) of the current model on a split."""
+        return _evaluate_split(self.model, split, self.cfg, self.device, intervals=intervals)
+
+    def model_kwargs(self) -> dict:
+        return model_kwargs(self.cfg)
 
     def checkpoint(self, p: _Progress) -> None:
         save_torch(self.state_path, dict(model=self.model.state_dict(), optimizer=self.opt.state_dict(), step=p.step,
@@ -376,7 +393,7 @@ class _Run:
 
     def finish(self, p: _Progress, run) -> dict:
         self.model.load_state_dict(load_torch(self.folder / "best.pt")["state_dict"])
-        test_loss, metrics = _evaluate_split(self.model, self.test_set, self.cfg, self.device, intervals=True)
+        test_loss, metrics = self.evaluate(self.test_set, intervals=True)
         rec = self.write_record(Status.COMPLETE, p, train_seconds=round(p.train_seconds, 2),
                                 metrics=dict(metrics, test_loss=test_loss))
         self.state_path.unlink(missing_ok=True)

@@ -24,6 +24,8 @@ def model_kwargs(cfg) -> dict:
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout,
                     attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding,
                     norm=cfg.norm, output_scale=cfg.output_scale, wrap=task_wraps(cfg.task))
+    if cfg.model == "mapper":
+        return dict(inputs=cfg.mapper_inputs)
     if cfg.model == "repro_spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
     return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,
@@ -31,6 +33,9 @@ def model_kwargs(cfg) -> dict:
 
 
 def build_model(name: str, map_size: int, **hparams):
+    if name == "mapper" and name not in REGISTRY:
+        from ..mapper import Mapper
+        REGISTRY["mapper"] = Mapper
     if name not in REGISTRY:
         raise SPTError(f"unknown model {name!r}; choose one of {', '.join(sorted(REGISTRY))}")
     return REGISTRY[name](map_size, **hparams)

@@ -1,0 +1,171 @@
+"""The mapper of Claim 3: first-person views at a few positions -> an obstacle map -> a frozen SPT -> distances.
+
+Each sampled position's four views (RGB-D, absolute headings up/right/down/left) are encoded by a
+small CNN shared by all views; their features predict the obstacle logits of the (2R+1)^2 cells
+around the position, and the map is the mean of every patch that covers a cell (a learned prior where
+none does). The positions are a random subset of the free cells, so where views exist does not give
+the map away. The classical baseline projects the same depth views into an occupancy grid.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+from .labels import distance_labels
+from .sim.base import HEADINGS
+
+MAPPER_INPUTS = ("rgbd", "rgb", "depth")
+
+
+class ViewEncoder(nn.Module):
+    """One view ``(C, H, W)`` -> a feature vector: three stride-2 convolutions and a global mean."""
+
+    def __init__(self, channels: int, width: int = 32):
+        super().__init__()
+        self.net = nn.Sequential(nn.Conv2d(channels, width // 2, 3, 2, 1), nn.ReLU(),
+                                 nn.Conv2d(width // 2, width, 3, 2, 1), nn.ReLU(),
+                                 nn.Conv2d(width, width, 3, 2, 1), nn.ReLU())
+        self.out_features = width
+
+    def forward(self, x):
+        return self.net(x).mean(dim=(2, 3))
+
+
+class Mapper(nn.Module):
+    """Views at K positions of a map -> obstacle logits ``(B, M, M)``."""
+
+    def __init__(self, map_size: int, inputs: str = "rgbd", radius: int = 4, width: int = 32):
+        super().__init__()
+        if inputs not in MAPPER_INPUTS:
+            raise ValueError(f"unknown mapper inputs {inputs!r}; choose one of {', '.join(MAPPER_INPUTS)}")
+        self.map_size, self.inputs, self.radius = map_size, inputs, radius
+        channels = {"rgbd": 4, "rgb": 3, "depth": 1}[inputs]
+        self.encoder = ViewEncoder(channels, width)
+        side = 2 * radius + 1
+        self.head = nn.Sequential(nn.Linear(4 * width, 128), nn.ReLU(), nn.Linear(128, side * side))
+        self.prior = nn.Parameter(torch.tensor(-2.0))  # logit of a cell no patch covers
+
+    def view_channels(self, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
+        """uint8 views ``(..., H, W, 3)`` and ``(..., H, W)`` -> float ``(..., C, H, W)`` in [0, 1]."""
+        parts = []
+        if self.inputs in ("rgbd", "rgb"):
+            parts.append(rgb.permute(*range(rgb.dim() - 3), -1, -3, -2).float() / 255.0)
+        if self.inputs in ("rgbd", "depth"):
+            parts.append(depth.unsqueeze(-3).float() / 255.0)
+        return torch.cat(parts, dim=-3)
+
+    def forward(self, rgb, depth, positions):
+        """``rgb`` ``(B, K, 4, H, W, 3)``, ``depth`` ``(B, K, 4, H, W)`` uint8; ``positions`` ``(B, K)`` flat
+        cell indices (-1 = padding) -> obstacle logits ``(B, M, M)``."""
+        B, K = positions.shape
+        M, side = self.map_size, 2 * self.radius + 1
+        x = self.view_channels(rgb, depth)
+        feats = self.encoder(x.reshape(B * K * 4, *x.shape[-3:])).reshape(B, K, -1)
+        patches = self.head(feats)                                   # (B, K, side^2)
+        ok = (positions >= 0).float()
+        canvas = patches.new_zeros(B, side * side, M * M)
+        count = patches.new_zeros(B, side * side, M * M)
+        idx = positions.clamp(min=0)[:, None, :].expand(-1, side * side, -1)
+        canvas.scatter_add_(2, idx, (patches * ok[..., None]).transpose(1, 2))
+        count.scatter_add_(2, idx, ok[:, None, :].expand(-1, side * side, -1).contiguous())
+        # fold places the patch centred on each cell and sums where patches overlap
+        total = F.fold(canvas, (M, M), side, padding=self.radius)[:, 0]
+        n = F.fold(count, (M, M), side, padding=self.radius)[:, 0]
+        return torch.where(n > 0, total / n.clamp(min=1), self.prior.expand_as(total))
+
+
+def sample_positions(valid: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
+    """``(N, k)`` flat indices of k distinct free cells per map (-1 padding where a map has fewer)."""
+    N = len(valid)
+    flat = valid.reshape(N, -1)
+    out = np.full((N, k), -1, np.int64)
+    for i in range(N):
+        free = np.flatnonzero(flat[i])
+        pick = rng.choice(free, size=min(k, len(free)), replace=False)
+        out[i, :len(pick)] = pick
+    return out
+
+
+def gather_views(rgb: np.ndarray, depth: np.ndarray, positions: np.ndarray):
+    """The views at ``positions`` ``(N, K)`` of observation arrays ``(N, M, M, 4, ...)`` -> ``(N, K, 4, ...)``."""
+    N, K = positions.shape
+    M = rgb.shape[1]
+    rows = np.arange(N)[:, None]
+    p = np.maximum(positions, 0)
+    r, c = p // M, p % M
+    g_rgb, g_depth = rgb[rows, r, c], depth[rows, r, c]
+    g_rgb[positions < 0] = 0
+    g_depth[positions < 0] = 0
+    return g_rgb, g_depth
+
+
+def planner_input(obstacle_prob: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
+    """The SPT's two input channels from a soft obstacle map ``(B, M, M)`` and flat goals ``(B,)``."""
+    B, M, _ = obstacle_prob.shape
+    goal = torch.zeros(B, M * M, device=obstacle_prob.device)
+    goal[torch.arange(B), goals] = 1.0
+    return torch.stack([obstacle_prob, goal.view(B, M, M)], dim=1)
+
+
+def map_scores(prob: np.ndarray, obstacles: np.ndarray) -> dict:
+    """Map accuracy (all cells) and IoU of the obstacle cells, thresholding probabilities at 0.5."""
+    pred, true = prob > 0.5, obstacles.astype(bool)
+    inter, union = (pred & true).sum(), (pred | true).sum()
+    return dict(map_accuracy=100.0 * (pred == true).mean(), obstacle_iou=100.0 * inter / union if union else 100.0)
+
+
+def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int, fov_degrees: float,
+                  rows: slice | None = None) -> np.ndarray:
+    """Classical mapping: cast each view's middle-row depths into an occupancy grid.
+
+    ``depth_cells`` ``(N, K, 4, H, W)`` z-depths in cells at ``positions`` ``(N, K)``. Along every pixel
+    column's ray, cells before the hit are seen free and the hit cell occupied (free wins, as each free
+    cell was seen through). Returns ``(N, M, M)``: 1 occupied, 0 free, 0.5 never seen."""
+    N, K, _, H, W = depth_cells.shape
+    M = map_size
+    out = np.full((N, M, M), 0.5)
+    half = math.tan(math.radians(fov_degrees) / 2)
+    lateral = ((np.arange(W) + 0.5) / W * 2 - 1) * half       # tan of each column's ray angle
+    mid = depth_cells[..., H // 2 - 1:H // 2 + 1, :].min(axis=-2) if rows is None else depth_cells[..., rows, :].min(-2)
+    for i in range(N):
+        occupied = np.zeros((M, M), bool)
+        free = np.zeros((M, M), bool)
+        for k in range(K):
+            if positions[i, k] < 0:
+                continue
+            r0, c0 = divmod(int(positions[i, k]), M)
+            free[r0, c0] = True
+            for h, (dr, dc) in enumerate(HEADINGS):
+                fwd = np.array([dr, dc], float)
+                side = np.array([dc, -dr], float)                  # the camera's right, in (row, col)
+                for w in range(W):
+                    z = mid[i, k, h, w]
+                    direction = fwd + lateral[w] * side
+                    hit = np.array([r0 + 0.5, c0 + 0.5]) + z * direction
+                    steps = max(1, int(np.ceil(z * np.linalg.norm(direction) * 2)))
+                    for t in np.linspace(0, 1, steps, endpoint=False)[1:]:
+                        rr, cc = (np.array([r0 + 0.5, c0 + 0.5]) + t * z * direction).astype(int)
+                        if 0 <= rr < M and 0 <= cc < M:
+                            free[rr, cc] = True
+                    inner = hit + 0.05 * direction / np.linalg.norm(direction)  # just past the surface
+                    rr, cc = np.floor(inner).astype(int)
+                    if 0 <= rr < M and 0 <= cc < M:
+                        occupied[rr, cc] = True
+        out[i][occupied] = 1.0
+        out[i][free] = 0.0
+    return out
+
+
+def plan_on_map(estimated: np.ndarray, goals: np.ndarray, unknown_free: bool = True) -> np.ndarray:
+    """Exact shortest paths on an estimated map (unknown cells free when ``unknown_free``): distances
+    ``(N, M, M)`` with +inf where the estimate blocks a cell or cuts it off from the goal."""
+    blocked = estimated > 0.5 if unknown_free else estimated >= 0.5
+    blocked = blocked.copy()
+    blocked.reshape(len(goals), -1)[np.arange(len(goals)), goals] = False  # the goal is known to be free
+    lab = distance_labels(blocked, goals).astype(np.float32)
+    lab[lab < 0] = np.inf
+    return lab

@@ -1,0 +1,137 @@
+"""Training the mapper through a frozen SPT: the run store's loop with the mapper's data, step and scores."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from .errors import SPTError
+from .inference import load_run_model
+from .mapper import gather_views, map_scores, planner_input, sample_positions
+from .metrics import evaluate
+from .observations import load_or_render
+from .runs import RunStore, data_dir
+from .sim import Camera
+from .train import _Run
+
+# Fixed view positions for scoring: the same for every mapper run of a split.
+EVAL_POSITIONS_SEED = 12345
+
+
+def path_cells(labels: np.ndarray, goals: np.ndarray, paths: int, rng: np.random.Generator) -> np.ndarray:
+    """``(N, M, M)`` bool: the cells of ``paths`` optimal paths per map, each from a random reachable start."""
+    from .labels import ACTIONS
+    N, M, _ = labels.shape
+    out = np.zeros(labels.shape, bool)
+    for i in range(N):
+        starts = np.flatnonzero(labels[i].ravel() >= 1)
+        if not len(starts):
+            continue
+        for s in rng.choice(starts, size=min(paths, len(starts)), replace=False):
+            r, c = divmod(int(s), M)
+            while labels[i, r, c] > 0:
+                out[i, r, c] = True
+                for dr, dc in ACTIONS:  # the first neighbour one step closer (the optimal policy)
+                    rr, cc = r + dr, c + dc
+                    if 0 <= rr < M and 0 <= cc < M and labels[i, rr, cc] == labels[i, r, c] - 1:
+                        r, c = rr, cc
+                        break
+            out[i, r, c] = True  # the goal
+    return out
+
+
+class MapperRun(_Run):
+    """``model=mapper``: views at ``views_per_map`` positions -> obstacle map -> frozen SPT -> distances."""
+
+    VAL_METRICS = ("action_accuracy", "hard_action_accuracy", "pct_opt", "map_accuracy", "obstacle_iou")
+
+    def setup(self):
+        super().setup()  # map splits capped by train_maps / val_maps, the Mapper and its optimiser
+        cfg = self.cfg
+        if cfg.test_maps:
+            self.test_set = self.test_set.subset(slice(0, cfg.test_maps))
+        camera = Camera(image_size=cfg.image_size)
+        root = data_dir() / "observations"
+        self.views = {name: load_or_render(split, len(split), camera, root=root, progress=self.show)
+                      for name, split in (("train", self.train_set), ("val", self.val_set), ("test", self.test_set))}
+        try:
+            self.planner = load_run_model(RunStore().resolve(cfg.planner_run), self.device)
+        except SPTError as e:
+            raise SPTError(f"the mapper plans with run {cfg.planner_run}, which is not usable: {e}") from None
+        for q in self.planner.parameters():
+            q.requires_grad_(False)
+        self.base["planner_run"] = cfg.planner_run
+        self.base["observations"] = {k: dict(v.manifest, camera=v.manifest["camera"]) for k, v in self.views.items()}
+        self.eval_positions = {k: sample_positions(v.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
+                               for k, v in self.views.items()}
+
+    def _inputs(self, views, idx, positions, rng):
+        rgb, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
+        if self.cfg.depth_noise > 0:
+            noisy = depth.astype(np.float32) + rng.normal(0, self.cfg.depth_noise * 255 / views.far, depth.shape)
+            depth = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+        return (torch.from_numpy(rgb).to(self.device), torch.from_numpy(depth).to(self.device),
+                torch.from_numpy(positions).to(self.device))
+
+    def forward(self, views, idx, positions, rng):
+        """Obstacle logits and the frozen SPT's distances for maps ``idx``."""
+        logits = self.model(*self._inputs(views, idx, positions, rng))
+        goals = torch.from_numpy(views.maps.goals[idx].astype(np.int64)).to(self.device)
+        return logits, self.planner(planner_input(torch.sigmoid(logits), goals))
+
+    def step(self, step: int, order: np.ndarray) -> torch.Tensor:
+        cfg = self.cfg
+        k = step % self.steps_per_epoch
+        idx = np.sort(order[k * cfg.batch_size:(k + 1) * cfg.batch_size])
+        rng = np.random.default_rng([cfg.seed, 7, step])  # depends on (seed, step) only: resuming repeats it
+        views = self.views["train"]
+        positions = sample_positions(views.valid[idx], cfg.views_per_map, rng)
+        for group in self.opt.param_groups:
+            from .train import lr_at
+            group["lr"] = lr_at(cfg, step, self.steps_per_epoch)
+        logits, dist = self.forward(views, idx, positions, rng)
+        loss = self.loss(logits, dist, views.maps.obstacles[idx], views.maps.labels[idx], views.maps.goals[idx], rng)
+        if not torch.isfinite(loss):
+            return loss
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        if cfg.grad_clip > 0:
+            torch.nn.utils.clip_grad_norm_(self.model.parameters(), cfg.grad_clip)
+        self.opt.step()
+        return loss
+
+    def loss(self, logits, dist, obstacles, labels, goals, rng) -> torch.Tensor:
+        cfg = self.cfg
+        if cfg.mapper_loss == "map":  # the upper bound: supervised on the true map
+            return F.binary_cross_entropy_with_logits(logits, torch.from_numpy(obstacles).float().to(self.device))
+        lab = torch.from_numpy(labels.astype(np.float32)).to(self.device)
+        mask = lab >= 0
+        if cfg.mapper_loss == "sparse":
+            mask &= torch.from_numpy(path_cells(labels, goals, cfg.sparse_paths, rng)).to(self.device)
+        if cfg.mapper_loss == "noisy":
+            lab = lab + torch.from_numpy(rng.normal(0, cfg.label_noise, labels.shape).astype(np.float32)).to(self.device)
+        return ((dist - lab) ** 2)[mask].mean()
+
+    def evaluate(self, split, intervals: bool = False):
+        """Planning metrics of the SPT's distances, map accuracy / IoU, and the run's own loss (its own
+        supervision: a sparse or noisy run is not chosen on dense, clean validation targets)."""
+        name = "val" if split is self.val_set else "test" if split is self.test_set else "train"
+        views, positions = self.views[name], self.eval_positions[name]
+        maps = views.maps
+        was = self.model.training
+        self.model.eval()
+        logits, dists, loss_sum = [], [], 0.0
+        rng = np.random.default_rng(EVAL_POSITIONS_SEED + 1)
+        with torch.no_grad():
+            for s in range(0, len(views), 32):
+                idx = np.arange(s, min(s + 32, len(views)))
+                lg, d = self.forward(views, idx, positions[idx], rng)
+                loss = self.loss(lg, d, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
+                loss_sum += float(loss) * len(idx)
+                logits.append(lg.cpu().numpy())
+                dists.append(d.cpu().numpy())
+        self.model.train(was)
+        prob = 1 / (1 + np.exp(-np.concatenate(logits)))
+        metrics = evaluate(np.concatenate(dists), maps.labels, maps.goals, maps.wrap, intervals=intervals)
+        metrics.update(map_scores(prob, maps.obstacles))
+        return loss_sum / len(views), metrics

@@ -1,0 +1,74 @@
+"""The mapper: patches land where they belong, the classical baseline sees obstacles, the frozen SPT stays
+frozen, and a mapper run trains, resumes into the store and scores its map."""
+import numpy as np
+import pytest
+import torch
+
+from spt.config import make_config
+from spt.datasets import generate
+from spt.mapper import Mapper, plan_on_map, project_depth, sample_positions
+from spt.mapper_train import path_cells
+from spt.sim import Camera, make_simulator
+from spt.train import train
+
+pytest.importorskip("pybullet")
+
+
+def test_a_patch_is_centred_on_its_position_and_uncovered_cells_get_the_prior():
+    M, R = 9, 2
+    m = Mapper(M, radius=R)
+    with torch.no_grad():
+        for p in m.head.parameters():
+            p.zero_()
+        m.head[2].bias[(R + 1) * (2 * R + 1) + R] = 5.0  # patch offset (+1, 0): the cell below the position
+    pos = torch.tensor([[3 * M + 4, -1]])
+    out = m(torch.zeros(1, 2, 4, 8, 8, 3, dtype=torch.uint8), torch.zeros(1, 2, 4, 8, 8, dtype=torch.uint8), pos)
+    assert out[0, 4, 4] == 5.0 and out[0, 3, 4] == 0.0  # covered: the patch's value; centre 0
+    assert out[0, 0, 0] == m.prior  # no patch reaches the corner
+
+
+def test_classical_mapping_finds_the_obstacle_and_plans_around_it():
+    M = 9
+    obstacles = np.zeros((M, M), bool)
+    obstacles[4, 6] = True
+    with make_simulator("pybullet", Camera(image_size=16)) as sim:
+        v = sim.render(obstacles)
+    pos = np.array([[4 * M + 4, 4 * M + 2]])
+    depth = np.stack([v.depth_cells()[4, 4], v.depth_cells()[4, 2]])[None]
+    est = project_depth(depth, pos, M, 90.0)
+    assert est[0, 4, 6] == 1.0 and est[0, 4, 5] == 0.0 and est[0, 4, 3] == 0.0
+    dist = plan_on_map(est, np.array([4 * M + 8]))
+    assert np.isinf(dist[0, 4, 6]) and dist[0, 4, 8] == 0
+
+
+def test_sparse_targets_lie_on_optimal_paths():
+    d = generate("nav", 9, 6, seed=3, progress=False)
+    cells = path_cells(d.labels, d.goals, 2, np.random.default_rng(0))
+    assert cells.reshape(6, -1)[np.arange(6), d.goals].all()  # every path ends at the goal
+    assert (d.labels[cells] >= 0).all() and cells.sum() < (d.labels >= 0).sum()
+    pos = sample_positions(d.labels != -1, 5, np.random.default_rng(1))
+    assert (pos >= 0).all() and all(len(set(row)) == 5 for row in pos)
+
+
+@pytest.mark.parametrize("loss", ["planning", "map"])
+def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
+    tiny = dict(num_train=24, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=8, epochs=1)
+    planner = train(make_config("nav", 7, "smoke", overrides=tiny), progress=False, wandb_mode="disabled")
+    cfg = make_config("nav", 7, "smoke", "mapper", overrides=dict(
+        num_train=24, num_val=8, num_test=8, train_maps=8, val_maps=4, test_maps=4, image_size=8, views_per_map=6,
+        batch_size=4, epochs=2, planner_run=planner["name"], mapper_loss=loss))
+    rec = train(cfg, progress=False, wandb_mode="disabled")
+    assert rec["status"] == "complete" and rec["planner_run"] == planner["name"]
+    m = rec["metrics"]
+    assert 0 <= m["action_accuracy"] <= 100 and 0 <= m["obstacle_iou"] <= 100 and "ci95" in m
+    assert train(cfg, progress=False, wandb_mode="disabled")["name"] == rec["name"]  # stored: not retrained
+    # one more step in memory: the mapper's weights move, the SPT's do not
+    from spt.mapper_train import MapperRun
+    from spt.runs import RunStore
+    run = MapperRun(cfg, RunStore(), tmp_data / "scratch", None, False, "disabled")
+    run.setup()
+    spt_before = {k: v.clone() for k, v in run.planner.state_dict().items()}
+    mapper_before = {k: v.clone() for k, v in run.model.state_dict().items()}
+    run.step(1, np.arange(len(run.train_set)))  # a step with a non-zero learning rate
+    assert all(torch.equal(spt_before[k], v) for k, v in run.planner.state_dict().items())
+    assert any(not torch.equal(mapper_before[k], v) for k, v in run.model.state_dict().items())
