@@ -108,8 +108,8 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
             rows[label] = {k: rec["metrics"][k] for k in METRIC_COLUMNS}
         else:
             rows[label] = {k: _cell(rec) for k in METRIC_COLUMNS}
-    col = SETTINGS.index((task, map_size))
-    for name, vals in TABLE1.items():
+    col = SETTINGS.index((task, map_size)) if (task, map_size) in SETTINGS else None
+    for name, vals in TABLE1.items() if col is not None else ():
         if vals[col] is not None:
             rows[name] = {k: (vals[col] if k == "action_accuracy" else "—") for k in METRIC_COLUMNS}
     if peer:

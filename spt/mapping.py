@@ -1,0 +1,124 @@
+"""The mapping chapter's numbers: the classical baseline, the SPT on the true map, the mapper runs."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from .config import MAPPER_LOSSES, make_config
+from .mapper import map_scores, plan_on_map, project_depth
+from .mapper_train import EVAL_POSITIONS_SEED
+
+MAPPER_LABELS = {"planning": "mapper, planning loss through the frozen SPT (Claim 3)",
+                 "map": "mapper, supervised on the true map (upper bound)",
+                 "sparse": "mapper, planning loss on a few paths per map",
+                 "noisy": "mapper, planning loss on noisy distances"}
+
+
+def test_maps(profile: str = "cpu"):
+    """The profile's mapper config and the test maps its runs are scored on."""
+    from .datasets import load_or_make_splits
+    from .fileio import data_dir
+    cfg = make_config("nav", 15, profile, "mapper")
+    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
+    return cfg, test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
+
+
+def test_views(profile: str = "cpu", num: int | None = None, progress: bool = False):
+    """The first ``num`` (default: all) mapper test maps of a profile with their views (cached once rendered)."""
+    from .fileio import data_dir
+    from .observations import load_or_render
+    from .sim import Camera
+    cfg, test = test_maps(profile)
+    return cfg, load_or_render(test, num or len(test), Camera(image_size=cfg.image_size),
+                               root=data_dir() / "observations", progress=progress)
+
+
+def baselines(profile: str = "cpu") -> dict:
+    """Classical mapping + exact planning, and the frozen SPT on the true map, on the mapper's test maps
+    and view positions; cached in the evaluation store (``data/evals/mapping-baselines-<profile>.json``)."""
+    from .evaluation import eval_folder, evaluate_predictions
+    from .inference import load_run_model, predict
+    from .mapper import sample_positions
+    from .runs import RunStore, code_version, read_json, write_json
+    path = eval_folder() / f"mapping-baselines-{profile}.json"
+    cfg, maps = test_maps(profile)
+    if path.is_file():
+        rec = read_json(path)
+        has_ceiling = any("ceiling" in k for k in rec.get("rows", {}))
+        if (rec.get("maps_sha256") == maps.sha256 and rec.get("planner_run") == cfg.planner_run
+                and has_ceiling == (RunStore().record_by_name(cfg.planner_run) is not None)):
+            return rec
+    cfg, obs = test_views(profile)
+    positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
+    from .mapper import gather_views
+    _, depth = gather_views(obs.rgb, obs.depth, positions)
+    estimated = project_depth(depth.astype(np.float32) * obs.far / 255.0, positions, cfg.map_size, 90.0)
+    classical = evaluate_predictions(plan_on_map(estimated, obs.maps.goals, unknown_free=False), obs.maps)
+    classical.update(map_scores((estimated >= 0.5).astype(float), obs.maps.obstacles))
+    rows = {"classical: depth projected into a grid, then exact shortest paths": classical}
+    store = RunStore()
+    if store.record_by_name(cfg.planner_run):
+        model = load_run_model(store.resolve(cfg.planner_run))
+        ceiling = evaluate_predictions(predict(model, obs.maps), obs.maps)
+        ceiling.update(map_scores(obs.maps.obstacles.astype(float), obs.maps.obstacles))
+        rows["the frozen SPT on the true map (ceiling)"] = ceiling
+    rec = dict(profile=profile, maps_sha256=maps.sha256, test_maps=len(obs), planner_run=cfg.planner_run,
+               views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows, **code_version())
+    write_json(path, rec)
+    return rec
+
+
+def mapper_table(profile: str = "cpu", seeds=(0, 1, 2), store=None) -> pd.DataFrame:
+    """Every mapper kind (mean ± 95 % interval over its seeds), then the baselines."""
+    from scipy import stats
+
+    from .runs import RunStore
+    store = store or RunStore()
+    cols = ("action_accuracy", "hard_action_accuracy", "pct_opt", "map_accuracy", "obstacle_iou")
+    rows = []
+    for loss in MAPPER_LOSSES:
+        recs = []
+        for seed in seeds:
+            over = dict(mapper_loss=loss, **({"label_noise": 1.0} if loss == "noisy" else {}))
+            rec = store.record(make_config("nav", 15, profile, "mapper", seed, overrides=over))
+            if rec and rec["status"] == "complete":
+                recs.append(rec)
+        row = {"kind": MAPPER_LABELS[loss], "seeds": len(recs)}
+        for c in cols:
+            v = np.array([r["metrics"][c] for r in recs], float)
+            row[c] = v.mean() if len(v) else math.nan
+            row[f"{c} ±"] = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5 if len(v) > 1 else math.nan
+        row["train minutes"] = np.mean([r["train_seconds"] for r in recs]) / 60 if recs else math.nan
+        rows.append(row)
+    for name, m in baselines(profile)["rows"].items():
+        rows.append({"kind": name, "seeds": 0, **{c: m[c] for c in cols}})
+    return pd.DataFrame(rows).set_index("kind").round(2)
+
+
+def plot_views(obs, index: int = 0, cell=None):
+    """The four views (RGB above depth) the agent has at one free cell of map ``index``, beside the map."""
+    import matplotlib.pyplot as plt
+
+    from .figures import _done
+    valid = obs.valid[index]
+    M = valid.shape[0]
+    if cell is None:
+        free = np.argwhere(valid)
+        cell = tuple(free[np.argmin(((free - (M - 1) / 2) ** 2).sum(1))])  # the free cell nearest the centre
+    r, c = cell
+    fig, axes = plt.subplots(2, 5, figsize=(12, 5))
+    axes[0, 0].imshow(obs.maps.obstacles[index], cmap="Greys", vmin=0, vmax=1)
+    axes[0, 0].plot(c, r, "o", color="tab:orange", ms=8)
+    axes[0, 0].set_title("map, agent at the dot")
+    axes[1, 0].axis("off")
+    for k, name in enumerate(("up", "right", "down", "left")):
+        axes[0, k + 1].imshow(obs.rgb[index, r, c, k])
+        axes[0, k + 1].set_title(f"looking {name}")
+        axes[1, k + 1].imshow(obs.depth[index, r, c, k].astype(float) * obs.far / 255, cmap="magma_r", vmin=0)
+        axes[1, k + 1].set_title("depth")
+    for ax in axes.ravel():
+        ax.set_xticks([])
+        ax.set_yticks([])
+    return _done(fig)

@@ -1,0 +1,60 @@
+"""The tables the book renders, on a store of tiny runs: every metric per setting, the other runs, the
+score cache and a forced retrain."""
+import json
+
+import pytest
+
+from spt.config import make_config
+from spt.evaluation import eval_folder, score
+from spt.runs import RunStore
+from spt.tables import metrics_table, other_runs
+from spt.train import train
+
+TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1,
+            hidden=8, q_channels=4)
+
+
+@pytest.fixture
+def store(tmp_data, monkeypatch):
+    import spt.config as C
+    # a tiny "smoke" Table 1 cell at nav M=7: the profile's defaults, shrunk
+    monkeypatch.setitem(C.PROFILE_PER_SETTING, ("smoke", "spt", "nav", 7), dict(TINY))
+    monkeypatch.setitem(C.DATA_PER_SETTING, ("smoke", "nav", 7), dict(num_train=48, num_val=16, num_test=16))
+    return RunStore(tmp_data / "runs")
+
+
+def test_metrics_table_has_our_run_the_sanity_rows_and_marks_missing_planners(store):
+    rec = train(make_config("nav", 7, "smoke"), store, progress=False, wandb_mode="disabled")
+    df = metrics_table("nav", 7, "smoke", models=("spt", "vin"), peer=False, store=store)
+    assert df.loc["SPT (ours, smoke)", "action_accuracy"] == round(rec["metrics"]["action_accuracy"], 2)
+    assert (df.loc["VIN (ours, smoke)"] == "not run").all()
+    assert df.loc["Oracle (true distances)", "action_accuracy"] == 100.0
+    assert 30 < df.loc["Chance: random valid action", "action_accuracy"] < 70
+    assert df.loc["Chance: random valid action", "mse"] == "n/a"  # action scores have no distances
+
+
+def test_other_runs_lists_what_differs_from_the_table1_cell(store):
+    train(make_config("nav", 7, "smoke"), store, progress=False, wandb_mode="disabled")
+    train(make_config("nav", 7, "smoke", overrides=dict(TINY, lr=0.002)), store, progress=False, wandb_mode="disabled")
+    df = other_runs("smoke", store=store)
+    assert len(df) == 1 and df["differs from the Table 1 cell in"].iloc[0] == "lr=0.002"
+
+
+def test_the_score_cache_is_reused_and_force_rescores(tmp_data):
+    first = score("euclidean", "nav", 7, "smoke")
+    path = next(eval_folder().glob("euclidean-nav7-*.json"))
+    rec = json.loads(path.read_text())
+    rec["metrics"]["action_accuracy"] = -1.0  # what a stale cache would hold
+    path.write_text(json.dumps(rec))
+    assert score("euclidean", "nav", 7, "smoke")["metrics"]["action_accuracy"] == -1.0
+    again = score("euclidean", "nav", 7, "smoke", force=True)
+    assert again["metrics"]["action_accuracy"] == first["metrics"]["action_accuracy"]
+    assert "ci95" in again["metrics"]
+
+
+def test_a_forced_retrain_replaces_the_stored_run_only_when_complete(store):
+    cfg = make_config("nav", 7, "smoke")
+    old = train(cfg, store, progress=False, wandb_mode="disabled")
+    new = train(cfg, store, force=True, progress=False, wandb_mode="disabled")
+    assert new["status"] == "complete" and new["name"] == old["name"]
+    assert not list(store.root.glob(".retrain-*")) and not list(store.root.glob(".old-*"))
