@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -175,6 +175,12 @@ RECIPE_DEFAULTS = {
                   batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1, attn_dropout=0.1),
     "fast": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
                  weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0),
+    # "lean": the fast recipe plus the levers that won on validation in sweeps/fast_levers.yaml (the models
+    # chapter's "what made it fast"): 4 heads of dimension 16, feed-forward 256, pre-norm, the goal-relative
+    # 2-D encoding (size-agnostic), learning rate 2e-3, hard cells weighted 5x more in the loss.
+    "lean": dict(optimizer="adamw", lr=2e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
+                 weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0,
+                 heads=4, ff=256, norm="pre", pos_encoding="goal_2d", hard_weight=5.0),
     # VIN/GPPN as in the GPPN code: cross-entropy on optimal actions, RMSprop lr 1e-3 eps 1e-6, batch 32, clip 40.
     "native": dict(optimizer="rmsprop", lr=1e-3, lr_schedule="constant", lr_decay=1.0, warmup_steps=0,
                    weight_decay=0.0, batch_size=32, grad_clip=40.0, loss="ce_action", dropout=0.0),
@@ -185,8 +191,8 @@ RECIPE_DEFAULTS = {
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="fast", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
-    "cpu": dict(recipe="fast", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "smoke": dict(recipe="lean", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="lean", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
 
@@ -294,17 +300,20 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, fast recipe (~105 maps/s at M=15, ~15 at M=30, ~2.3 at M=50, ~70 at M=18, ~8 at M=36)
-    ("cpu", "spt", "nav", 15): dict(epochs=4),
-    # nav M=30 from scratch (10k maps, 28 min) reached 55.9 % (run spt-nav30-cpu-95bd7a136c28, kept in the
-    # store), so M=30 is fine-tuned from M=15 instead (6k maps, 17 min: 83.7 %).
-    ("cpu", "spt", "nav", 30): dict(train_maps=6_000, epochs=1, val_maps=200, init_from=("nav", 15)),
-    ("cpu", "spt", "nav", 50): dict(train_maps=1_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    # manip M=18 from scratch (25k maps, 15 min) never left predicting about the mean distance (53.3 %, run
-    # spt-manip18-cpu-e63b7325cf65, kept in the store); fine-tuned from the nav M=15 run it learns.
-    ("cpu", "spt", "manip", 18): dict(train_maps=25_000, epochs=1, val_maps=500, init_from=("nav", 15)),
-    ("cpu", "spt", "manip", 36): dict(train_maps=3_000, epochs=1, val_maps=100, batch_size=8,
-                                      init_from=("manip", 18)),
+    # SPT, lean recipe (~140 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores): each run sized to the
+    # issue's budget, 20 minutes at nav M=15 and 30 minutes per fine-tune at M=30 and M=50.
+    ("cpu", "spt", "nav", 15): dict(train_maps=80_000, epochs=2, val_maps=1_000),
+    ("cpu", "spt", "nav", 30): dict(train_maps=30_000, epochs=1, val_maps=200, batch_size=16, init_from=("nav", 15)),
+    ("cpu", "spt", "nav", 50): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
+    # Manipulation keeps its fast-recipe runs, fine-tuned from the fast-recipe navigation M=15 run
+    # (spt-nav15-cpu-857224c96d3f, 99.42 %): from scratch, 25 000 maps left it predicting about the mean distance
+    # (53.3 %, run spt-manip18-cpu-e63b7325cf65). Retraining them with the lean recipe is still to do.
+    ("cpu", "spt", "manip", 18): dict(recipe="fast", heads=8, ff=512, norm="post", pos_encoding="repro_1d",
+                                      hard_weight=0.0, lr=1e-3, train_maps=25_000, epochs=1, val_maps=500,
+                                      init_from="spt-nav15-cpu-857224c96d3f"),
+    ("cpu", "spt", "manip", 36): dict(recipe="fast", heads=8, ff=512, norm="post", pos_encoding="repro_1d",
+                                      hard_weight=0.0, lr=1e-3, train_maps=3_000, epochs=1, val_maps=100,
+                                      batch_size=8, init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)
     ("cpu", "vin", "nav", 15): dict(_VIN, epochs=2, val_maps=500),
     ("cpu", "vin", "nav", 30): dict(_VIN, train_maps=30_000, epochs=1, val_maps=200),
