@@ -184,12 +184,26 @@ def cmd_sweep(a):
     print(f"results: {out}")
 
 
+OPTION_HELP = {"task": "nav: navigation grids; manip: the 2-link arm's configuration space (a torus)",
+               "map_size": "M: maps of M x M cells", "profile": "smoke (CI), cpu (the committed results), paper (GPU)",
+               "seed": "random seed", "json": "print the result as JSON", "quiet": "no progress bars",
+               "num": "number of maps", "out": "output file (.npz)", "data": "a dataset file (.npz)",
+               "force": "recompute even when stored", "dry_run": "print what would run, run nothing",
+               "max_obstacles": "at most this many obstacles per map"}
+
+
 def build_parser() -> argparse.ArgumentParser:
-    from .config import PROFILES
+    from .config import MODELS, PROFILES
     from .datasets import TASKS
     from .plan import TABLE1_MODELS
     p = argparse.ArgumentParser(prog="spt", description="Differentiable spatial planning: data, models, runs.")
     sub = p.add_subparsers(dest="command", required=True)
+    _add = sub.add_parser
+
+    def add_parser(name, **kw):  # every subcommand's --help shows defaults and choices
+        kw.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        return _add(name, **kw)
+    sub.add_parser = add_parser
 
     g = sub.add_parser("generate", help="generate maps with goals and shortest-path labels")
     g.add_argument("--task", choices=TASKS, required=True)
@@ -221,11 +235,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--task", choices=TASKS, default="nav")
     t.add_argument("--map-size", type=int, default=15)
     t.add_argument("--profile", choices=PROFILES, default="cpu")
-    t.add_argument("--model", default="spt")
+    t.add_argument("--model", default="spt", choices=MODELS, help="planner (or mapper) to train")
     t.add_argument("--seed", type=_positive(int), default=0)
     t.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config field (repeatable)")
     t.add_argument("--force", action="store_true", help="retrain even if the run is stored")
-    t.add_argument("--no-wandb", action="store_true", help="no Weights & Biases logging (default: offline)")
+    t.add_argument("--no-wandb", action="store_true", help="no Weights & Biases logging (otherwise it logs offline, under data/wandb/)")
     t.add_argument("--json", action="store_true")
     t.add_argument("--quiet", action="store_true")
     t.set_defaults(func=cmd_train)
@@ -266,6 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--scheduler-file", help="Dask scheduler file (as dask-jobqueue or dask-scheduler write it)")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func=cmd_sweep)
+    for parser in sub.choices.values():  # every option says what it is, its default and its choices
+        for action in parser._actions:
+            if action.help is None and action.option_strings:
+                action.help = OPTION_HELP.get(action.dest, action.dest.replace("_", " "))
     return p
 
 

@@ -302,7 +302,7 @@ _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
     # SPT, lean recipe (~140 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores): each run sized to the
     # issue's budget, 20 minutes at nav M=15 and 30 minutes per fine-tune at M=30 and M=50.
-    ("cpu", "spt", "nav", 15): dict(train_maps=80_000, epochs=2, val_maps=1_000),
+    ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=30_000, epochs=1, val_maps=200, batch_size=16, init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
     # Manipulation keeps its fast-recipe runs, fine-tuned from the fast-recipe navigation M=15 run

@@ -70,21 +70,25 @@ def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
     return _done(fig)
 
 
-def plot_learning_curves(frames: dict):
-    """Validation action accuracy and loss against training minutes, one line per run."""
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+CURVE_LABELS = {"val_action_accuracy": "val action accuracy (%)", "val_hard_action_accuracy": "val hard-cell accuracy (%)",
+                "val_pct_opt": "val %Opt", "val_loss": "val loss"}
+
+
+def plot_learning_curves(frames: dict, metrics=("val_action_accuracy", "val_loss")):
+    """Validation curves against training minutes, one panel per metric and one line per run."""
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 3.8))
+    axes = np.atleast_1d(axes)
     for label, df in frames.items():
         if len(df):
-            a.plot(df["train_minutes"], df["val_action_accuracy"], "-o", ms=3, label=label)
-            b.plot(df["train_minutes"], df["val_loss"], "-o", ms=3, label=label)
-    a.set_xlabel("training minutes")
-    a.set_ylabel("val action accuracy (%)")
-    b.set_xlabel("training minutes")
-    b.set_ylabel("val loss")
-    b.set_yscale("log")
-    a.legend(fontsize=8)
-    a.grid(alpha=0.3)
-    b.grid(alpha=0.3)
+            for ax, m in zip(axes, metrics):
+                ax.plot(df["train_minutes"], df[m], "-o", ms=3, label=label)
+    for ax, m in zip(axes, metrics):
+        ax.set_xlabel("training minutes")
+        ax.set_ylabel(CURVE_LABELS.get(m, m))
+        if m.endswith("loss"):
+            ax.set_yscale("log")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
     return _done(fig)
 
 

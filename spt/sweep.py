@@ -125,7 +125,7 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
 def summary(df: pd.DataFrame) -> str:
     """The sweep's results as a short text table (what ``spt sweep`` prints)."""
     shown = [c for c in df.columns if c not in ("run", "test_loss", "val_loss", "pct_suc", "mse")]
-    return df[shown].to_string(index=False, float_format=lambda v: f"{v:.2f}")
+    return df[shown].to_string(index=False, float_format=lambda v: f"{v:.2f}" if abs(v) >= 0.1 or v == 0 else f"{v:.2g}")
 
 
 def lever_table(df: pd.DataFrame) -> pd.DataFrame:

@@ -3,11 +3,12 @@ import pytest
 import torch
 
 from spt.config import PROFILE_PER_SETTING, effective_train_maps, make_config
+from spt.curves import Trend, trend_of
 from spt.errors import SPTError
 from spt.models import build_model
 from spt.models.spt import repro_1d_encoding
 from spt.paper import SETTINGS
-from spt.runs import RunStore
+from spt.runs import ROOT, RunStore
 from spt.train import init_weights, train
 
 TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
@@ -18,14 +19,15 @@ def tiny(model="spt", size=7, **kw):
     return make_config("nav", size, "smoke", model=model, overrides=dict(TINY, **kw))
 
 
-def test_every_table1_cell_has_a_cpu_config_and_its_parent_is_a_table1_cell():
+def test_every_table1_cell_has_a_cpu_config_and_its_parent_is_a_table1_cell_or_a_committed_run():
     names = {make_config(t, M, "cpu", m).run_name for t, M in SETTINGS for m in ("spt", "vin", "gppn")}
     assert len(names) == 15
+    committed = {p.name for p in (ROOT / "data" / "runs").iterdir()}
     for (profile, model, task, M) in PROFILE_PER_SETTING:
         cfg = make_config(task, M, profile, model)
         assert effective_train_maps(cfg) <= cfg.num_train
         if cfg.init_from:
-            assert cfg.init_from in names and cfg.init_from.startswith(f"{model}-")
+            assert (cfg.init_from in names or cfg.init_from in committed) and cfg.init_from.startswith(f"{model}-")
             assert cfg.init_from != cfg.run_name
     # the paper profile keeps the seed's full settings: no caps, no fine-tuning, the authors' widths
     for t, M in SETTINGS:
@@ -122,7 +124,7 @@ def test_budget_table_reports_each_cell_and_marks_unconverged(tmp_data):
     assert len(missing) == 14
     shown = mark_unconverged(table, budget, "smoke")
     cell = shown.loc["SPT (ours, smoke)", "Nav M=15"]
-    assert cell.endswith("†") == row["validation curve at the end"].startswith("still rising")
+    assert str(cell).endswith("†") == (trend_of(row["validation curve at the end"]) is Trend.RISING)
 
 
 def test_curve_trend_names_a_stuck_run():
