@@ -116,7 +116,21 @@ def _wandb(cfg, mode, run_id: str):
     folder = data_dir() / "wandb"
     folder.mkdir(parents=True, exist_ok=True)
     return wandb.init(project="spt-book", name=cfg.run_name, id=run_id, resume="allow", dir=str(folder),
-                      mode=mode, config=cfg.to_dict(), settings=wandb.Settings(silent=True))
+                      mode=mode, config=logged_config(cfg), settings=wandb.Settings(silent=True))
+
+
+SPT_ONLY = ("d_model", "heads", "layers", "ff", "dropout", "attn_dropout", "encoder_depth", "pos_encoding", "norm",
+            "output_scale")
+BASELINE_ONLY = ("hidden", "iterations", "kernel", "q_channels")
+MAPPER_ONLY = ("mapper_loss", "planner_run", "views_per_map", "image_size", "mapper_inputs", "depth_noise",
+               "label_noise", "sparse_paths", "test_maps")
+
+
+def logged_config(cfg) -> dict:
+    """The config fields that mean something for this run's model (what W&B shows)."""
+    drop = set(MAPPER_ONLY) if cfg.model != "mapper" else set()
+    drop |= set(BASELINE_ONLY) if cfg.model in ("spt", "repro_spt", "mapper") else set(SPT_ONLY)
+    return {k: v for k, v in cfg.to_dict().items() if k not in drop}
 
 
 def init_weights(model, store: RunStore, name: str) -> None:

@@ -212,3 +212,26 @@ def test_the_package_exposes_its_public_api_lazily():
     assert set(spt.__all__) <= set(dir(spt))
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         spt.nothing
+
+
+def test_a_terminated_training_leaves_no_lock_and_resumes(tmp_data):
+    """SIGTERM (a `kill`, a scheduler's pre-emption) unwinds: the lock goes, the run is resumable."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
+    args = [sys.executable, "-m", "spt", "train", "--task", "nav", "--map-size", "9", "--profile", "smoke",
+            "--set", "num_train=4000", "--set", "epochs=50", "--quiet"]
+    proc = subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
+    runs = tmp_data / "runs"
+    deadline = time.time() + 60
+    while time.time() < deadline and not list(runs.glob("*/run.json")):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in err
+    folder = next(runs.glob("*/run.json")).parent
+    assert not (folder / "lock").exists()
+    assert RunStore(runs).list()[0]["status"] == "interrupted"

@@ -80,3 +80,11 @@ def test_a_second_trainer_is_refused(tmp_data):
     (folder / "lock").write_text("999999999")  # a dead one: the stale lock is taken over
     assert train(cfg, store, progress=False)["status"] == "complete"
     assert not (folder / "lock").exists()
+
+
+def test_wandb_sees_only_the_fields_of_the_runs_model():
+    from spt.train import logged_config
+    spt_fields = logged_config(make_config("nav", 15, "smoke"))
+    vin_fields = logged_config(make_config("nav", 15, "smoke", "vin"))
+    assert "heads" in spt_fields and "q_channels" not in spt_fields and "mapper_loss" not in spt_fields
+    assert "q_channels" in vin_fields and "heads" not in vin_fields
