@@ -169,6 +169,14 @@ def cmd_scores(a):
         for spec in REFERENCE:
             m = score(spec, task, size, a.profile, force=a.force)["metrics"]
             print(f"{spec:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
+    if a.runs:  # the Table 1 runs whose records predate intervals: re-scored from their checkpoints
+        from .plan import table1_configs
+        from .runs import RunStore
+        for cfg in table1_configs(a.profile):
+            rec = RunStore().record(cfg)
+            if rec and rec["status"] == "complete" and "ci95" not in rec.get("metrics", {}):
+                m = score(f"run:{cfg.run_name}", cfg.task, cfg.map_size, a.profile, force=a.force)["metrics"]
+                print(f"{cfg.run_name}: action {m['action_accuracy']:.2f} {m['ci95']['action_accuracy']}")
     for (task, size), name in PEER_CHECKPOINTS.items():
         ckpt = peer_checkpoint(task, size)
         if ckpt is None:
@@ -269,6 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
     sc = sub.add_parser("scores", help="fill the evaluation store (reference predictors, reproduction checkpoints)",
                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     sc.add_argument("--profile", choices=PROFILES, default="cpu")
+    sc.add_argument("--runs", action="store_true",
+                    help="also re-score the Table 1 runs stored without intervals, from their checkpoints")
     sc.add_argument("--force", action="store_true", help="recompute stored scores")
     sc.set_defaults(func=cmd_scores)
 

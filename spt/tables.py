@@ -218,3 +218,49 @@ def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
         rows[SETTING_LABELS[(task, M)]] = {"test maps drawn": drawn, "duplicates of a training map (removed)": drawn - kept,
                                            "test maps scored": kept, "cells scored": rec["metrics"]["num_cells"]}
     return pd.DataFrame(rows).T
+
+
+def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
+    """A run's map-level bootstrap 95 % interval on its test split: from its record, else from a stored
+    re-score (``spt scores --runs``); None when neither holds one."""
+    from .evaluation import eval_folder, _tag
+    if rec is None or rec.get("status") != "complete":
+        return None
+    ci = (rec.get("metrics") or {}).get("ci95")
+    if ci is None:
+        from .config import TrainConfig
+        from .runs import read_json
+        cfg = TrainConfig(**rec["config"])
+        path = eval_folder() / f"{_tag('run:' + rec['name'])}-{make_config_data_key(cfg)}.json"
+        ci = read_json(path)["metrics"].get("ci95") if path.is_file() else None
+    return ci.get(metric) if ci else None
+
+
+def make_config_data_key(cfg) -> str:
+    """The data key of the test split a run is scored on (its setting's split at its profile)."""
+    from .config import make_config
+    return make_config(cfg.task, cfg.map_size, cfg.profile).data.key
+
+
+def table1_intervals(profile: str = "cpu", models=("spt", "vin", "gppn"), metric: str = "action_accuracy",
+                     store=None) -> pd.DataFrame:
+    """Table 1's cells of ours as "value [low, high]" (map-level bootstrap 95 %), and the sanity rows."""
+    from .evaluation import score
+    cols = [SETTING_LABELS[s] for s in SETTINGS]
+    rows = {}
+    for model in models:
+        cells = []
+        for task, M in SETTINGS:
+            rec = find_run(model, task, M, profile, store)
+            value, ci = _cell(rec, metric), interval_of(rec, metric, profile)
+            cells.append(f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]" if is_number(value) and ci else
+                         f"{value:.2f} [not re-scored]" if is_number(value) else value)
+        rows[f"{MODEL_LABELS.get(model, model)} (ours, {profile})"] = cells
+    for spec, label in SANITY.items():
+        cells = []
+        for t, M in SETTINGS:
+            m = score(spec, t, M, profile)["metrics"]
+            ci = (m.get("ci95") or {}).get(metric)
+            cells.append(f"{m[metric]:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else f"{m[metric]:.2f}")
+        rows[label] = cells
+    return pd.DataFrame.from_dict(rows, orient="index", columns=cols)
