@@ -116,7 +116,8 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
     for ch in chapters:
         for cfg in planned_training(ch, params):
             hours = estimate_training_hours(cfg)
-            cost = f"about {hours * 60:.0f} minutes here" if hours is not None else "an unknown time (no benchmark)"
+            cost = ("an unknown time (no benchmark)" if hours is None else "under a minute here" if hours * 60 < 1
+                    else f"about {hours * 60:.0f} minutes here")
             print(f"{ch}: trains {cfg.run_name} first ({cost}); it is stored for next time", flush=True)
         target = BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output else default_output(ch, parameters)
         t = time.perf_counter()

@@ -10,10 +10,11 @@ from .config import MAPPER_LOSSES, make_config
 from .mapper import map_scores, plan_on_map, project_depth
 from .mapper_train import EVAL_POSITIONS_SEED
 
-MAPPER_LABELS = {"planning": "mapper, planning loss through the frozen SPT (Claim 3)",
-                 "map": "mapper, supervised on the true map (upper bound)",
-                 "sparse": "mapper, planning loss on a few paths per map",
-                 "noisy": "mapper, planning loss on noisy distances"}
+MAPPER_LABELS = {"planning": "mapper: planning loss (Claim 3)", "map": "mapper: true-map loss (upper bound)",
+                 "sparse": "mapper: planning loss, sparse paths", "noisy": "mapper: planning loss, noisy"}
+BASELINE_LABELS = {"classical": "classical: depth grid + exact planning", "ceiling": "frozen SPT on the true map"}
+SHOWN = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt",
+         "map_accuracy": "map accuracy %", "obstacle_iou": "obstacle IoU %"}
 
 
 def test_maps(profile: str = "cpu"):
@@ -46,7 +47,7 @@ def baselines(profile: str = "cpu") -> dict:
     cfg, maps = test_maps(profile)
     if path.is_file():
         rec = read_json(path)
-        has_ceiling = any("ceiling" in k for k in rec.get("rows", {}))
+        has_ceiling = "ceiling" in rec.get("rows", {})
         if (rec.get("maps_sha256") == maps.sha256 and rec.get("planner_run") == cfg.planner_run
                 and has_ceiling == (RunStore().record_by_name(cfg.planner_run) is not None)):
             return rec
@@ -57,13 +58,13 @@ def baselines(profile: str = "cpu") -> dict:
     estimated = project_depth(depth.astype(np.float32) * obs.far / 255.0, positions, cfg.map_size, 90.0)
     classical = evaluate_predictions(plan_on_map(estimated, obs.maps.goals, unknown_free=False), obs.maps)
     classical.update(map_scores((estimated >= 0.5).astype(float), obs.maps.obstacles))
-    rows = {"classical: depth projected into a grid, then exact shortest paths": classical}
+    rows = {"classical": classical}
     store = RunStore()
     if store.record_by_name(cfg.planner_run):
         model = load_run_model(store.resolve(cfg.planner_run))
         ceiling = evaluate_predictions(predict(model, obs.maps), obs.maps)
         ceiling.update(map_scores(obs.maps.obstacles.astype(float), obs.maps.obstacles))
-        rows["the frozen SPT on the true map (ceiling)"] = ceiling
+        rows["ceiling"] = ceiling
     rec = dict(profile=profile, maps_sha256=maps.sha256, test_maps=len(obs), planner_run=cfg.planner_run,
                views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows, **code_version())
     write_json(path, rec)
@@ -71,12 +72,11 @@ def baselines(profile: str = "cpu") -> dict:
 
 
 def mapper_table(profile: str = "cpu", seeds=(0, 1, 2), store=None) -> pd.DataFrame:
-    """Every mapper kind (mean ± 95 % interval over its seeds), then the baselines."""
+    """Every mapper kind as "mean ± 95 % t-interval" over its stored seeds, then the two baselines."""
     from scipy import stats
 
     from .runs import RunStore
     store = store or RunStore()
-    cols = ("action_accuracy", "hard_action_accuracy", "pct_opt", "map_accuracy", "obstacle_iou")
     rows = []
     for loss in MAPPER_LOSSES:
         recs = []
@@ -85,16 +85,18 @@ def mapper_table(profile: str = "cpu", seeds=(0, 1, 2), store=None) -> pd.DataFr
             rec = store.record(make_config("nav", 15, profile, "mapper", seed, overrides=over))
             if rec and rec["status"] == "complete":
                 recs.append(rec)
-        row = {"kind": MAPPER_LABELS[loss], "seeds": len(recs)}
-        for c in cols:
-            v = np.array([r["metrics"][c] for r in recs], float)
-            row[c] = v.mean() if len(v) else math.nan
-            row[f"{c} ±"] = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5 if len(v) > 1 else math.nan
-        row["train minutes"] = np.mean([r["train_seconds"] for r in recs]) / 60 if recs else math.nan
+        row = {"": MAPPER_LABELS[loss], "seeds": len(recs)}
+        for key, name in SHOWN.items():
+            v = np.array([r["metrics"][key] for r in recs], float)
+            half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5 if len(v) > 1 else math.nan
+            row[name] = ("not run" if not len(v) else f"{v.mean():.2f}" if math.isnan(half) else
+                         f"{v.mean():.2f} ± {half:.2f}")
+        row["minutes"] = f"{np.mean([r['train_seconds'] for r in recs]) / 60:.1f}" if recs else "—"
         rows.append(row)
-    for name, m in baselines(profile)["rows"].items():
-        rows.append({"kind": name, "seeds": 0, **{c: m[c] for c in cols}})
-    return pd.DataFrame(rows).set_index("kind").round(2)
+    for key, m in baselines(profile)["rows"].items():
+        rows.append({"": BASELINE_LABELS[key], "seeds": "—", **{name: f"{m[k]:.2f}" for k, name in SHOWN.items()},
+                     "minutes": "—"})
+    return pd.DataFrame(rows).set_index("")
 
 
 def plot_views(obs, index: int = 0, cell=None):
@@ -116,8 +118,10 @@ def plot_views(obs, index: int = 0, cell=None):
     for k, name in enumerate(("up", "right", "down", "left")):
         axes[0, k + 1].imshow(obs.rgb[index, r, c, k])
         axes[0, k + 1].set_title(f"looking {name}")
-        axes[1, k + 1].imshow(obs.depth[index, r, c, k].astype(float) * obs.far / 255, cmap="magma_r", vmin=0)
-        axes[1, k + 1].set_title("depth")
+        im = axes[1, k + 1].imshow(obs.depth[index, r, c, k].astype(float) * obs.far / 255, cmap="magma",
+                                   vmin=0, vmax=obs.far)
+        axes[1, k + 1].set_title("depth (cells)")
+    fig.colorbar(im, ax=axes[1, 0], fraction=0.8, label="depth, cells")
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
