@@ -12,7 +12,7 @@ from .metrics import evaluate
 from .observations import load_or_render
 from .runs import RunStore, data_dir
 from .sim import Camera
-from .train import _Run
+from .train import _Run, lr_at
 
 # Fixed view positions for scoring: the same for every mapper run of a split.
 EVAL_POSITIONS_SEED = 12345
@@ -61,7 +61,7 @@ class MapperRun(_Run):
         for q in self.planner.parameters():
             q.requires_grad_(False)
         self.base["planner_run"] = cfg.planner_run
-        self.base["observations"] = {k: dict(v.manifest, camera=v.manifest["camera"]) for k, v in self.views.items()}
+        self.base["observations"] = {k: dict(v.manifest) for k, v in self.views.items()}
         self.eval_positions = {k: sample_positions(v.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
                                for k, v in self.views.items()}
 
@@ -87,7 +87,6 @@ class MapperRun(_Run):
         views = self.views["train"]
         positions = sample_positions(views.valid[idx], cfg.views_per_map, rng)
         for group in self.opt.param_groups:
-            from .train import lr_at
             group["lr"] = lr_at(cfg, step, self.steps_per_epoch)
         logits, dist = self.forward(views, idx, positions, rng)
         loss = self.loss(logits, dist, views.maps.obstacles[idx], views.maps.labels[idx], views.maps.goals[idx], rng)
