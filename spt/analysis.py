@@ -157,3 +157,32 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
             "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
         })
     return pd.DataFrame(rows).set_index("setting").round(2)
+
+
+def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
+    """SPT on manipulation M=18 trained from scratch (each recipe's stored run) beside the fine-tuned Table 1 cell,
+    with the squared error of always predicting the mean distance: a run whose test MSE sits there has learned
+    nothing about the map."""
+    import numpy as np
+
+    from .config import TrainConfig, effective_train_maps, make_config
+    from .datasets import load_or_make_splits
+    from .runs import RunStore, data_dir
+    store = RunStore()
+    runs = [r for r in store.find(model="spt", task="manip", map_size=18, profile=profile) if r["status"] == "complete"]
+    if not runs:
+        return pd.DataFrame()
+    test = load_or_make_splits(make_config("manip", 18, profile).data, root=data_dir() / "datasets",
+                               progress=False)["test"]
+    reach = test.labels[test.labels >= 0].astype(float)
+    mean_mse = float(((reach - reach.mean()) ** 2).mean())
+    rows = []
+    for r in runs:
+        c = TrainConfig(**r["config"])
+        m = r["metrics"]
+        rows.append({"run": r["name"], "recipe": c.recipe, "positional encoding": c.pos_encoding,
+                     "start": f"fine-tuned from {c.init_from}" if c.init_from else "scratch",
+                     "training maps": effective_train_maps(c) * c.epochs, "minutes": r["train_seconds"] / 60,
+                     "action %": m["action_accuracy"], "hard-cell %": m["hard_action_accuracy"], "%Opt": m["pct_opt"],
+                     "test MSE": m["mse"], "MSE of the mean distance": mean_mse})
+    return pd.DataFrame(rows).round(2)
