@@ -45,7 +45,10 @@ def test_a_sweep_on_a_dask_cluster_fills_the_shared_store(tmp_data, tmp_path, mo
     monkeypatch.setenv("SPT_DATA", str(tmp_path / "elsewhere"))  # the same points trained here, from scratch
     local = run_configs(configs, "local", progress=False)
     for a, b in zip(local, records):  # equal up to summation order (a worker may use another thread count)
-        assert a["metrics"] == pytest.approx(b["metrics"], rel=1e-6)
+        flat = {k: v for k, v in a["metrics"].items() if k != "ci95"}
+        assert flat == pytest.approx({k: b["metrics"][k] for k in flat}, rel=1e-6)
+        for k, (lo, hi) in a["metrics"]["ci95"].items():
+            assert [lo, hi] == pytest.approx(b["metrics"]["ci95"][k], rel=1e-6)
 
 
 def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):

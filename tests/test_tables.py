@@ -35,9 +35,9 @@ def test_metrics_table_has_our_run_the_sanity_rows_and_marks_missing_planners(st
 
 def test_other_runs_lists_what_differs_from_the_table1_cell(store):
     train(make_config("nav", 7, "smoke"), store, progress=False, wandb_mode="disabled")
-    train(make_config("nav", 7, "smoke", overrides=dict(TINY, lr=0.002)), store, progress=False, wandb_mode="disabled")
+    train(make_config("nav", 7, "smoke", overrides=dict(TINY, lr=0.004)), store, progress=False, wandb_mode="disabled")
     df = other_runs("smoke", store=store)
-    assert len(df) == 1 and df["differs from the Table 1 cell in"].iloc[0] == "lr=0.002"
+    assert len(df) == 1 and df["differs from the Table 1 cell in"].iloc[0] == "lr=0.004"
 
 
 def test_the_score_cache_is_reused_and_force_rescores(tmp_data):

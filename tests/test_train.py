@@ -65,7 +65,12 @@ def test_overrides_are_type_checked():
 
 def test_config_hash_is_stable():
     # the committed cpu-profile SPT run is stored under this name; a changed default would orphan it
-    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-857224c96d3f"
+    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-3b6071e2f4b2"
+    # and every committed run's stored config still hashes to its folder's name (new fields stay hash-exempt)
+    from spt.config import TrainConfig
+    from spt.runs import ROOT, read_json
+    for path in (ROOT / "data" / "runs").glob("*/run.json"):
+        assert TrainConfig(**read_json(path)["config"]).run_name == path.parent.name
 
 
 def test_a_second_trainer_is_refused(tmp_data):
