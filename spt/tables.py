@@ -123,7 +123,6 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
     return df.map(lambda v: ("n/a" if math.isnan(v) else round(v, 2)) if isinstance(v, float) else v)
 
 
-PAPER_EPOCHS = {"spt": 40, "vin": 30, "gppn": 30}  # the paper profile: 100k maps x these epochs
 
 
 def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
@@ -143,7 +142,7 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
             rows.append({
                 "planner": MODEL_LABELS.get(model, model), "setting": SETTING_LABELS[(task, M)], "width": width,
                 "training maps": maps, "epochs": cfg.epochs,
-                "% of paper budget": round(100 * maps * cfg.epochs / (100_000 * PAPER_EPOCHS.get(model, 40)), 2),
+                "% of paper budget": round(100 * maps * cfg.epochs / _paper_samples(model, task, M), 2),
                 "start": (f"fine-tuned from {SETTING_LABELS[(parent['task'], parent['map_size'])]}"
                           if parent else ("fine-tuned from " + cfg.init_from if cfg.init_from else "scratch")),
                 "status": rec["status"] if rec else "not run",
@@ -154,6 +153,13 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
                 "run": rec["name"] if rec else cfg.run_name,
             })
     return pd.DataFrame(rows)
+
+
+def _paper_samples(model: str, task: str, map_size: int) -> int:
+    """Map presentations the paper profile gives a cell (its maps x its epochs): the budget's one source."""
+    from .config import effective_train_maps, make_config
+    paper = make_config(task, map_size, "paper", model)
+    return effective_train_maps(paper) * paper.epochs
 
 
 def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
