@@ -321,7 +321,7 @@ def main(argv=None) -> int:
         print(f"spt: error: {e.strerror or e}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("spt: interrupted (a resumable state was saved at the last checkpoint)", file=sys.stderr)
+        print("spt: interrupted (a training resumes from its last checkpoint when run again)", file=sys.stderr)
         return 130
     return 0
 
