@@ -163,8 +163,6 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     """SPT on manipulation M=18 trained from scratch (each recipe's stored run) beside the fine-tuned Table 1 cell,
     with the squared error of always predicting the mean distance: a run whose test MSE sits there has learned
     nothing about the map."""
-    import numpy as np
-
     from .config import TrainConfig, effective_train_maps, make_config
     from .datasets import load_or_make_splits
     from .runs import RunStore, data_dir
