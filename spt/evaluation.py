@@ -71,13 +71,19 @@ def _tag(spec: str) -> str:
     return spec.replace(":", "-").replace("/", "_")
 
 
+def score_path(spec: str, task: str, map_size: int, profile: str = "cpu") -> Path:
+    """Where the evaluation store keeps predictor ``spec``'s score on the setting's test split at ``profile``."""
+    from .config import make_config
+    return eval_folder() / f"{_tag(spec)}-{make_config(task, map_size, profile).data.key}.json"
+
+
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
     from .config import make_config
     from .datasets import load_or_make_splits
     from .runs import code_version, data_dir, read_json, write_json
     dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
-    path = eval_folder() / f"{_tag(spec)}-{dcfg.key}.json"
+    path = score_path(spec, task, map_size, profile)
     if path.is_file() and not force:
         return read_json(path)
     data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
@@ -92,12 +98,10 @@ def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):
     """The reproduction's checkpoint for a setting scored on the profile's test split: from the evaluation
     store when it holds the score (committed, so a clone without the checkpoints keeps it), else scored
     now from ``../shared/peer/``; None when neither exists."""
-    from .config import make_config
     name = PEER_CHECKPOINTS.get((task, map_size))
     if name is None:
         return None
     spec = f"repro:{Path(peer_dir or PEER_DIR) / name}"
-    cached = eval_folder() / f"{_tag(spec)}-{make_config(task, map_size, profile).data.key}.json"
-    if not cached.is_file() and peer_checkpoint(task, map_size, peer_dir) is None:
+    if not score_path(spec, task, map_size, profile).is_file() and peer_checkpoint(task, map_size, peer_dir) is None:
         return None
     return score(spec, task, map_size, profile)

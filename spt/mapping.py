@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from .config import MAPPER_LOSSES, make_config
-from .mapper import map_scores, plan_on_map, project_depth
+from .mapper import gather_views, map_scores, plan_on_map, project_depth, sample_positions
 from .mapper_train import EVAL_POSITIONS_SEED
 
 MAPPER_LABELS = {"planning": "mapper: planning loss (Claim 3)", "map": "mapper: true-map loss (upper bound)",
@@ -41,7 +41,6 @@ def baselines(profile: str = "cpu") -> dict:
     and view positions; cached in the evaluation store (``data/evals/mapping-baselines-<profile>.json``)."""
     from .evaluation import eval_folder, evaluate_predictions
     from .inference import load_run_model, predict
-    from .mapper import sample_positions
     from .runs import RunStore, code_version, read_json, write_json
     path = eval_folder() / f"mapping-baselines-{profile}.json"
     cfg, maps = test_maps(profile)
@@ -53,7 +52,6 @@ def baselines(profile: str = "cpu") -> dict:
             return rec
     cfg, obs = test_views(profile)
     positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
-    from .mapper import gather_views
     _, depth = gather_views(obs.rgb, obs.depth, positions)
     estimated = project_depth(depth.astype(np.float32) * obs.far / 255.0, positions, cfg.map_size, 90.0)
     classical = evaluate_predictions(plan_on_map(estimated, obs.maps.goals, unknown_free=False), obs.maps)
@@ -73,8 +71,7 @@ def baselines(profile: str = "cpu") -> dict:
 
 def mapper_table(profile: str = "cpu", seeds=(0, 1, 2), store=None) -> pd.DataFrame:
     """Every mapper kind as "mean ± 95 % t-interval" over its stored seeds, then the two baselines."""
-    from scipy import stats
-
+    from .metrics import t_half_width
     from .runs import RunStore
     store = store or RunStore()
     rows = []
@@ -88,7 +85,7 @@ def mapper_table(profile: str = "cpu", seeds=(0, 1, 2), store=None) -> pd.DataFr
         row = {"": MAPPER_LABELS[loss], "seeds": len(recs)}
         for key, name in SHOWN.items():
             v = np.array([r["metrics"][key] for r in recs], float)
-            half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5 if len(v) > 1 else math.nan
+            half = t_half_width(v)
             row[name] = ("not run" if not len(v) else f"{v.mean():.2f}" if math.isnan(half) else
                          f"{v.mean():.2f} ± {half:.2f}")
         row["minutes"] = f"{np.mean([r['train_seconds'] for r in recs]) / 60:.1f}" if recs else "—"

@@ -168,6 +168,16 @@ def bootstrap_intervals(per_map: dict, reps: int = 1000, seed: int = 0, level: f
     return out
 
 
+def t_half_width(values, level: float = 0.95) -> float:
+    """Half-width of the Student-t interval of the mean of ``values`` (over seeds); NaN for fewer than two."""
+    from scipy import stats
+    v = np.asarray(values, dtype=float)
+    v = v[~np.isnan(v)]
+    if len(v) < 2:
+        return float("nan")
+    return float(stats.t.ppf((1 + level) / 2, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5)
+
+
 def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool, chunk: int = 512,
              intervals: bool = False) -> dict:
     """All metrics (percentages 0-100, ``mse`` in squared steps) for one batch of predictions.

@@ -145,14 +145,14 @@ def lever_table(df: pd.DataFrame) -> pd.DataFrame:
 def seed_summary(df: pd.DataFrame, by: str = "label",
                  metrics=("action_accuracy", "hard_action_accuracy", "pct_opt", "val_loss")) -> pd.DataFrame:
     """Per point (grouped by ``by``): the number of seeds, and each metric's mean and 95 % t-interval half-width."""
-    from scipy import stats
+    from .metrics import t_half_width
     rows = []
     for key, g in df.groupby(by, sort=False):
         row = {by: key, "seeds": len(g)}
         for m in metrics:
             v = g[m].astype(float).dropna()
             row[m] = v.mean()
-            row[f"{m} ±"] = (stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5) if len(v) > 1 else float("nan")
+            row[f"{m} ±"] = t_half_width(v)
         rows.append(row)
     return pd.DataFrame(rows)
 

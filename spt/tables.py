@@ -19,12 +19,13 @@ SANITY = {"oracle": "Oracle (true distances)", "euclidean": "Euclidean (obstacle
 
 def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
     """One row per stored run: identity, status, size, time and test metrics."""
+    from .config import TrainConfig, effective_train_maps
     rows = []
     for r in (store or RunStore()).list():
         c, m = r["config"], r.get("metrics") or {}
         rows.append(dict(name=r["name"], model=c["model"], task=c["task"], map_size=c["map_size"],
                          profile=c["profile"], seed=c["seed"], status=r["status"],
-                         training_maps=min(c["num_train"], c.get("train_maps") or c["num_train"]),
+                         training_maps=effective_train_maps(TrainConfig(**c)),
                          epochs=c["epochs"], recipe=c["recipe"], train_minutes=(r.get("train_seconds") or math.nan) / 60,
                          **{k: m.get(k, math.nan) for k in METRIC_COLUMNS}))
     return pd.DataFrame(rows)
@@ -229,23 +230,16 @@ def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
 def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
     """A run's map-level bootstrap 95 % interval on its test split: from its record, else from a stored
     re-score (``spt scores --runs``); None when neither holds one."""
-    from .evaluation import eval_folder, _tag
+    from .evaluation import score_path
     if rec is None or rec.get("status") != "complete":
         return None
     ci = (rec.get("metrics") or {}).get("ci95")
     if ci is None:
-        from .config import TrainConfig
         from .runs import read_json
-        cfg = TrainConfig(**rec["config"])
-        path = eval_folder() / f"{_tag('run:' + rec['name'])}-{make_config_data_key(cfg)}.json"
+        c = rec["config"]
+        path = score_path(f"run:{rec['name']}", c["task"], c["map_size"], c["profile"])
         ci = read_json(path)["metrics"].get("ci95") if path.is_file() else None
     return ci.get(metric) if ci else None
-
-
-def make_config_data_key(cfg) -> str:
-    """The data key of the test split a run is scored on (its setting's split at its profile)."""
-    from .config import make_config
-    return make_config(cfg.task, cfg.map_size, cfg.profile).data.key
 
 
 def table1_intervals(profile: str = "cpu", models=("spt", "vin", "gppn"), metric: str = "action_accuracy",

@@ -318,7 +318,7 @@ class _Run:
         if p.best is None or val_loss < p.best["val_loss"]:
             p.best = dict(step=p.step, epoch=point["epoch"], val_loss=val_loss)
             save_torch(self.folder / "best.pt", dict(state_dict=self.model.state_dict(), model_name=self.cfg.model,
-                                                     map_size=self.cfg.map_size, model_kwargs=self.model_kwargs(),
+                                                     map_size=self.cfg.map_size, model_kwargs=model_kwargs(self.cfg),
                                                      config=self.cfg.to_dict(), step=p.step))
         return point
 
@@ -327,9 +327,6 @@ class _Run:
     def evaluate(self, split, intervals: bool = False):
         """(loss, metrics) of the current model on a split."""
         return _evaluate_split(self.model, split, self.cfg, self.device, intervals=intervals)
-
-    def model_kwargs(self) -> dict:
-        return model_kwargs(self.cfg)
 
     def checkpoint(self, p: _Progress) -> None:
         save_torch(self.state_path, dict(model=self.model.state_dict(), optimizer=self.opt.state_dict(), step=p.step,
