@@ -183,4 +183,4 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
                      "training maps": effective_train_maps(c) * c.epochs, "minutes": r["train_seconds"] / 60,
                      "action %": m["action_accuracy"], "hard-cell %": m["hard_action_accuracy"], "%Opt": m["pct_opt"],
                      "test MSE": m["mse"], "MSE of the mean distance": mean_mse})
-    return pd.DataFrame(rows).round(2)
+    return pd.DataFrame(rows).set_index("run").round(2)
