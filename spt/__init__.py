@@ -15,7 +15,7 @@ _API = {
     "generate": "datasets", "load": "datasets", "PlanningData": "datasets",
     "make_config": "config", "TrainConfig": "config",
     "train_run": ("train", "train"),   # spt.train is the module
-    "RunStore": "runs", "Status": "runs",
+    "RunStore": "store", "Status": "store", "RunRecord": "store",
     "evaluate_predictions": "evaluation", "evaluate_model": "evaluation", "load_predictor": "evaluation",
     "score": "evaluation",
     "build_model": "models",

@@ -270,31 +270,3 @@ def profile_lines(o: dict) -> list[str]:
             f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of the fp32 matmul peak "
             f"(bf16 matmul peak: {o.get('bf16_matmul_gflops', float('nan')):.0f} GFLOP/s)",
             f"    step time: {parts}"]
-
-
-def save_bench(what: str, out) -> None:
-    """Store a benchmark result with the machine and code it ran on (``data/bench/<what>.json``)."""
-    import os
-    import platform
-    from .runs import code_version, data_dir, write_json
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
-    except OSError:
-        pass
-    write_json(data_dir() / "bench" / f"{what}.json",
-               dict(result=out, cpu=cpu, cores=os.cpu_count(), cuda=torch.cuda.is_available(), **code_version()))
-
-
-def load_bench(what: str):
-    """The stored benchmark (flattened for display), or None."""
-    from .runs import ROOT, data_dir, read_json
-    path = data_dir() / "bench" / f"{what}.json"
-    if not path.is_file():  # the committed measurement, when $SPT_DATA points elsewhere
-        path = ROOT / "data" / "bench" / f"{what}.json"
-    if not path.is_file():
-        return None
-    rec = read_json(path)
-    res = rec.pop("result")
-    return dict(res, **rec) if isinstance(res, dict) else dict(rows=res, **rec)

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from .errors import SPTError
-from .runs import ROOT
+from .store import ROOT
 
 BOOK = ROOT / "book"
 CHAPTERS = ["summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion",
@@ -55,7 +55,7 @@ def planned_training(chapter: str, parameters: dict) -> list:
     if chapter != "models":
         return []
     from .config import make_config
-    from .runs import RunStore, Status
+    from .store import RunStore, Status
     p = {**chapter_parameters(chapter), **parameters}
     if not p.get("TRAIN_MISSING", True):
         return []

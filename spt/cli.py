@@ -77,7 +77,7 @@ def cmd_score(a):
 
 def cmd_train(a):
     from .config import make_config
-    from .runs import RunStore, Status
+    from .store import RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
     stored = RunStore().record(cfg)
     if stored and stored["status"] in (Status.COMPLETE, Status.DIVERGED) and not a.force:
@@ -112,7 +112,7 @@ def warn_training_cost(cfg) -> None:
 
 
 def cmd_runs(a):
-    from .runs import RunStore
+    from .store import RunStore
     runs = RunStore().list()
     if a.json:
         print(json.dumps(_clean([{k: r.get(k) for k in ("name", "status", "config", "metrics", "train_seconds", "data",
@@ -132,16 +132,17 @@ def cmd_runs(a):
 
 def cmd_bench(a):
     from . import bench
+    from .store import save_bench
     out = bench.run(a.what, quick=a.quick)
     if a.save:
-        bench.save_bench(a.what, out)
+        save_bench(a.what, out)
     print(json.dumps(_clean(out), indent=1) if a.json else bench.format_report(a.what, out))
 
 
 def cmd_table1(a):
     """Train (or resume, or skip when stored) every Table 1 run of a profile, parents first."""
     from .plan import table1_configs
-    from .runs import RunStore, Status
+    from .store import RunStore, Status
     from .train import train
     configs = table1_configs(a.profile, models=a.models, seed=a.seed)
     store = RunStore()
@@ -171,7 +172,7 @@ def cmd_scores(a):
             print(f"{spec:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
     if a.runs:  # the Table 1 runs whose records predate intervals: re-scored from their checkpoints
         from .plan import table1_configs
-        from .runs import RunStore
+        from .store import RunStore
         for cfg in table1_configs(a.profile):
             rec = RunStore().record(cfg)
             if rec and rec["status"] == "complete" and "ci95" not in rec.get("metrics", {}):

@@ -8,7 +8,7 @@ from .errors import SPTError
 from .inference import load_repro_checkpoint, load_run_model, predict
 from .metrics import evaluate
 from .predictors import REFERENCE, reference_predict
-from .runs import ROOT, RunStore
+from .store import ROOT, RunStore, eval_folder
 
 PEER_DIR = ROOT.parent / "shared" / "peer"
 PEER_CHECKPOINTS = {("nav", 15): "dspt15.ckpt", ("nav", 30): "dspt30.ckpt", ("manip", 18): "dspt18.ckpt"}
@@ -60,11 +60,6 @@ def peer_checkpoint(task: str, map_size: int, peer_dir=None):
     return path if path and path.is_file() else None
 
 
-def eval_folder():
-    from .runs import data_dir
-    return data_dir() / "evals"
-
-
 def _tag(spec: str) -> str:
     if spec.startswith("repro:"):
         return "repro-" + Path(spec[6:]).stem
@@ -81,17 +76,14 @@ def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
     from .config import make_config
     from .datasets import load_or_make_splits
-    from .runs import code_version, data_dir, read_json, write_json
+    from .store import cached_json, data_dir
     dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
-    path = score_path(spec, task, map_size, profile)
-    if path.is_file() and not force:
-        return read_json(path)
-    data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
-    metrics = evaluate_predictions(load_predictor(spec)(data), data)
-    rec = dict(model=spec, task=task, map_size=map_size, profile=profile, data_config=dcfg.__dict__,
-               data_sha256=data.sha256, metrics=metrics, **code_version())
-    write_json(path, rec)
-    return rec
+
+    def compute():
+        data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
+        return dict(model=spec, task=task, map_size=map_size, profile=profile, data_config=dcfg.__dict__,
+                    data_sha256=data.sha256, metrics=evaluate_predictions(load_predictor(spec)(data), data))
+    return cached_json(score_path(spec, task, map_size, profile), compute, force=force)
 
 
 def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):

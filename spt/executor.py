@@ -45,7 +45,7 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
     unique = {}
     for cfg in configs:
         unique.setdefault(cfg.run_name, cfg)
-    from .runs import data_dir
+    from .store import data_dir
     root = str(data_dir())
     if executor == "dask":
         done = _run_dask(list(unique.values()), root, scheduler, scheduler_file, progress)

@@ -21,7 +21,7 @@ from .inference import default_device, load_weights, model_inputs, predict
 from .augment import augment_batch
 from .metrics import evaluate, hard_cells, optimal_actions
 from .models import build_model, model_kwargs
-from .runs import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
+from .store import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
                    save_torch, write_json)
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
@@ -314,7 +314,7 @@ class Run:
     def mark_failed(self, error: Exception) -> None:
         """An unexpected error after the record was written: say so instead of "running" forever."""
         if self.base and (self.folder / "run.json").is_file():
-            from .runs import read_json
+            from .store import read_json
             try:
                 rec = read_json(self.folder / "run.json")
                 rec.update(status=Status.FAILED.value, error=f"{type(error).__name__}: {error}"[:300])

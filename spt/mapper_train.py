@@ -10,7 +10,7 @@ from .inference import load_run_model
 from .mapper import gather_views, map_scores, planner_input, sample_positions
 from .metrics import evaluate
 from .observations import load_or_render
-from .runs import RunStore, data_dir
+from .store import RunStore, data_dir
 from .sim import Camera
 from .loop import Run, lr_at
 

@@ -30,7 +30,7 @@ def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) ->
 
 def _bench_rate(model: str, task: str, map_size: int, cfg) -> float | None:
     """Training maps/s of the closest stored planner benchmark row (same model, setting, width)."""
-    from .bench import load_bench
+    from .store import load_bench
     bench = load_bench("planners")
     if not bench:
         return None
@@ -56,7 +56,7 @@ def estimate_training_hours(cfg) -> float | None:
 
 def missing_table1_note(profile: str, store=None) -> str:
     """One sentence on the Table 1 cells of ``profile`` not in the store, and what filling them costs."""
-    from .runs import RunStore
+    from .store import RunStore
     store = store or RunStore()
     missing = [c for c in table1_configs(profile) if store.record(c) is None]
     if not missing:

@@ -89,20 +89,10 @@ def results_frame(rows: list[dict], points: list[dict]) -> pd.DataFrame:
     return pd.DataFrame(rows).reindex(columns=cols)
 
 
-def write_if_changed(df: pd.DataFrame, path: Path) -> bool:
-    """Write the CSV only when its text changes (a re-run of a finished sweep leaves the tree clean)."""
-    from .fileio import atomic_write
-    text = df.to_csv(index=False)
-    if path.is_file() and path.read_text() == text:
-        return False
-    atomic_write(path, lambda f: f.write(text.encode()))
-    return True
-
-
 def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
               scheduler_file=None) -> tuple[Path, pd.DataFrame]:
     """Run every point (stored runs are reused) and write ``data/sweeps/<name>.csv``; returns it and its rows."""
-    from .runs import data_dir
+    from .store import sweep_folder, write_if_changed
     spec = load_spec(path)
     if "train" in spec:
         from .executor import run_configs
@@ -117,7 +107,7 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
             out = execute_chapter(spec["chapter"], params, BOOK / "_sweeps" / spec["name"] / f"{spec['chapter']}-{i}.ipynb")
             rows.append(dict(params, notebook=str(out)))
     df = results_frame(rows, spec["points"])
-    out = data_dir() / "sweeps" / f"{spec['name']}.csv"
+    out = sweep_folder() / f"{spec['name']}.csv"
     write_if_changed(df, out)
     return out, df
 
@@ -159,12 +149,12 @@ def seed_summary(df: pd.DataFrame, by: str = "label",
 
 def list_sweeps() -> list[str]:
     """Names of every stored sweep (``data/sweeps/*.csv``)."""
-    from .runs import data_dir
-    return sorted(p.stem for p in (data_dir() / "sweeps").glob("*.csv"))
+    from .store import sweep_folder
+    return sorted(p.stem for p in sweep_folder().glob("*.csv"))
 
 
 def load_results(name: str):
     """The collected CSV of sweep ``name`` (``data/sweeps/<name>.csv``), or None if it has not run."""
-    from .runs import data_dir
-    path = data_dir() / "sweeps" / f"{name}.csv"
+    from .store import sweep_folder
+    path = sweep_folder() / f"{name}.csv"
     return pd.read_csv(path) if path.is_file() else None

@@ -6,7 +6,7 @@ import shutil
 
 from .config import TrainConfig
 from .loop import Interrupted, Run
-from .runs import RunLock, RunStore, Status
+from .store import RunLock, RunStore, Status
 
 
 def retrain_folder(store: RunStore, cfg: TrainConfig):

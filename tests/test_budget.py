@@ -8,7 +8,7 @@ from spt.errors import SPTError
 from spt.models import build_model
 from spt.models.spt import repro_1d_encoding
 from spt.paper import SETTINGS
-from spt.runs import ROOT, RunStore
+from spt.store import ROOT, RunStore
 from spt.loop import init_weights
 from spt.train import train
 

@@ -9,7 +9,7 @@ import pytest
 
 from spt.config import TrainConfig, make_config
 from spt.paper import SETTINGS
-from spt.runs import ROOT
+from spt.store import ROOT
 
 CELLS = [(m, t, M) for m in ("spt", "vin", "gppn") for t, M in SETTINGS]
 

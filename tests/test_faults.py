@@ -11,7 +11,8 @@ from spt.cli import main
 from spt.config import make_config
 from spt.datasets import generate, load, save
 from spt.errors import SPTError
-from spt.runs import RunLock, RunStore, _process_start, write_json
+from spt.store import RunLock, RunStore, write_json
+from spt.store.runs import _process_start
 from spt.loop import Interrupted
 from spt.train import retrain_folder, train
 

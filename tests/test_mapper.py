@@ -64,7 +64,7 @@ def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
     assert train(cfg, progress=False, wandb_mode="disabled")["name"] == rec["name"]  # stored: not retrained
     # one more step in memory: the mapper's weights move, the SPT's do not
     from spt.mapper_train import MapperRun
-    from spt.runs import RunStore
+    from spt.store import RunStore
     run = MapperRun(cfg, RunStore(), tmp_data / "scratch", None, False, "disabled")
     run.setup()
     spt_before = {k: v.clone() for k, v in run.planner.state_dict().items()}
@@ -96,3 +96,32 @@ def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):
     assert "above classical 97.00" in up and "above classical 70.00" in up and "**holds here**" in up
     mixed = mapping.claim3_verdict("smoke", store=Store([(98.0, 60.0), (98.2, 80.0), (98.1, 75.0)]))
     assert "not distinguishable from classical 70.00" in mixed and "**does not hold here**" in mixed
+
+
+def test_robustness_compares_each_variant_with_the_clean_mapper(monkeypatch):
+    from types import SimpleNamespace
+
+    from spt.report import mapping
+
+    monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {
+        "classical": dict(action_accuracy=97.0, hard_action_accuracy=70.0),
+        "classical_depth_noise": dict(action_accuracy=96.0, hard_action_accuracy=60.0)}})
+
+    class Store:
+        def run(self, cfg):
+            if cfg.mapper_inputs == "rgb":
+                return None  # RGB-only variant not trained
+            a = 95.0 if cfg.depth_noise > 0 else 98.0
+            return SimpleNamespace(complete=True, metric=lambda k: a if k == "action_accuracy" else 50.0)
+    text = mapping.robustness_verdict("smoke", store=Store())
+    assert "action accuracy changes by -3.00 points" in text and "from RGB only: not run yet" in text
+    assert "-1.00 (action) and -10.00 (hard cells)" in text
+
+
+def test_mapper_cost_of_an_empty_store_says_so(tmp_data):
+    from spt.report.mapping import mapper_cost, mapper_cost_md
+    from spt.store import RunStore
+    store = RunStore(tmp_data / "runs")
+    assert mapper_cost("smoke", store)["runs"] == 0
+    text = mapper_cost_md("smoke", store)
+    assert text.startswith("No mapper run is stored") and "nan" not in text.lower()

@@ -9,7 +9,7 @@ from spt.datasets import generate
 from spt.labels import distance_labels
 from spt.models import build_model
 from spt.models.spt import SPT, goal_offset_encoding
-from spt.runs import RunStore
+from spt.store import RunStore
 from spt.loop import init_weights
 from spt.train import train
 

@@ -4,8 +4,8 @@ import pytest
 
 from spt.config import make_config
 from spt.errors import SPTError
-from spt.records import RunRecord
-from spt.runs import RunStore, Status
+from spt.store import RunRecord
+from spt.store import RunStore, Status
 from spt.loop import Interrupted
 from spt.train import train
 

@@ -38,7 +38,7 @@ def test_obstacle_transfer_scores_each_trained_run_on_each_test_split(tmp_data):
     import pandas as pd
 
     from spt.config import make_config
-    from spt.runs import RunStore
+    from spt.store import RunStore
     from spt.report.strata import obstacle_transfer
     from spt.train import train
     cfg = make_config("nav", 15, "smoke", overrides=dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2,

@@ -2,7 +2,7 @@
 import pytest
 
 from spt.executor import local_layout, run_configs
-from spt.runs import RunStore
+from spt.store import RunStore
 from spt.sweep import list_sweeps, run_sweep, summary
 
 POINT = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers: 1, ff: 32, batch_size: 16, epochs: 1"

@@ -5,8 +5,9 @@ import json
 import pytest
 
 from spt.config import make_config
-from spt.evaluation import eval_folder, score
-from spt.runs import RunStore
+from spt.evaluation import score
+from spt.store import eval_folder
+from spt.store import RunStore
 from spt.report.tables import metrics_table, other_runs
 from spt.train import train
 

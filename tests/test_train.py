@@ -6,7 +6,7 @@ import torch
 
 from spt.config import make_config, parse_overrides
 from spt.errors import SPTError
-from spt.runs import RunStore
+from spt.store import RunStore
 from spt.loop import Interrupted, lr_at
 from spt.train import train
 
@@ -70,7 +70,7 @@ def test_config_hash_is_stable():
     assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-3b6071e2f4b2"
     # and every committed run's stored config still hashes to its folder's name (new fields stay hash-exempt)
     from spt.config import TrainConfig
-    from spt.runs import ROOT, read_json
+    from spt.store import ROOT, read_json
     for path in (ROOT / "data" / "runs").glob("*/run.json"):
         assert TrainConfig(**read_json(path)["config"]).run_name == path.parent.name
 

@@ -7,7 +7,7 @@ import math
 import pandas as pd
 
 from ..paper import REPRO_ABLATIONS
-from ..runs import RunStore
+from ..store import RunStore
 from .glue import seeds_cell
 
 SWEEP = "ablations"

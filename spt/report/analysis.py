@@ -145,7 +145,7 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     checkpoint where one exists. Every number is a score on the target setting's test split."""
     from ..config import make_config
     from ..evaluation import peer_score, score
-    from ..runs import RunStore
+    from ..store import RunStore
     src = make_config(*source, profile, model)
     store = RunStore()
     if store.record(src) is None:
@@ -176,7 +176,7 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     nothing about the map."""
     from ..config import TrainConfig, effective_train_maps, make_config
     from ..datasets import load_or_make_splits
-    from ..runs import RunStore, data_dir
+    from ..store import RunStore, data_dir
     store = RunStore()
     runs = [r for r in store.find(model="spt", task="manip", map_size=18, profile=profile)
             if r["status"] == "complete" and not r["config"].get("budget_minutes")]  # matched runs: the results chapter
@@ -234,19 +234,16 @@ def scale_evidence(map_size: int = 15, num: int = 1000, seed: int = 7, families=
 def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
     """``scale_evidence`` with the profile's Table 1 navigation M=15 runs, kept in the evaluation store
     (``data/evals/scale-evidence-<profile>.json``, with the code version) and recomputed when those runs change."""
-    from ..evaluation import eval_folder
-    from ..runs import code_version, read_json, write_json
+    from ..store import cached_json, eval_folder
     runs = [rec["name"] for m in ("spt", "vin", "gppn")
             if (rec := find_run(m, "nav", 15, profile)) is not None and rec["status"] == "complete"]
-    path = eval_folder() / f"scale-evidence-{profile}.json"
-    if path.is_file():
-        stored = read_json(path)
-        if stored.get("runs") == runs:
-            return pd.DataFrame(stored["rows"]).reindex(columns=list(SCALE_COLUMNS))
-    df = scale_evidence(run_specs=[f"run:{r}" for r in runs])
-    write_json(path, dict(runs=runs, families=[list(f) for f in SCALE_FAMILIES], num=1000, seed=7, map_size=15,
-                          rows=df.to_dict("records"), **code_version()))
-    return df
+
+    def compute():
+        df = scale_evidence(run_specs=[f"run:{r}" for r in runs])
+        return dict(runs=runs, families=[list(f) for f in SCALE_FAMILIES], num=1000, seed=7, map_size=15,
+                    rows=df.to_dict("records"))
+    rec = cached_json(eval_folder() / f"scale-evidence-{profile}.json", compute, lambda r: r.get("runs") == runs)
+    return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS))
 
 
 def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
@@ -276,7 +273,7 @@ def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu",
     from ..datasets import load_or_make_splits
     from .figures import hardest_maps, plot_hard_maps
     from ..inference import load_run_model, predict
-    from ..runs import RunStore, data_dir
+    from ..store import RunStore, data_dir
     test = load_or_make_splits(make_config(task, map_size, profile).data, root=data_dir() / "datasets",
                                progress=False)["test"]
     maps = test.subset(hardest_maps(test, n))

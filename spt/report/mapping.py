@@ -20,7 +20,7 @@ SHOWN = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "
 def test_maps(profile: str = "cpu"):
     """The profile's mapper config and the test maps its runs are scored on."""
     from ..datasets import load_or_make_splits
-    from ..fileio import data_dir
+    from ..store import data_dir
     cfg = make_config("nav", 15, profile, "mapper")
     test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
     return cfg, test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
@@ -28,7 +28,7 @@ def test_maps(profile: str = "cpu"):
 
 def test_views(profile: str = "cpu", num: int | None = None, progress: bool = False):
     """The first ``num`` (default: all) mapper test maps of a profile with their views (cached once rendered)."""
-    from ..fileio import data_dir
+    from ..store import data_dir
     from ..observations import load_or_render
     from ..sim import Camera
     cfg, test = test_maps(profile)
@@ -39,18 +39,22 @@ def test_views(profile: str = "cpu", num: int | None = None, progress: bool = Fa
 def baselines(profile: str = "cpu") -> dict:
     """Classical mapping + exact planning, and the frozen SPT on the true map, on the mapper's test maps
     and view positions; cached in the evaluation store (``data/evals/mapping-baselines-<profile>.json``)."""
-    from ..evaluation import eval_folder, evaluate_predictions
-    from ..inference import load_run_model, predict
-    from ..runs import RunStore, code_version, read_json, write_json
-    path = eval_folder() / f"mapping-baselines-{profile}.json"
+    from ..store import RunStore, cached_json, eval_folder
     cfg, maps = test_maps(profile)
-    if path.is_file():
-        rec = read_json(path)
-        has_ceiling = "ceiling" in rec.get("rows", {})
-        if (rec.get("maps_sha256") == maps.sha256 and rec.get("planner_run") == cfg.planner_run
-                and has_ceiling == (RunStore().record_by_name(cfg.planner_run) is not None)
-                and "classical_depth_noise" in rec.get("rows", {})):
-            return rec
+    planner_stored = RunStore().record_by_name(cfg.planner_run) is not None
+
+    def current(rec):
+        rows = rec.get("rows", {})
+        return (rec.get("maps_sha256") == maps.sha256 and rec.get("planner_run") == cfg.planner_run
+                and ("ceiling" in rows) == planner_stored and "classical_depth_noise" in rows)
+    return cached_json(eval_folder() / f"mapping-baselines-{profile}.json", lambda: _baseline_rows(profile), current)
+
+
+def _baseline_rows(profile: str) -> dict:
+    from ..evaluation import evaluate_predictions
+    from ..inference import load_run_model, predict
+    from ..store import RunStore
+    _, maps = test_maps(profile)
     cfg, obs = test_views(profile)
     positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
     _, depth = gather_views(obs.rgb, obs.depth, positions)
@@ -67,10 +71,8 @@ def baselines(profile: str = "cpu") -> dict:
         ceiling = evaluate_predictions(predict(model, obs.maps), obs.maps)
         ceiling.update(map_scores(obs.maps.obstacles.astype(float), obs.maps.obstacles))
         rows["ceiling"] = ceiling
-    rec = dict(profile=profile, maps_sha256=maps.sha256, test_maps=len(obs), planner_run=cfg.planner_run,
-               views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows, **code_version())
-    write_json(path, rec)
-    return rec
+    return dict(profile=profile, maps_sha256=maps.sha256, test_maps=len(obs), planner_run=cfg.planner_run,
+                views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows)
 
 
 def claim3_verdict(profile: str = "cpu", store=None) -> str:
@@ -78,7 +80,7 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
     planning on the same test maps and views, on action and hard-cell accuracy (95 % t-interval over seeds
     against the classical baseline's single value), with the map-supervised mapper as the upper bound."""
     from ..metrics import t_half_width
-    from ..runs import RunStore
+    from ..store import RunStore
     store = store or RunStore()
     classical = baselines(profile)["rows"]["classical"]
 
@@ -119,7 +121,7 @@ def stored_mapper_runs(table: pd.DataFrame) -> int:
 def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     """Every mapper kind of ``sweeps/mappers.yaml`` (built at ``profile``) as "mean ± 95 % t-interval" over its
     stored seeds, then the two baselines. A kind with no stored seed reads "not run"."""
-    from ..runs import RunStore
+    from ..store import RunStore
     from ..sweep import load_spec
     from .glue import seeds_cell
     from .matched import SWEEP_DIR
@@ -171,3 +173,154 @@ def plot_views(obs, index: int = 0, cell=None):
         ax.set_xticks([])
         ax.set_yticks([])
     return _done(fig)
+
+
+def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "map"), store=None) -> dict:
+    """The first ``num`` mapper test maps at the fixed scoring view positions: for each estimate (classical
+    depth projection, then the seed-0 run of each ``mapper_loss`` in ``kinds`` that is stored) its obstacle
+    probabilities ``(num, M, M)`` and the distances planned on them (classical: exact shortest paths; a
+    mapper: the frozen SPT). Also the true maps (``"maps"``)."""
+    import torch
+
+    from ..inference import load_run_model
+    from ..mapper import planner_input
+    from ..store import RunStore
+    store = store or RunStore()
+    cfg, obs = test_views(profile, num=num)
+    positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
+    rgb, depth = gather_views(obs.rgb, obs.depth, positions)
+    classical = project_depth((depth.astype(np.float32) * obs.far / 255.0), positions, cfg.map_size, 90.0)
+    out = {"maps": obs.maps, "estimates": {"classical": (classical, plan_on_map(classical, obs.maps.goals,
+                                                                                  unknown_free=False))}}
+    planner = None
+    for loss in kinds:
+        rec = store.run(make_config("nav", 15, profile, "mapper", 0, overrides=dict(mapper_loss=loss)))
+        if rec is None or not rec.complete:
+            continue
+        planner = planner or load_run_model(store.resolve(cfg.planner_run))
+        mapper = load_run_model(store.resolve(rec.name))
+        goals = torch.from_numpy(obs.maps.goals.astype(np.int64))
+        with torch.no_grad():
+            prob = torch.sigmoid(mapper(torch.from_numpy(rgb), torch.from_numpy(depth), torch.from_numpy(positions)))
+            dist = planner(planner_input(prob, goals))
+        out["estimates"][loss] = (prob.numpy(), dist.numpy())
+    out["positions"] = positions
+    return out
+
+
+ESTIMATE_TITLES = {"classical": "classical (depth grid)", "planning": "mapper, planning loss",
+                   "map": "mapper, map supervision", "sparse": "mapper, sparse paths", "noisy": "mapper, noisy distances"}
+
+
+def plot_mapper_maps(pred: dict, index: int = 0):
+    """One test map: the true map and true distances (left), then each estimate's obstacle probabilities
+    (top; the view positions as dots) and the distances planned on it (bottom), with the cells where its
+    greedy action is not optimal crossed."""
+    import matplotlib.pyplot as plt
+
+    from ..metrics import _pick, greedy_actions, optimal_actions
+    from .figures import _done
+    maps, estimates = pred["maps"], pred["estimates"]
+    lab = maps.labels[index:index + 1]
+    M = maps.map_size
+    fig, axes = plt.subplots(2, 1 + len(estimates), figsize=(3.3 * (1 + len(estimates)), 6.6), squeeze=False)
+    true_d = lab[0].astype(float)
+    true_d[lab[0] < 0] = np.nan
+    vmax = np.nanmax(true_d)
+    axes[0, 0].imshow(maps.obstacles[index], cmap="Greys", vmin=0, vmax=1)
+    axes[0, 0].set_title("true map")
+    axes[1, 0].imshow(true_d, cmap="viridis", vmin=0, vmax=vmax)
+    axes[1, 0].set_title("true distances")
+    pos = pred["positions"][index]
+    pr, pc = np.divmod(pos[pos >= 0], M)
+    for col, (name, (prob, dist)) in enumerate(estimates.items(), start=1):
+        im = axes[0, col].imshow(prob[index], cmap="Greys", vmin=0, vmax=1)
+        axes[0, col].plot(pc, pr, ".", color="tab:orange", ms=5)
+        acc = 100.0 * ((prob[index] >= 0.5) == maps.obstacles[index].astype(bool)).mean()
+        axes[0, col].set_title(f"{ESTIMATE_TITLES.get(name, name)}\nmap accuracy {acc:.1f} %", fontsize=9)
+        d = np.where(np.isfinite(dist[index]), dist[index], np.nan).astype(float)
+        d[lab[0] < 0] = np.nan
+        axes[1, col].imshow(d, cmap="viridis", vmin=0, vmax=vmax)
+        act = greedy_actions(np.nan_to_num(dist[index:index + 1], nan=1e6, posinf=1e6), lab == -1, maps.wrap)
+        wrong = (lab[0] >= 1) & ~_pick(optimal_actions(lab, maps.wrap), act)[0]
+        rr, cc = np.nonzero(wrong)
+        axes[1, col].plot(cc, rr, "x", color="tab:red", ms=5, mew=1.5)
+        axes[1, col].set_title(f"planned distances\n{len(rr)} cells with a wrong action", fontsize=9)
+    gr, gc = divmod(int(maps.goals[index]), M)
+    for ax in axes.ravel():
+        ax.plot(gc, gr, "r*", ms=11)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.colorbar(im, ax=axes[0, -1], fraction=0.046, label="obstacle probability")
+    return _done(fig)
+
+
+def _kind_runs(profile: str, store, **over):
+    recs = [store.run(make_config("nav", 15, profile, "mapper", seed, overrides=over)) for seed in (0, 1, 2)]
+    return [r for r in recs if r is not None and r.complete]
+
+
+def robustness_verdict(profile: str = "cpu", store=None) -> str:
+    """How the planning-loss mapper's action and hard-cell accuracy change with depth noise and with RGB only
+    (means over stored seeds, each against the clean RGB-D planning-loss mapper), and the classical baseline's
+    change under the same depth noise."""
+    from ..store import RunStore
+    store = store or RunStore()
+    clean = _kind_runs(profile, store, mapper_loss="planning")
+    if not clean:
+        return "No planning-loss mapper is stored yet, so robustness cannot be judged."
+
+    def mean(runs, key):
+        return float(np.mean([r.metric(key) for r in runs]))
+    parts = []
+    for label, over in (("with depth noise (σ = 0.5 cells)", dict(mapper_loss="planning", depth_noise=BASELINE_DEPTH_NOISE)),
+                        ("from RGB only", dict(mapper_loss="planning", mapper_inputs="rgb"))):
+        runs = _kind_runs(profile, store, **over)
+        if not runs:
+            parts.append(f"{label}: not run yet")
+            continue
+        da = mean(runs, "action_accuracy") - mean(clean, "action_accuracy")
+        dh = mean(runs, "hard_action_accuracy") - mean(clean, "hard_action_accuracy")
+        dm = mean(runs, "map_accuracy") - mean(clean, "map_accuracy")
+        parts.append(f"{label} ({len(runs)} seeds) its action accuracy changes by {da:+.2f} points, hard-cell "
+                     f"accuracy by {dh:+.2f} and map accuracy by {dm:+.2f}")
+    rows = baselines(profile)["rows"]
+    c, n = rows["classical"], rows["classical_depth_noise"]
+    return ("Against the clean RGB-D planning-loss mapper: " + "; ".join(parts) + ". Classical mapping under the "
+            f"same depth noise changes by {n['action_accuracy'] - c['action_accuracy']:+.2f} (action) and "
+            f"{n['hard_action_accuracy'] - c['hard_action_accuracy']:+.2f} (hard cells).")
+
+
+def mapper_cost(profile: str = "cpu", store=None) -> dict:
+    """What the profile's mapper results cost: rendering (images, seconds, images/s, from the observation
+    manifests stored with the first complete mapper run) and training (runs, total CPU-minutes)."""
+    from ..store import RunStore
+    store = store or RunStore()
+    runs = [r for r in store.runs(model="mapper") if r.complete and r.config.profile == profile]
+    out = dict(runs=len(runs), train_minutes=float(sum(r.minutes for r in runs)),
+               render_seconds=float("nan"), images=0, images_per_s=float("nan"))
+    if runs:
+        views = (store.record_by_name(runs[0].name) or {}).get("observations", {})
+        out["render_seconds"] = float(sum(v["render_seconds"] for v in views.values()))
+        out["images"] = int(sum(v["images"] for v in views.values()))
+        out["images_per_s"] = out["images"] / out["render_seconds"] if out["render_seconds"] else float("nan")
+    return out
+
+
+def mapper_cost_md(profile: str = "cpu", store=None) -> str:
+    """``mapper_cost`` as the chapter's sentence, with the paper profile's mapper budget beside it."""
+    from ..config import MAPPER_PER_PROFILE
+    c = mapper_cost(profile, store)
+    paper = MAPPER_PER_PROFILE["paper"]
+    if c["runs"]:
+        done = (f"The {c['runs']} mapper runs stored for this profile rendered {c['images']:,} views once "
+                f"({c['render_seconds'] / 60:.1f} minutes on one core, {c['images_per_s']:.0f} images/s; every run "
+                f"reuses the cache) and trained for {c['train_minutes']:.1f} CPU-minutes in all "
+                f"({c['train_minutes'] / c['runs']:.1f} per run).")
+    else:
+        done = "No mapper run is stored for this profile yet, so there is no cost to report."
+    return (done + f" The paper profile renders {paper['image_size']}-pixel views of {paper['train_maps']:,} "
+            f"training and {paper['test_maps']:,} test maps and trains {paper['epochs']} epochs: a GPU job. "
+            "The paper's own setting — Gibson or HM3D scenes in Habitat, their top-down occupancy cut into "
+            "0.5 m cells — runs through the same interface, `make_simulator(\"habitat\", scene=...)`, where "
+            "`habitat_sim` is installed.")

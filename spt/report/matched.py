@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..runs import ROOT, RunStore
+from ..store import ROOT, RunStore
 from .glue import mean_pm
 
 SWEEP_DIR = ROOT / "sweeps"

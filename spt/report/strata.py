@@ -75,23 +75,21 @@ def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> p
     """The setting's Table 1 runs and the Euclidean heuristic, stratified; from the evaluation store if current."""
     from ..config import make_config
     from ..datasets import load_or_make_splits
-    from ..evaluation import eval_folder, load_predictor
-    from ..runs import code_version, data_dir, read_json, write_json
+    from ..evaluation import load_predictor
+    from ..store import cached_json, data_dir, eval_folder
     from .tables import MODEL_LABELS, find_run
     recs = {MODEL_LABELS.get(m, m): find_run(m, task, map_size, profile) for m in ("spt", "vin", "gppn")}
     runs = {label: rec["name"] for label, rec in recs.items() if rec and rec["status"] == "complete"}
     dcfg = make_config(task, map_size, profile).data
-    path = eval_folder() / f"strata-{dcfg.key}-{profile}.json"
-    if path.is_file():
-        stored = read_json(path)
-        if stored.get("runs") == runs:
-            return pd.DataFrame(stored["rows"])
-    test = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
-    rows = strata_rows("Euclidean heuristic", load_predictor("euclidean")(test), test)
-    for label, name in runs.items():
-        rows += strata_rows(label, load_predictor(f"run:{name}")(test), test)
-    write_json(path, dict(runs=runs, data_sha256=test.sha256, rows=rows, **code_version()))
-    return pd.DataFrame(rows)
+
+    def compute():
+        test = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
+        rows = strata_rows("Euclidean heuristic", load_predictor("euclidean")(test), test)
+        for label, name in runs.items():
+            rows += strata_rows(label, load_predictor(f"run:{name}")(test), test)
+        return dict(runs=runs, data_sha256=test.sha256, rows=rows)
+    rec = cached_json(eval_folder() / f"strata-{dcfg.key}-{profile}.json", compute, lambda r: r.get("runs") == runs)
+    return pd.DataFrame(rec["rows"])
 
 
 def strata_table(df: pd.DataFrame, stratum: str) -> pd.DataFrame:
@@ -111,9 +109,6 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     import dataclasses
 
     from ..config import make_config
-    from ..datasets import load_or_make_splits
-    from ..evaluation import eval_folder, evaluate_model
-    from ..runs import code_version, data_dir, read_json, write_json
     base = make_config("nav", 15, profile)
     trained = {5: points[points.label == "default"]}
     trained.update({k: points[(points.axis == "max_obstacles") & (points.value == k)] for k in tested_on if k != 5})
@@ -122,16 +117,7 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
         done = runs.dropna(subset=["action_accuracy"])
         for k_test in tested_on:
             data_cfg = dataclasses.replace(base.data, max_obstacles=k_test)
-            scores = []
-            for run in done["run"]:
-                path = eval_folder() / f"obstacles-{run}-{data_cfg.key}.json"
-                if path.is_file():
-                    scores.append(read_json(path)["metrics"])
-                    continue
-                test = load_or_make_splits(data_cfg, root=data_dir() / "datasets", progress=False)["test"]
-                m = evaluate_model(f"run:{run}", test)
-                write_json(path, dict(run=run, data_config=dataclasses.asdict(data_cfg), metrics=m, **code_version()))
-                scores.append(m)
+            scores = [_transfer_score(run, data_cfg) for run in done["run"]]
             row = {"trained on": f"<= {k_train} obstacles", "tested on": f"<= {k_test} obstacles",
                    "seeds": len(scores)}
             for key, label in (("action_accuracy", "action %"), ("hard_action_accuracy", "hard-cell %")):
@@ -171,3 +157,17 @@ def claim2_verdict(strata: pd.DataFrame, maze: dict) -> str:
         parts.append("No Table 1 navigation M=15 SPT run to stratify.")
     parts.append(maze["verdict"])
     return " ".join(parts)
+
+
+def _transfer_score(run: str, data_cfg) -> dict:
+    """A run's test metrics on another data config's test split, kept in the evaluation store."""
+    import dataclasses
+
+    from ..datasets import load_or_make_splits
+    from ..evaluation import evaluate_model
+    from ..store import cached_json, data_dir, eval_folder
+
+    def compute():
+        test = load_or_make_splits(data_cfg, root=data_dir() / "datasets", progress=False)["test"]
+        return dict(run=run, data_config=dataclasses.asdict(data_cfg), metrics=evaluate_model(f"run:{run}", test))
+    return cached_json(eval_folder() / f"obstacles-{run}-{data_cfg.key}.json", compute)["metrics"]

@@ -8,7 +8,7 @@ import pandas as pd
 from ..paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
 from ..errors import SPTError
 from .curves import Trend, curve_trend, is_number, trend_of
-from ..runs import RunStore
+from ..store import RunStore
 
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
 MODEL_LABELS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
@@ -259,7 +259,7 @@ def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
         return None
     ci = (rec.get("metrics") or {}).get("ci95")
     if ci is None:
-        from ..runs import read_json
+        from ..store import read_json
         c = rec["config"]
         path = score_path(f"run:{rec['name']}", c["task"], c["map_size"], c["profile"])
         ci = read_json(path)["metrics"].get("ci95") if path.is_file() else None

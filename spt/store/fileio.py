@@ -1,4 +1,4 @@
-"""Files that are never half-written: atomic, fsynced writes, JSON records, stale temporary files."""
+"""Files that are never half-written: atomic, fsynced writes, JSON records, torch files, stale temporaries."""
 from __future__ import annotations
 
 import json
@@ -7,9 +7,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from .errors import SPTError
+from ..errors import SPTError
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the repository: spt/store/fileio.py -> ../../..
 FILE_MODE = 0o644  # run stores are shared: files readable by everyone (mkstemp alone gives 0600)
 
 
@@ -88,3 +88,19 @@ def read_json(path) -> dict:
     if not isinstance(obj, dict):
         raise SPTError(f"{path}: expected a JSON object; restore it (git checkout -- {path}) or delete its folder")
     return obj
+
+
+def save_torch(path, obj) -> None:
+    import torch
+    atomic_write(path, lambda f: torch.save(obj, f))
+
+
+def load_torch(path):
+    """A torch file, or ``SPTError`` naming it when it is missing or damaged."""
+    import torch
+    try:
+        return torch.load(path, map_location="cpu", weights_only=False)
+    except FileNotFoundError:
+        raise SPTError(f"file not found: {path}") from None
+    except Exception as e:  # truncated zip, unpickling errors
+        raise SPTError(f"{path}: damaged checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:80]})") from None

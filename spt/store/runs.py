@@ -11,30 +11,16 @@ import socket
 import subprocess
 from pathlib import Path
 
-import torch
-
-from .errors import SPTError
-from .records import RunRecord, Status  # noqa: F401  (Status: the store's statuses, importable from here too)
-from .fileio import (FILE_MODE, ROOT, atomic_write, data_dir, read_json,  # noqa: F401
-                     remove_stale_temporaries, write_json)
-
-
-def save_torch(path, obj) -> None:
-    atomic_write(path, lambda f: torch.save(obj, f))
-
-
-def load_torch(path):
-    """A torch file, or ``SPTError`` naming it when it is missing or damaged."""
-    try:
-        return torch.load(path, map_location="cpu", weights_only=False)
-    except FileNotFoundError:
-        raise SPTError(f"file not found: {path}") from None
-    except Exception as e:  # truncated zip, unpickling errors
-        raise SPTError(f"{path}: damaged checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:80]})") from None
+from ..errors import SPTError
+from .fileio import FILE_MODE, ROOT, data_dir, read_json
+from .records import RunRecord, Status
 
 
 def code_version() -> dict:
-    from . import __version__
+    """What made a result: package version, git commit, whether ``spt/`` had uncommitted changes, torch."""
+    import torch
+
+    from .. import __version__
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 timeout=5).stdout.strip()
