@@ -314,15 +314,11 @@ PROFILE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=30_000, epochs=1, val_maps=200, batch_size=16, init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    # Manipulation keeps its fast-recipe runs, fine-tuned from the fast-recipe navigation M=15 run
-    # (spt-nav15-cpu-857224c96d3f, 99.42 %): from scratch, 25 000 maps left it predicting about the mean distance
-    # (53.3 %, run spt-manip18-cpu-e63b7325cf65). Retraining them with the lean recipe is still to do.
-    ("cpu", "spt", "manip", 18): dict(recipe="fast", heads=8, ff=512, norm="post", pos_encoding="repro_1d",
-                                      hard_weight=0.0, lr=1e-3, train_maps=25_000, epochs=1, val_maps=500,
-                                      init_from="spt-nav15-cpu-857224c96d3f"),
-    ("cpu", "spt", "manip", 36): dict(recipe="fast", heads=8, ff=512, norm="post", pos_encoding="repro_1d",
-                                      hard_weight=0.0, lr=1e-3, train_maps=3_000, epochs=1, val_maps=100,
-                                      batch_size=8, init_from=("manip", 18)),
+    # Manipulation, lean recipe: M=18 from scratch (the lean recipe's goal-relative encoding leaves the mean-distance
+    # solution at once; the old fast recipe from scratch never did: run spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned
+    # from it. The fast-recipe cells they replace stay in the store as other runs.
+    ("cpu", "spt", "manip", 18): dict(train_maps=50_000, epochs=1, val_maps=500),
+    ("cpu", "spt", "manip", 36): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)
     ("cpu", "vin", "nav", 15): dict(_VIN, epochs=2, val_maps=500),
     ("cpu", "vin", "nav", 30): dict(_VIN, train_maps=30_000, epochs=1, val_maps=200),

@@ -148,21 +148,21 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     from ..store import RunStore
     src = make_config(*source, profile, model)
     store = RunStore()
-    if store.record(src) is None:
+    if store.run(src) is None:
         return pd.DataFrame()
     rows = []
     for task, M in targets:
         zero = score(f"transfer:{src.run_name}", task, M, profile)["metrics"]
-        tuned = store.record(make_config(task, M, profile, model))
+        tuned = store.run(make_config(task, M, profile, model))
         euclid = score("euclidean", task, M, profile)["metrics"]
         peer = peer_score(task, M, profile)
-        done = tuned is not None and tuned["status"] == "complete"
+        done = tuned is not None and tuned.complete
         rows.append({
             "setting": SETTING_LABELS[(task, M)],
             "zero-shot action %": zero["action_accuracy"], "zero-shot hard %": zero["hard_action_accuracy"],
-            "fine-tuned action %": tuned["metrics"]["action_accuracy"] if done else float("nan"),
-            "fine-tuned hard %": tuned["metrics"]["hard_action_accuracy"] if done else float("nan"),
-            "fine-tune minutes": tuned["train_seconds"] / 60 if done else float("nan"),
+            "fine-tuned action %": tuned.metric("action_accuracy") if done else float("nan"),
+            "fine-tuned hard %": tuned.metric("hard_action_accuracy") if done else float("nan"),
+            "fine-tune minutes": tuned.minutes if done else float("nan"),
             "Euclidean action %": euclid["action_accuracy"],
             "reproduction's checkpoint action %": peer["metrics"]["action_accuracy"] if peer else float("nan"),
             "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
@@ -174,12 +174,12 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     """SPT on manipulation M=18 trained from scratch (each recipe's stored run) beside the fine-tuned Table 1 cell,
     with the squared error of always predicting the mean distance: a run whose test MSE sits there has learned
     nothing about the map."""
-    from ..config import TrainConfig, effective_train_maps, make_config
+    from ..config import effective_train_maps, make_config
     from ..datasets import load_or_make_splits
     from ..store import RunStore, data_dir
     store = RunStore()
-    runs = [r for r in store.find(model="spt", task="manip", map_size=18, profile=profile)
-            if r["status"] == "complete" and not r["config"].get("budget_minutes")]  # matched runs: the results chapter
+    runs = [r for r in store.runs(model="spt", task="manip", map_size=18, profile=profile)
+            if r.complete and not r.config.budget_minutes]  # matched runs: the results chapter
     if not runs:
         return pd.DataFrame()
     test = load_or_make_splits(make_config("manip", 18, profile).data, root=data_dir() / "datasets",
@@ -188,11 +188,10 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     mean_mse = float(((reach - reach.mean()) ** 2).mean())
     rows = []
     for r in runs:
-        c = TrainConfig(**r["config"])
-        m = r["metrics"]
-        rows.append({"run": r["name"], "recipe": c.recipe, "positional encoding": c.pos_encoding,
+        c, m = r.config, r.metrics
+        rows.append({"run": r.name, "recipe": c.recipe, "positional encoding": c.pos_encoding,
                      "start": f"fine-tuned from {c.init_from}" if c.init_from else "scratch",
-                     "training maps": effective_train_maps(c) * c.epochs, "minutes": r["train_seconds"] / 60,
+                     "training maps": effective_train_maps(c) * c.epochs, "minutes": r.minutes,
                      "action %": m["action_accuracy"], "hard-cell %": m["hard_action_accuracy"], "%Opt": m["pct_opt"],
                      "test MSE": m["mse"], "MSE of the mean distance": mean_mse})
     return pd.DataFrame(rows).set_index("run").round(2)
@@ -235,8 +234,7 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
     """``scale_evidence`` with the profile's Table 1 navigation M=15 runs, kept in the evaluation store
     (``data/evals/scale-evidence-<profile>.json``, with the code version) and recomputed when those runs change."""
     from ..store import cached_json, eval_folder
-    runs = [rec["name"] for m in ("spt", "vin", "gppn")
-            if (rec := find_run(m, "nav", 15, profile)) is not None and rec["status"] == "complete"]
+    runs = [rec.name for m in ("spt", "vin", "gppn") if (rec := find_run(m, "nav", 15, profile)) is not None and rec.complete]
 
     def compute():
         df = scale_evidence(run_specs=[f"run:{r}" for r in runs])
@@ -262,7 +260,7 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     for column, tag in (("action accuracy (any optimal action)", "any"), ("one target action per cell", "single"),
                         ("%Opt", "opt"), ("the reproduction's metric", "repro")):
         facts[f"euclid_{tag}"] = pick(0, "euclidean", column)
-        facts[f"spt_{tag}"] = pick(0, spt["name"], column) if spt else "n/a"
+        facts[f"spt_{tag}"] = pick(0, spt.name, column) if spt else "n/a"
     return facts
 
 
@@ -280,7 +278,7 @@ def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu",
     preds = {}
     for model in ("spt", "vin", "gppn"):
         rec = find_run(model, task, map_size, profile)
-        folder = RunStore().root / rec["name"] if rec else None
-        if rec and rec["status"] == "complete" and (folder / "best.pt").is_file():
+        folder = RunStore().root / rec.name if rec else None
+        if rec and rec.complete and (folder / "best.pt").is_file():
             preds[model.upper()] = predict(load_run_model(folder), maps)
     return plot_hard_maps(preds, maps, range(n)) if preds else None

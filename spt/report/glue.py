@@ -19,12 +19,12 @@ def glue_md(name: str, value, digits: int = 2):
 
 
 def metric_of(rec, metric: str = "action_accuracy"):
-    """A run record's test metric, or what stands in for it (not run / diverged / running)."""
+    """A run record's (``RunRecord``) test metric, or what stands in for it (not run / diverged / running)."""
     if rec is None:
         return "not run"
-    if rec["status"] != "complete":
-        return rec["status"]
-    return rec["metrics"][metric]
+    if not rec.complete:
+        return rec.status.value
+    return rec.metric(metric)
 
 
 def show(fig):

@@ -79,7 +79,7 @@ def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> p
     from ..store import cached_json, data_dir, eval_folder
     from .tables import MODEL_LABELS, find_run
     recs = {MODEL_LABELS.get(m, m): find_run(m, task, map_size, profile) for m in ("spt", "vin", "gppn")}
-    runs = {label: rec["name"] for label, rec in recs.items() if rec and rec["status"] == "complete"}
+    runs = {label: rec.name for label, rec in recs.items() if rec and rec.complete}
     dcfg = make_config(task, map_size, profile).data
 
     def compute():

@@ -8,7 +8,7 @@ import pandas as pd
 from ..paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
 from ..errors import SPTError
 from .curves import Trend, curve_trend, is_number, trend_of
-from ..store import RunStore
+from ..store import RunStore, Status
 
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
 MODEL_LABELS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
@@ -36,31 +36,30 @@ def our_rows(table, profile):
 
 
 def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
-    """One row per stored run: identity, status, size, time and test metrics."""
-    from ..config import TrainConfig, effective_train_maps
+    """One row per stored run: identity, status, size, time and test metrics (NaN where a run did not complete)."""
+    from ..config import effective_train_maps
     rows = []
-    for r in (store or RunStore()).list():
-        c, m = r["config"], r.get("metrics") or {}
-        rows.append(dict(name=r["name"], model=c["model"], task=c["task"], map_size=c["map_size"],
-                         profile=c["profile"], seed=c["seed"], status=r["status"],
-                         training_maps=effective_train_maps(TrainConfig(**c)),
-                         epochs=c["epochs"], recipe=c["recipe"], train_minutes=(r.get("train_seconds") or math.nan) / 60,
-                         **{k: m.get(k, math.nan) for k in METRIC_COLUMNS}))
+    for r in (store or RunStore()).runs():
+        c = r.config
+        rows.append(dict(name=r.name, model=c.model, task=c.task, map_size=c.map_size, profile=c.profile,
+                         seed=c.seed, status=r.status.value, training_maps=effective_train_maps(c), epochs=c.epochs,
+                         recipe=c.recipe, train_minutes=r.minutes, **{k: r.metric(k) for k in METRIC_COLUMNS}))
     return pd.DataFrame(rows)
 
 
 def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore | None = None, seed: int = 0):
-    """The stored run of a setting at a profile with the profile's default config, else any match."""
+    """The typed record (``RunRecord``) of a setting's run at a profile with the profile's default config, else
+    of any matching run (a complete one first); None when the store holds none."""
     from ..config import make_config
     store = store or RunStore()
     try:
-        rec = store.record(make_config(task, map_size, profile, model, seed))
+        rec = store.run(make_config(task, map_size, profile, model, seed))
     except SPTError:  # e.g. a model name the registry does not know yet
         rec = None
     if rec:
         return rec
-    hits = store.find(model=model, task=task, map_size=map_size, profile=profile, seed=seed)
-    done = [h for h in hits if h["status"] == "complete"]
+    hits = store.runs(model=model, task=task, map_size=map_size, profile=profile, seed=seed)
+    done = [h for h in hits if h.complete]
     return (done or hits or [None])[0]
 
 
@@ -71,11 +70,11 @@ def train_command(model, task, map_size, profile) -> str:
 def _cell(rec, metric="action_accuracy"):
     if rec is None:
         return "not run"
-    if rec["status"] == "diverged":
+    if rec.status is Status.DIVERGED:
         return "diverged"
-    if rec["status"] != "complete":
+    if not rec.complete:
         return "running"
-    return round(rec["metrics"][metric], 2)
+    return round(rec.metric(metric), 2)
 
 
 def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, store=None,
@@ -123,8 +122,8 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
     for model in models:
         rec = find_run(model, task, map_size, profile, store)
         label = f"{MODEL_LABELS.get(model, model)} (ours, {profile})"
-        if rec and rec["status"] == "complete":
-            rows[label] = {k: rec["metrics"][k] for k in METRIC_COLUMNS}
+        if rec and rec.complete:
+            rows[label] = {k: rec.metric(k) for k in METRIC_COLUMNS}
         else:
             rows[label] = {k: _cell(rec) for k in METRIC_COLUMNS}
     col = SETTINGS.index((task, map_size)) if (task, map_size) in SETTINGS else None
@@ -144,31 +143,31 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
 
 def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
     """Per Table 1 cell: what the run was given (maps, epochs, width, start) and whether it had converged."""
-    from ..config import TrainConfig, effective_train_maps, make_config
+    from ..config import effective_train_maps, make_config
     rows = []
     for model in models:
         for task, M in SETTINGS:
             rec = find_run(model, task, M, profile, store)
             # what the stored run was given, else what the profile would give it
-            cfg = TrainConfig(**rec["config"]) if rec else make_config(task, M, profile, model)
+            cfg = rec.config if rec else make_config(task, M, profile, model)
             maps = effective_train_maps(cfg)
             parent = store_config(cfg.init_from, store)
             width = {"spt": f"d_model {cfg.d_model}", "vin": f"{cfg.q_channels} Q channels",
                      "gppn": f"{cfg.hidden} hidden"}.get(model, "")
-            done = rec is not None and rec["status"] == "complete"
+            done = rec is not None and rec.complete
             rows.append({
                 "planner": MODEL_LABELS.get(model, model), "setting": SETTING_LABELS[(task, M)], "width": width,
                 "training maps": maps, "epochs": cfg.epochs,
                 "% of paper budget": round(100 * maps * cfg.epochs / _paper_samples(model, task, M), 2),
-                "start": (f"fine-tuned from {SETTING_LABELS.get((parent['task'], parent['map_size']), cfg.init_from)}"
+                "start": (f"fine-tuned from {SETTING_LABELS.get((parent.task, parent.map_size), cfg.init_from)}"
                           if parent else (f"fine-tuned from {cfg.init_from} (not in the store)" if cfg.init_from
                                           else "scratch")),
-                "status": rec["status"] if rec else "not run",
-                "train minutes": round(rec["train_seconds"] / 60, 1) if done else math.nan,
-                "test maps": rec["metrics"]["num_maps"] if done else math.nan,
+                "status": rec.status.value if rec else "not run",
+                "train minutes": round(rec.minutes, 1) if done else math.nan,
+                "test maps": rec.metrics["num_maps"] if done else math.nan,
                 "validation curve at the end": curve_trend(history_frame(rec), cross_entropy=cfg.loss == "ce_action")
                 if done else "—",
-                "run": rec["name"] if rec else cfg.run_name,
+                "run": rec.name if rec else cfg.run_name,
             })
     return pd.DataFrame(rows)
 
@@ -183,24 +182,22 @@ def _paper_samples(model: str, task: str, map_size: int) -> int:
 def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
     """Stored runs of a profile that are not its Table 1 cells (sweeps, abandoned budgets), with what differs.
     Budgeted runs (the matched-compute sweeps) and tasks outside Table 1 have their own sections and are left out."""
-    from ..config import TrainConfig, make_config
+    from ..config import make_config
     rows = []
-    for r in (store or RunStore()).list():
-        c = r["config"]
-        if (c["profile"] != profile or c["model"] not in MODEL_LABELS or c.get("budget_minutes")
-                or c["task"] not in {t for t, _ in SETTINGS}):
+    for r in (store or RunStore()).runs(profile=profile):
+        c = r.config
+        if c.model not in MODEL_LABELS or c.budget_minutes or c.task not in {t for t, _ in SETTINGS}:
             continue
-        default = make_config(c["task"], c["map_size"], profile, c["model"], c["seed"])
-        if r["name"] == default.run_name:
+        default = make_config(c.task, c.map_size, profile, c.model, c.seed)
+        if r.name == default.run_name:
             continue
         wanted = default.to_dict()
-        diff = {k: v for k, v in TrainConfig(**c).to_dict().items() if wanted[k] != v}
-        m = r.get("metrics") or {}
-        rows.append({"run": r["name"], "setting": SETTING_LABELS.get((c["task"], c["map_size"]), ""),
+        diff = {k: v for k, v in c.to_dict().items() if wanted[k] != v}
+        rows.append({"run": r.name, "setting": SETTING_LABELS.get((c.task, c.map_size), ""),
                      "differs from the Table 1 cell in": ", ".join(f"{k}={v}" for k, v in sorted(diff.items())),
-                     "status": r["status"], "action_accuracy": round(m.get("action_accuracy", math.nan), 2),
-                     "hard_action_accuracy": round(m.get("hard_action_accuracy", math.nan), 2),
-                     "train minutes": round((r.get("train_seconds") or math.nan) / 60, 1)})
+                     "status": r.status.value, "action_accuracy": round(r.metric("action_accuracy"), 2),
+                     "hard_action_accuracy": round(r.metric("hard_action_accuracy"), 2),
+                     "train minutes": round(r.minutes, 1)})
     return pd.DataFrame(rows)
 
 
@@ -227,13 +224,14 @@ def mark_not_learned(table: pd.DataFrame, profile: str = "cpu", text: str = "not
 
 
 def store_config(name: str, store=None):
-    """The config stored with run ``name``, or None when the name is empty or the run is not in the store."""
-    rec = (store or RunStore()).record_by_name(name) if name else None
-    return rec["config"] if rec else None
+    """The ``TrainConfig`` stored with run ``name``, or None when the name is empty or the run is not stored."""
+    rec = (store or RunStore()).run(name) if name else None
+    return rec.config if rec else None
 
 
-def history_frame(rec: dict) -> pd.DataFrame:
-    df = pd.DataFrame(rec.get("history") or [])
+def history_frame(rec) -> pd.DataFrame:
+    """A run record's validation history, one row per evaluation, with ``train_minutes`` added."""
+    df = pd.DataFrame(list(rec.history))
     if len(df):
         df["train_minutes"] = df["train_seconds"] / 60
     return df
@@ -255,13 +253,13 @@ def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
     """A run's map-level bootstrap 95 % interval on its test split: from its record, else from a stored
     re-score (``spt scores --runs``); None when neither holds one."""
     from ..evaluation import score_path
-    if rec is None or rec.get("status") != "complete":
+    if rec is None or not rec.complete:
         return None
-    ci = (rec.get("metrics") or {}).get("ci95")
+    ci = rec.metrics.get("ci95")
     if ci is None:
         from ..store import read_json
-        c = rec["config"]
-        path = score_path(f"run:{rec['name']}", c["task"], c["map_size"], c["profile"])
+        c = rec.config
+        path = score_path(f"run:{rec.name}", c.task, c.map_size, c.profile)
         ci = read_json(path)["metrics"].get("ci95") if path.is_file() else None
     return ci.get(metric) if ci else None
 
