@@ -178,8 +178,11 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     from ..datasets import load_or_make_splits
     from ..store import RunStore, data_dir
     store = RunStore()
+    def as_defined(c):  # the recipe's own levers (a lever sweep's variants are shown by the sweep)
+        ref = make_config("manip", 18, profile, overrides=dict(recipe=c.recipe))
+        return all(getattr(c, k) == getattr(ref, k) for k in ("heads", "ff", "norm", "pos_encoding", "hard_weight", "lr"))
     runs = [r for r in store.runs(model="spt", task="manip", map_size=18, profile=profile)
-            if r.complete and not r.config.budget_minutes]  # matched runs: the results chapter
+            if r.complete and not r.config.budget_minutes and as_defined(r.config)]  # matched runs: results chapter
     if not runs:
         return pd.DataFrame()
     test = load_or_make_splits(make_config("manip", 18, profile).data, root=data_dir() / "datasets",
@@ -282,3 +285,32 @@ def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu",
         if rec and rec.complete and (folder / "best.pt").is_file():
             preds[model.upper()] = predict(load_run_model(folder), maps)
     return plot_hard_maps(preds, maps, range(n)) if preds else None
+
+
+STUCK_BELOW = 60.0  # validation action % under which a manipulation run has not left the mean-distance solution
+
+
+def manip_lever_findings(levers: pd.DataFrame | None) -> str:
+    """What the manipulation lever sweep (``sweeps/manip_levers.yaml``: the lean recipe, then one lever reverted per
+    point) says, on validation accuracy: which single reversions leave the run stuck near the mean-distance
+    solution (validation action accuracy below ``STUCK_BELOW``) and what each other reversion costs."""
+    if levers is None or not len(levers) or levers["val_action_accuracy"].isna().all():
+        return "The manipulation lever sweep has not run yet (`spt sweep sweeps/manip_levers.yaml`)."
+    done = levers.dropna(subset=["val_action_accuracy"])
+    base = done.iloc[0]
+    stuck, costs = [], []
+    for _, row in done.iloc[1:].iterrows():
+        if row["val_action_accuracy"] < STUCK_BELOW:
+            stuck.append(f"{row['label']} ({row['val_action_accuracy']:.2f} %)")
+        else:
+            costs.append(f"{row['label']} {row['val_action_accuracy'] - base['val_action_accuracy']:+.2f}")
+    missing = len(levers) - len(done)
+    text = (f"On validation maps the lean recipe scores {base['val_action_accuracy']:.2f} % "
+            f"({base['val_hard_action_accuracy']:.1f} % on hard cells). ")
+    text += ("These reversions leave SPT stuck near the mean-distance solution: " + "; ".join(stuck) + ". "
+             if stuck else "No reversion leaves SPT stuck near the mean-distance solution. ")
+    if costs:
+        text += "The other reversions change validation action accuracy by (points): " + "; ".join(costs) + "."
+    if missing:
+        text += f" {missing} point(s) of the sweep are not stored yet."
+    return text

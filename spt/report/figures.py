@@ -250,3 +250,55 @@ def plot_hard_maps(preds: dict, data: PlanningData, indices):
             ax.set_xticks([])
             ax.set_yticks([])
     return _done(fig)
+
+
+def plot_ablation_axes(points, repro: dict | None = None):
+    """One panel per ablation axis: our test action and hard-cell accuracy per value (mean over seeds with 95 %
+    t-interval bars; the default point stands at the default's value) and the reproduction's one-seed accuracy."""
+    from ..config import make_config
+    from ..metrics import t_half_width
+    from ..paper import REPRO_ABLATIONS
+    repro = REPRO_ABLATIONS if repro is None else repro
+    base = make_config("nav", 15, "cpu")
+    default = points[points.label == "default"]
+    fig, axes = plt.subplots(1, len(repro), figsize=(3.3 * len(repro), 3.6), squeeze=False)
+    for ax, (axis, values) in zip(axes[0], repro.items()):
+        xs = sorted(values)
+        for metric, style in (("action_accuracy", dict(color="tab:blue", label="ours: action")),
+                              ("hard_action_accuracy", dict(color="tab:orange", label="ours: hard cells"))):
+            means, halves = [], []
+            for v in xs:
+                g = default if v == getattr(base, axis) else points[
+                    (points.axis == axis) & (points.value == v) & (points.recipe == base.recipe)]
+                vals = g[metric].dropna().to_numpy(float)
+                means.append(vals.mean() if len(vals) else np.nan)
+                halves.append(t_half_width(vals) if len(vals) > 1 else 0.0)
+            ax.errorbar(range(len(xs)), means, yerr=halves, marker="o", capsize=4, **style)
+        ax.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey", label="reproduction (1 seed, its metric)")
+        ax.set_xticks(range(len(xs)), [str(v) for v in xs])
+        ax.set_xlabel(axis)
+        ax.set_ylim(0, 100)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("test accuracy %")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    return _done(fig)
+
+
+def plot_strata(strata):
+    """Action accuracy per bin of each stratum (obstacle regions, detour ratio), one line per predictor."""
+    strata = strata.dropna(subset=["action_accuracy"])
+    kinds = list(dict.fromkeys(strata["stratum"]))
+    fig, axes = plt.subplots(1, len(kinds), figsize=(5.5 * len(kinds), 3.8), squeeze=False)
+    for ax, kind in zip(axes[0], kinds):
+        part = strata[strata.stratum == kind]
+        bins = list(dict.fromkeys(part["bin"].astype(str)))
+        for name, g in part.groupby("predictor", sort=False):
+            y = g.set_index(g["bin"].astype(str))["action_accuracy"].reindex(bins)
+            ax.plot(range(len(bins)), y.to_numpy(), marker="o", label=name,
+                    ls="--" if "heuristic" in name else "-")
+        ax.set_xticks(range(len(bins)), bins)
+        ax.set_xlabel(kind)
+        ax.set_ylabel("test action accuracy %")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    return _done(fig)

@@ -19,8 +19,9 @@ from .glue import mean_pm
 
 SWEEP_DIR = ROOT / "sweeps"
 MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18"}
-CLAIM2_MATCHED = {("maze", 15): "matched_maze15"}  # Claim 2's harder family (the ablations chapter)
-SWEEPS = {**MATCHED, **CLAIM2_MATCHED}
+# Claim 2's harder family (the ablations chapter), at each budget tried, shortest first
+CLAIM2_MATCHED = {("maze", 15): ("matched_maze15", "matched_maze15_long")}
+SWEEPS = {**MATCHED, **{k: v[0] for k, v in CLAIM2_MATCHED.items()}}
 METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt"}
 NOT_LEARNED = "not learned at this budget"
 
@@ -157,12 +158,14 @@ def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None) -> dict:
+def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None,
+                   name: str | None = None) -> dict:
     """Everything the results chapter shows for one setting's matched sweep: the runs, the per-planner summary,
     the differences with intervals, the verdict, the curves and the heuristic bars. ``available`` is False
-    (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run."""
+    (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run. ``name``
+    picks another sweep file of the setting (e.g. a longer budget); by default the setting's own."""
     from ..paper import SETTING_LABELS
-    name = SWEEPS[(task, map_size)]
+    name = name or SWEEPS[(task, map_size)]
     spec, configs = load_sweep(name)
     labels, seeds, sweep_profile = planned(spec, configs)
     out = dict(name=name, setting=SETTING_LABELS.get((task, map_size), f"{task.capitalize()} M={map_size}"), planners=labels, seeds_planned=seeds,
@@ -219,3 +222,14 @@ def matched_verdicts(profile: str, settings=tuple(MATCHED), reports=None) -> str
         return (f"the matched-compute sweeps are {other.pop()}-profile experiments; this page was built at the "
                 f"{profile} profile.")
     return " ".join(r["verdict"] for r in reports)
+
+
+def budget_reports(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None) -> list:
+    """``matched_report`` of each budget tried for a Claim 2 setting (``CLAIM2_MATCHED``), shortest first."""
+    return [matched_report(task, map_size, profile, store, name) for name in CLAIM2_MATCHED[(task, map_size)]]
+
+
+def longest_available(reports: list) -> dict:
+    """The report with the largest budget that has finished runs (else the first, which says why it has none)."""
+    ready = [r for r in reports if r["available"]]
+    return max(ready, key=lambda r: r["budget"]) if ready else reports[0]
