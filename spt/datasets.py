@@ -13,7 +13,7 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 
 from . import __version__
 from .errors import SPTError
-from .store import atomic_write
+from .fileio import atomic_write
 from .labels import distance_labels
 from .maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, maze_maps, navigation_maps, random_goals
 

@@ -19,7 +19,7 @@ from tqdm import tqdm
 from . import __version__
 from .datasets import PlanningData
 from .errors import SPTError
-from .store import atomic_write, data_dir
+from .fileio import atomic_write, data_dir
 from .sim import Camera, make_simulator
 
 FORMAT = "spt-observations-1"

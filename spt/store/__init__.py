@@ -8,10 +8,10 @@ Under ``data/`` (or ``$SPT_DATA``)::
     sweeps/          one CSV per sweep file, a row per point
     datasets/        generated map splits (not committed), observations/ rendered views (not committed)
 
-Every file is written atomically (``fileio``); runs are locked while trained (``runs.RunLock``) and read
+Every file is written atomically (``spt.fileio``, the primitives below this package, which the datasets use too); runs are locked while trained (``runs.RunLock``) and read
 back as typed records (``records.RunRecord``, ``records.Status``).
 """
-from .fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, read_json,  # noqa: F401
+from ..fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, read_json,  # noqa: F401
                      remove_stale_temporaries, save_torch, write_json)
 from .records import RunRecord, Status  # noqa: F401
 from .results import (cached_json, eval_folder, load_bench, save_bench, sweep_folder,  # noqa: F401

@@ -9,12 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import TYPE_CHECKING
 
+from ..config import TrainConfig
 from ..errors import SPTError
-
-if TYPE_CHECKING:  # the config module reads datasets, which write through this store: no import at load time
-    from ..config import TrainConfig
 
 
 class Status(str, Enum):
@@ -43,7 +40,6 @@ class RunRecord:
     @classmethod
     def from_dict(cls, rec: dict) -> "RunRecord":
         """A record from ``run.json``'s dict; a missing key or an unknown status is a one-line error."""
-        from ..config import TrainConfig
         try:
             status = Status(rec["status"])
             config = TrainConfig(**rec["config"])

@@ -7,7 +7,7 @@ import platform
 from pathlib import Path
 from typing import Callable
 
-from .fileio import ROOT, atomic_write, data_dir, read_json, write_json
+from ..fileio import ROOT, atomic_write, data_dir, read_json, write_json
 from .runs import code_version
 
 

@@ -12,7 +12,7 @@ import subprocess
 from pathlib import Path
 
 from ..errors import SPTError
-from .fileio import FILE_MODE, ROOT, data_dir, read_json
+from ..fileio import FILE_MODE, ROOT, data_dir, read_json
 from .records import RunRecord, Status
 
 

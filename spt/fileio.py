@@ -7,9 +7,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..errors import SPTError
+from .errors import SPTError
 
-ROOT = Path(__file__).resolve().parents[2]  # the repository: spt/store/fileio.py -> ../../..
+ROOT = Path(__file__).resolve().parent.parent
 FILE_MODE = 0o644  # run stores are shared: files readable by everyone (mkstemp alone gives 0600)
 
 
