@@ -174,6 +174,8 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     breakdown = step_breakdown(model, cfg.map_size, cfg.batch_size, opt, bf16)
     peak = matmul_gflops()
     peak_bf16 = matmul_gflops(dtype=torch.bfloat16)
+    single = single_thread_fraction(model, cfg, opt, prof_flops, steps)
+    levers = throughput_levers(cfg, steps) if not quick else {}
     return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=peak,
                 reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
                 reference_nodropout_maps_per_s=ref_nodrop, spt_nodropout_maps_per_s=ours_nodrop,
@@ -186,7 +188,60 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                                                              "precision")},
                 bf16_matmul_gflops=peak_bf16,
                 profile_maps_per_s=prof_rate, profile_gflops=prof_rate * prof_flops / 1e9,
-                fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown)
+                fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown,
+                single_thread=single, levers=levers)
+
+
+def throughput_levers(cfg, steps: int) -> dict:
+    """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
+    fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
+    compile time reported apart) and bfloat16 autocast."""
+    from torch.nn.attention import SDPBackend, sdpa_kernel
+
+    from .loop import make_optimizer
+    from .models import build_model, model_kwargs
+
+    def fresh():
+        model = build_model("spt", cfg.map_size, **model_kwargs(cfg))
+        return model, make_optimizer(cfg, model)
+
+    def rate(model, opt, bf16=False):
+        return train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt, bf16=bf16)
+    out = {}
+    model, opt = fresh()
+    base = rate(model, opt)
+    with sdpa_kernel(SDPBackend.MATH):
+        out["math_attention"] = dict(baseline_maps_per_s=base, maps_per_s=rate(model, opt))
+    base = rate(model, opt)
+    out["bf16_autocast"] = dict(baseline_maps_per_s=base, maps_per_s=rate(model, opt, bf16=True))
+    try:
+        compiled = torch.compile(model)
+        t = time.perf_counter()
+        rate(compiled, opt)
+        compile_s = time.perf_counter() - t
+        base = rate(model, opt)
+        out["torch_compile"] = dict(baseline_maps_per_s=base, maps_per_s=rate(compiled, opt), compile_seconds=compile_s)
+    except Exception as e:  # no C++ compiler, unsupported op: the lever is unavailable here
+        out["torch_compile"] = dict(error=f"{type(e).__name__}: {str(e).splitlines()[0][:120]}")
+    for v in out.values():
+        if "maps_per_s" in v:
+            v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]
+    return out
+
+
+def single_thread_fraction(model, cfg, opt, flops_per_map: float, steps: int) -> dict:
+    """The same measurement on one thread (how the matched-compute sweeps train: one thread per run, two runs
+    on two cores): maps/s, GFLOP/s, the one-thread fp32 matmul peak and their ratio."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt,
+                                bf16=cfg.precision == "bf16")
+        peak = matmul_gflops()
+    finally:
+        torch.set_num_threads(before)
+    gflops = rate * flops_per_map / 1e9
+    return dict(maps_per_s=rate, gflops=gflops, matmul_gflops=peak, fraction_of_peak=gflops / peak)
 
 
 # The variants the cpu profile chooses between (see config.PROFILE_PER_SETTING).
@@ -269,4 +324,9 @@ def profile_lines(o: dict) -> list[str]:
             f"{c['batch_size']}, {c['optimizer']}, {c.get('precision', 'fp32')}): {o['profile_maps_per_s']:7.1f} maps/s "
             f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of the fp32 matmul peak "
             f"(bf16 matmul peak: {o.get('bf16_matmul_gflops', float('nan')):.0f} GFLOP/s)",
-            f"    step time: {parts}"]
+            f"    step time: {parts}",
+            *([f"    one thread: {o['single_thread']['maps_per_s']:.1f} maps/s ({o['single_thread']['gflops']:.1f} "
+               f"GFLOP/s) = {o['single_thread']['fraction_of_peak']:.2f} of the one-thread matmul peak "
+               f"({o['single_thread']['matmul_gflops']:.0f} GFLOP/s)"] if "single_thread" in o else []),
+            *[f"    lever {k}: {v['speedup']:.2f}x ({v['maps_per_s']:.1f} against {v['baseline_maps_per_s']:.1f} maps/s)"
+              for k, v in (o.get("levers") or {}).items() if "speedup" in v]]

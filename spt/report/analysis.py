@@ -314,3 +314,31 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
     if missing:
         text += f" {missing} point(s) of the sweep are not stored yet."
     return text
+
+
+LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
+                "torch_compile": "`torch.compile`"}
+
+
+def throughput_single_thread(bench: dict | None) -> str:
+    """The stored training benchmark's one-thread measurement as a sentence (empty when it has none)."""
+    one = (bench or {}).get("single_thread")
+    if not one:
+        return ""
+    return (f"On one thread, as the matched-compute sweeps train, it runs at {one['maps_per_s']:.1f} maps/s, "
+            f"{one['fraction_of_peak']:.2f} of the one-thread matmul peak ({one['matmul_gflops']:.0f} GFLOP/s).")
+
+
+def throughput_levers_md(bench: dict | None) -> str:
+    """The benchmark's throughput levers (each against a baseline measured just before it) as a sentence."""
+    levers = (bench or {}).get("levers") or {}
+    parts = [f"{LEVER_LABELS.get(k, k)} {v['speedup']:.2f}×" + (f" (after {v['compile_seconds']:.0f} s of compiling)"
+                                                              if "compile_seconds" in v else "")
+             for k, v in levers.items() if "speedup" in v]
+    if not parts:
+        return ""
+    faster = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05]
+    return ("Levers the benchmark measures against the plain configuration (maps/s relative to a baseline measured "
+            "just before each): " + "; ".join(parts) + ". "
+            + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
+               "None is faster, so none is the recipe."))
