@@ -73,3 +73,34 @@ def test_when_only_spt_clears_the_heuristic_the_verdict_says_so():
     text = verdict(diffs, "Nav M=15", 10)
     assert "SPT is the only planner above the obstacle-blind heuristic" in text
     assert "comparison with GPPN does not count (GPPN not learned at this budget)" in text
+
+
+def test_the_longest_budget_with_finished_runs_is_the_one_judged():
+    from spt.report.matched import longest_available
+    short, long_, empty = (dict(available=True, budget=5.0), dict(available=True, budget=15.0),
+                           dict(available=False, budget=None, verdict="not run"))
+    assert longest_available([short, long_]) is long_
+    assert longest_available([short, empty]) is short
+    assert longest_available([empty]) is empty
+
+
+def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
+    from spt.paper import REPRO_ABLATIONS
+    from spt.report.figures import plot_ablation_axes, plot_strata
+    points = pd.DataFrame([dict(label="default", axis=None, value=None, recipe="lean", action_accuracy=a,
+                                hard_action_accuracy=h) for a, h in ((98.0, 50.0), (98.4, 55.0))]
+                          + [dict(label="layers 8", axis="layers", value=8, recipe="lean", action_accuracy=98.6,
+                                  hard_action_accuracy=60.0)])
+    fig = plot_ablation_axes(points)
+    assert [ax.get_xlabel() for ax in fig.axes] == list(REPRO_ABLATIONS)
+    strata = pd.DataFrame([dict(stratum=s, bin=b, predictor=p, action_accuracy=90.0)
+                           for s in ("obstacle regions", "detour ratio") for b in ("1", "2") for p in ("SPT", "VIN")])
+    assert [ax.get_xlabel() for ax in plot_strata(strata).axes] == ["obstacle regions", "detour ratio"]
+
+
+def test_throughput_sentences_say_only_what_the_benchmark_stored():
+    from spt.report.analysis import throughput_levers_md, throughput_single_thread
+    assert throughput_single_thread({}) == "" and throughput_levers_md(None) == ""
+    bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
+    text = throughput_levers_md(bench)
+    assert "0.60×" in text and "after 50 s of compiling" in text and "`torch.compile` — a candidate" in text
