@@ -4,8 +4,7 @@ import pytest
 
 from spt.config import make_config
 from spt.errors import SPTError
-from spt.store import RunRecord
-from spt.store import RunStore, Status
+from spt.store import RunRecord, RunStore, Status
 from spt.loop import Interrupted
 from spt.train import train
 
@@ -22,6 +21,8 @@ def test_a_stored_run_reads_back_typed(tmp_data):
     assert rec.best_point["step"] == raw["best"]["step"] and rec.minutes == raw["train_seconds"] / 60
     assert [r.name for r in store.runs(model="spt", map_size=7)] == [cfg.run_name]
     assert store.run("no-such-run") is None
+    retrained = RunRecord.from_dict(dict(raw, train_seconds=raw["train_seconds"] + 1))  # same name, trained again
+    assert retrained.name == rec.name and retrained.signature != rec.signature
 
 
 def test_an_unfinished_run_has_no_metrics(tmp_data):

@@ -237,13 +237,15 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
     """``scale_evidence`` with the profile's Table 1 navigation M=15 runs, kept in the evaluation store
     (``data/evals/scale-evidence-<profile>.json``, with the code version) and recomputed when those runs change."""
     from ..store import cached_json, eval_folder
-    runs = [rec.name for m in ("spt", "vin", "gppn") if (rec := find_run(m, "nav", 15, profile)) is not None and rec.complete]
+    recs = [rec for m in ("spt", "vin", "gppn") if (rec := find_run(m, "nav", 15, profile)) is not None and rec.complete]
+    runs, signatures = [r.name for r in recs], [r.signature for r in recs]
 
     def compute():
         df = scale_evidence(run_specs=[f"run:{r}" for r in runs])
-        return dict(runs=runs, families=[list(f) for f in SCALE_FAMILIES], num=1000, seed=7, map_size=15,
-                    rows=df.to_dict("records"))
-    rec = cached_json(eval_folder() / f"scale-evidence-{profile}.json", compute, lambda r: r.get("runs") == runs)
+        return dict(runs=runs, signatures=signatures, families=[list(f) for f in SCALE_FAMILIES], num=1000, seed=7,
+                    map_size=15, rows=df.to_dict("records"))
+    rec = cached_json(eval_folder() / f"scale-evidence-{profile}.json", compute,
+                      lambda r: r.get("signatures") == signatures)
     return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS))
 
 

@@ -80,6 +80,7 @@ def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> p
     from .tables import MODEL_LABELS, find_run
     recs = {MODEL_LABELS.get(m, m): find_run(m, task, map_size, profile) for m in ("spt", "vin", "gppn")}
     runs = {label: rec.name for label, rec in recs.items() if rec and rec.complete}
+    signatures = {label: rec.signature for label, rec in recs.items() if rec and rec.complete}
     dcfg = make_config(task, map_size, profile).data
 
     def compute():
@@ -87,8 +88,9 @@ def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> p
         rows = strata_rows("Euclidean heuristic", load_predictor("euclidean")(test), test)
         for label, name in runs.items():
             rows += strata_rows(label, load_predictor(f"run:{name}")(test), test)
-        return dict(runs=runs, data_sha256=test.sha256, rows=rows)
-    rec = cached_json(eval_folder() / f"strata-{dcfg.key}-{profile}.json", compute, lambda r: r.get("runs") == runs)
+        return dict(runs=runs, signatures=signatures, data_sha256=test.sha256, rows=rows)
+    rec = cached_json(eval_folder() / f"strata-{dcfg.key}-{profile}.json", compute,
+                      lambda r: r.get("signatures") == signatures)
     return pd.DataFrame(rec["rows"])
 
 

@@ -69,6 +69,12 @@ class RunRecord:
         return self.train_seconds / 60
 
     @property
+    def signature(self) -> str:
+        """Name, code commit and training clock: changes when a run is retrained under the same name (``--force``),
+        so a result cached from the run can tell that it is stale."""
+        return f"{self.name}@{self.git_commit[:12]}:{self.train_seconds:.2f}"
+
+    @property
     def best_point(self) -> dict:
         """The history point of the chosen checkpoint ({} when there is none)."""
         step = (self.best or {}).get("step")
