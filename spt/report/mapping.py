@@ -75,39 +75,51 @@ def _baseline_rows(profile: str) -> dict:
                 views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows)
 
 
+def _against(runs, base: dict, against: str) -> list[tuple[str, str]]:
+    """Action and hard-cell accuracy of mapper ``runs`` (mean ± 95 % t-interval over seeds) against one baseline
+    row: per metric, the comparison's word ("above", "below", "not distinguishable from") and its phrase."""
+    from ..metrics import t_half_width
+    parts = []
+    for key, label in (("action_accuracy", "action accuracy"), ("hard_action_accuracy", "hard-cell accuracy")):
+        v = np.array([r.metric(key) for r in runs])
+        h, b = t_half_width(v), base[key]
+        if np.isnan(h):
+            word = "above" if v.mean() > b else "below"
+            parts.append((word, f"{label} {v.mean():.2f} % (one seed) against {against} {b:.2f} %: {word}"))
+        else:
+            word = "above" if v.mean() - h > b else "below" if v.mean() + h < b else "not distinguishable from"
+            parts.append((word, f"{label} {v.mean():.2f} ± {h:.2f} % ({len(v)} seeds), {word} {against} {b:.2f} %"))
+    return parts
+
+
 def claim3_verdict(profile: str = "cpu", store=None) -> str:
     """Claim 3 from the stored runs: the planning-loss mapper (no map labels) against classical mapping + exact
     planning on the same test maps and views, on action and hard-cell accuracy (95 % t-interval over seeds
-    against the classical baseline's single value), with the map-supervised mapper as the upper bound."""
-    from ..metrics import t_half_width
+    against the classical baseline's single value), with the map-supervised mapper as the upper bound, and the
+    same comparison under depth noise."""
     from ..store import RunStore
     store = store or RunStore()
-    classical = baselines(profile)["rows"]["classical"]
-
-    def kind(loss):
-        recs = [store.run(make_config("nav", 15, profile, "mapper", seed, overrides=dict(mapper_loss=loss)))
-                for seed in (0, 1, 2)]
-        return [r for r in recs if r is not None and r.complete]
-    planning = kind("planning")
+    rows = baselines(profile)["rows"]
+    planning = _kind_runs(profile, store, mapper_loss="planning")
     if not planning:
         return "Claim 3 cannot be judged yet: no planning-loss mapper run is stored."
-    parts = []
-    for key, label in (("action_accuracy", "action accuracy"), ("hard_action_accuracy", "hard-cell accuracy")):
-        v = np.array([r.metric(key) for r in planning])
-        h = t_half_width(v)
-        base = classical[key]
-        if np.isnan(h):
-            word = "above" if v.mean() > base else "below"
-            parts.append(f"{label} {v.mean():.2f} % (one seed) against classical {base:.2f} %: {word}")
-        else:
-            word = "above" if v.mean() - h > base else "below" if v.mean() + h < base else "not distinguishable from"
-            parts.append(f"{label} {v.mean():.2f} ± {h:.2f} % ({len(v)} seeds), {word} classical {base:.2f} %")
-    mapped = kind("map")
+    parts = _against(planning, rows["classical"], "classical")
+    holds = all(word == "above" for word, _ in parts)
+    mapped = _kind_runs(profile, store, mapper_loss="map")
     upper = (f" The map-supervised mapper reaches {np.mean([r.metric('action_accuracy') for r in mapped]):.2f} % "
              f"action accuracy ({len(mapped)} seeds).") if mapped else ""
-    holds = all("above" in p for p in parts)
-    return ("The planning-loss mapper: " + "; ".join(parts) + f". Claim 3 **{'holds' if holds else 'does not hold'}"
-            f" here** (it needs the mapper above classical on both).{upper}")
+    noisy = _kind_runs(profile, store, mapper_loss="planning", depth_noise=BASELINE_DEPTH_NOISE)
+    under_noise = (f" With depth noise (σ = {BASELINE_DEPTH_NOISE:g} cells) on both: "
+                   + "; ".join(p for _, p in _against(noisy, rows["classical_depth_noise"], "classical")) + "."
+                   if noisy and "classical_depth_noise" in rows else "")
+    ceiling = rows.get("ceiling")
+    bound = (f" The planner bounds it: the frozen SPT on the *true* map reaches {ceiling['hard_action_accuracy']:.2f} % on "
+             f"hard cells, below classical mapping's exact planning ({rows['classical']['hard_action_accuracy']:.2f} %), so "
+             "no mapper planning through this SPT can beat classical there; the comparison tests the planner as much "
+             "as the mapper." if ceiling and ceiling["hard_action_accuracy"] < rows["classical"]["hard_action_accuracy"]
+             else "")
+    return ("The planning-loss mapper: " + "; ".join(p for _, p in parts) + f". Claim 3 **{'holds' if holds else 'does not hold'}"
+            f" here** (it needs the mapper above classical on both).{upper}{under_noise}{bound}")
 
 
 MAPPER_SWEEP = "mappers"  # sweeps/mappers.yaml: every trained mapper kind the table shows, with its seeds
@@ -282,13 +294,18 @@ def robustness_verdict(profile: str = "cpu", store=None) -> str:
         da = mean(runs, "action_accuracy") - mean(clean, "action_accuracy")
         dh = mean(runs, "hard_action_accuracy") - mean(clean, "hard_action_accuracy")
         dm = mean(runs, "map_accuracy") - mean(clean, "map_accuracy")
-        parts.append(f"{label} ({len(runs)} seeds) its action accuracy changes by {da:+.2f} points, hard-cell "
-                     f"accuracy by {dh:+.2f} and map accuracy by {dm:+.2f}")
+        parts.append(f"{label} ({len(runs)} seeds) its action accuracy changes by {_signed(da)} points, hard-cell "
+                     f"accuracy by {_signed(dh)} and map accuracy by {_signed(dm)}")
     rows = baselines(profile)["rows"]
     c, n = rows["classical"], rows["classical_depth_noise"]
     return ("Against the clean RGB-D planning-loss mapper: " + "; ".join(parts) + ". Classical mapping under the "
-            f"same depth noise changes by {n['action_accuracy'] - c['action_accuracy']:+.2f} (action) and "
-            f"{n['hard_action_accuracy'] - c['hard_action_accuracy']:+.2f} (hard cells).")
+            f"same depth noise changes by {_signed(n['action_accuracy'] - c['action_accuracy'])} (action) and "
+            f"{_signed(n['hard_action_accuracy'] - c['hard_action_accuracy'])} (hard cells).")
+
+
+def _signed(x: float) -> str:
+    """A difference with its sign, two decimals, and no "-0.00"."""
+    return f"{x + 0.0:+.2f}" if round(x, 2) != 0 else "+0.00"
 
 
 def mapper_cost(profile: str = "cpu", store=None) -> dict:
@@ -315,7 +332,7 @@ def mapper_cost_md(profile: str = "cpu", store=None) -> str:
     if c["runs"]:
         done = (f"The {c['runs']} mapper runs stored for this profile rendered {c['images']:,} views once "
                 f"({c['render_seconds'] / 60:.1f} minutes on one core, {c['images_per_s']:.0f} images/s; every run "
-                f"reuses the cache) and trained for {c['train_minutes']:.1f} CPU-minutes in all "
+                f"reuses the cache) and trained for {c['train_minutes']:.1f} minutes in all "
                 f"({c['train_minutes'] / c['runs']:.1f} per run).")
     else:
         done = "No mapper run is stored for this profile yet, so there is no cost to report."
