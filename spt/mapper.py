@@ -118,6 +118,12 @@ def map_scores(prob: np.ndarray, obstacles: np.ndarray) -> dict:
     return dict(map_accuracy=100.0 * (pred == true).mean(), obstacle_iou=100.0 * inter / union if union else 100.0)
 
 
+# Bumped when classical mapping changes what it returns, so cached baseline scores are recomputed
+# (2: rays through pixel corners, as the renderer samples them; 1 cast them through pixel centres, half a pixel
+# off, which let rays that grazed an obstacle mark it free).
+PROJECTION_VERSION = 2
+
+
 def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int, fov_degrees: float,
                   rows: slice | None = None) -> np.ndarray:
     """Classical mapping: cast each view's middle-row depths into an occupancy grid.
@@ -129,7 +135,7 @@ def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int,
     M = map_size
     out = np.full((N, M, M), 0.5)
     half = math.tan(math.radians(fov_degrees) / 2)
-    lateral = ((np.arange(W) + 0.5) / W * 2 - 1) * half       # tan of each column's ray angle
+    lateral = (np.arange(W) / W * 2 - 1) * half  # tan of each column's ray angle (the renderer samples pixel corners)
     mid = depth_cells[..., H // 2 - 1:H // 2 + 1, :].min(axis=-2) if rows is None else depth_cells[..., rows, :].min(-2)
     for i in range(N):
         occupied = np.zeros((M, M), bool)

@@ -125,3 +125,26 @@ def test_mapper_cost_of_an_empty_store_says_so(tmp_data):
     assert mapper_cost("smoke", store)["runs"] == 0
     text = mapper_cost_md("smoke", store)
     assert text.startswith("No mapper run is stored") and "nan" not in text.lower()
+
+
+def test_classical_mapping_recovers_a_known_map_exactly_from_noise_free_depth():
+    from spt.datasets import generate
+    data = generate("nav", 15, 1, seed=0)
+    obstacles = data.obstacles[0].astype(bool)
+    with make_simulator("pybullet", Camera(image_size=16)) as sim:
+        v = sim.render(obstacles, seed=0)
+    free = np.flatnonzero(~obstacles.ravel())            # views from every free cell
+    cells = v.depth_cells()
+    depth = np.stack([cells[p // 15, p % 15] for p in free])[None]
+    est = project_depth(depth, free[None], 15, 90.0)
+    assert ((est >= 0.5) == obstacles).all()            # never-seen cells (inside obstacle blocks) count as occupied
+    assert (est[0][~obstacles] == 0.0).all()              # every free cell seen free
+
+
+def test_the_same_seed_renders_byte_identical_views():
+    M = 7
+    obstacles = np.zeros((M, M), bool)
+    obstacles[2, 3] = True
+    with make_simulator("pybullet", Camera(image_size=8)) as sim:
+        a, b = sim.render(obstacles, seed=5), sim.render(obstacles, seed=5)
+    assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)

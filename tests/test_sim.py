@@ -46,6 +46,8 @@ def test_rgb_carries_the_obstacle_colour_and_each_map_has_its_own():
 def test_bad_maps_and_cameras_are_clear_errors():
     with pytest.raises(SPTError, match="square"):
         make_simulator("pybullet").render(np.zeros((4, 5), bool))
+    with pytest.raises(SPTError, match="no free cell"):
+        make_simulator("pybullet").render(np.ones((5, 5), bool))
     with pytest.raises(SPTError, match="image_size"):
         Camera(image_size=2)
     with pytest.raises(SPTError, match="unknown simulator backend"):

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from ..config import make_config
-from ..mapper import gather_views, map_scores, plan_on_map, project_depth, sample_positions
+from ..mapper import PROJECTION_VERSION, gather_views, map_scores, plan_on_map, project_depth, sample_positions
 from ..mapper_train import EVAL_POSITIONS_SEED
 
 BASELINE_LABELS = {"classical": "classical: depth grid + exact planning",
@@ -46,6 +46,7 @@ def baselines(profile: str = "cpu") -> dict:
     def current(rec):
         rows = rec.get("rows", {})
         return (rec.get("maps_sha256") == maps.sha256 and rec.get("planner_run") == cfg.planner_run
+                and rec.get("projection_version") == PROJECTION_VERSION
                 and ("ceiling" in rows) == planner_stored and "classical_depth_noise" in rows)
     return cached_json(eval_folder() / f"mapping-baselines-{profile}.json", lambda: _baseline_rows(profile), current)
 
@@ -72,7 +73,8 @@ def _baseline_rows(profile: str) -> dict:
         ceiling.update(map_scores(obs.maps.obstacles.astype(float), obs.maps.obstacles))
         rows["ceiling"] = ceiling
     return dict(profile=profile, maps_sha256=maps.sha256, test_maps=len(obs), planner_run=cfg.planner_run,
-                views_per_map=cfg.views_per_map, image_size=cfg.image_size, rows=rows)
+                views_per_map=cfg.views_per_map, image_size=cfg.image_size, projection_version=PROJECTION_VERSION,
+                rows=rows)
 
 
 def _against(runs, base: dict, against: str) -> list[tuple[str, str]]:

@@ -72,3 +72,13 @@ class Simulator:
 
 def quantise_depth(depth: np.ndarray, far: float) -> np.ndarray:
     return np.clip(np.rint(depth / far * 255.0), 0, 255).astype(np.uint8)
+
+
+def checked_map(obstacles) -> np.ndarray:
+    """An obstacle map as a square bool array with at least one free cell, or a one-line ``SPTError``."""
+    obstacles = np.asarray(obstacles).astype(bool)
+    if obstacles.ndim != 2 or obstacles.shape[0] != obstacles.shape[1]:
+        raise SPTError(f"an obstacle map must be square (M, M), got shape {obstacles.shape}")
+    if obstacles.all():
+        raise SPTError("the obstacle map has no free cell, so there is nowhere to stand and nothing to render")
+    return obstacles

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SPTError
-from .base import HEADINGS, Camera, Simulator, Views, quantise_depth
+from .base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
 
 INSTALL_HINT = ("habitat-sim is not installed (it has no PyPI wheel for this Python): install it with conda, "
                 "`conda install habitat-sim headless -c conda-forge -c aihabitat`, or use the pybullet backend")
@@ -76,7 +76,7 @@ class HabitatSimulator(Simulator):
     def render(self, obstacles=None, seed: int = 0) -> Views:
         """Views of the scene's own map (``obstacles`` defaults to ``occupancy()``; the scene sets the colours)."""
         hs, cam = self.hs, self.camera
-        obstacles = self.occupancy() if obstacles is None else np.asarray(obstacles, bool)
+        obstacles = checked_map(self.occupancy() if obstacles is None else obstacles)
         M, n = obstacles.shape[0], cam.image_size
         far = cam.far_for(M)
         lower, _ = self.sim.pathfinder.get_bounds()

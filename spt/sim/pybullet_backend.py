@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ..errors import SPTError
-from .base import HEADINGS, Camera, Simulator, Views, quantise_depth
+from .base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
 
 
 def _import_pybullet():
@@ -75,9 +75,7 @@ class PyBulletSimulator(Simulator):
         return rgb, depth
 
     def render(self, obstacles: np.ndarray, seed: int = 0) -> Views:
-        obstacles = np.asarray(obstacles).astype(bool)
-        if obstacles.ndim != 2 or obstacles.shape[0] != obstacles.shape[1]:
-            raise SPTError(f"an obstacle map must be square (M, M), got shape {obstacles.shape}")
+        obstacles = checked_map(obstacles)
         M, n = obstacles.shape[0], self.camera.image_size
         far = self.camera.far_for(M)
         self.build_scene(obstacles, seed)
