@@ -148,3 +148,21 @@ def test_the_same_seed_renders_byte_identical_views():
     with make_simulator("pybullet", Camera(image_size=8)) as sim:
         a, b = sim.render(obstacles, seed=5), sim.render(obstacles, seed=5)
     assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)
+
+
+def test_claim3_says_when_the_planner_itself_caps_the_mapper(monkeypatch):
+    from types import SimpleNamespace
+
+    from spt.report import mapping
+    monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {
+        "classical": dict(action_accuracy=99.0, hard_action_accuracy=95.0),
+        "ceiling": dict(action_accuracy=98.5, hard_action_accuracy=60.0)}})
+
+    class Store:
+        def run(self, cfg):
+            if cfg.mapper_loss != "planning" or cfg.depth_noise or cfg.mapper_inputs != "rgbd":
+                return None
+            return SimpleNamespace(complete=True, metric=lambda k: 98.0 if k == "action_accuracy" else 50.0)
+    text = mapping.claim3_verdict("smoke", store=Store())
+    assert "60.00 % hard-cell accuracy (classical 95.00 %)" in text and "98.50 % action accuracy" in text
+    assert "depth noise" not in text  # no noisy mapper stored: no noisy comparison

@@ -114,12 +114,14 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
     under_noise = (f" With depth noise (σ = {BASELINE_DEPTH_NOISE:g} cells) on both: "
                    + "; ".join(p for _, p in _against(noisy, rows["classical_depth_noise"], "classical")) + "."
                    if noisy and "classical_depth_noise" in rows else "")
-    ceiling = rows.get("ceiling")
-    bound = (f" The planner bounds it: the frozen SPT on the *true* map reaches {ceiling['hard_action_accuracy']:.2f} % on "
-             f"hard cells, below classical mapping's exact planning ({rows['classical']['hard_action_accuracy']:.2f} %), so "
-             "no mapper planning through this SPT can beat classical there; the comparison tests the planner as much "
-             "as the mapper." if ceiling and ceiling["hard_action_accuracy"] < rows["classical"]["hard_action_accuracy"]
-             else "")
+    ceiling, classical = rows.get("ceiling"), rows["classical"]
+    capped = [(label, ceiling[k], classical[k]) for k, label in (("action_accuracy", "action accuracy"),
+                                                                 ("hard_action_accuracy", "hard-cell accuracy"))
+              if ceiling and ceiling[k] < classical[k]]
+    bound = (" The planner bounds it: the frozen SPT on the *true* map reaches "
+             + " and ".join(f"{c:.2f} % {label} (classical {b:.2f} %)" for label, c, b in capped)
+             + ", below classical mapping's exact planning, so no mapper planning through this SPT can beat classical "
+             "there; the comparison tests the planner as much as the mapper." if capped else "")
     return ("The planning-loss mapper: " + "; ".join(p for _, p in parts) + f". Claim 3 **{'holds' if holds else 'does not hold'}"
             f" here** (it needs the mapper above classical on both).{upper}{under_noise}{bound}")
 
