@@ -8,7 +8,7 @@ from collections import deque
 import numpy as np
 import torch
 
-from .datasets import generate
+from .datasets import generate, task_wraps
 from .maps import arm_obstacles, arm_joints
 
 from .paper import SETTINGS  # noqa: E402  (the five settings, written once)
@@ -46,6 +46,7 @@ def plain_python_map(task: str, M: int, rng) -> tuple:
                             blocked[i][j] = True
     free = [(r, c) for r in range(M) for c in range(M) if not blocked[r][c]]
     goal = free[rng.integers(len(free))] if free else (0, 0)
+    wraps = task_wraps(task)
     dist = [[-1] * M for _ in range(M)]
     dist[goal[0]][goal[1]] = 0
     queue = deque([goal])
@@ -53,7 +54,7 @@ def plain_python_map(task: str, M: int, rng) -> tuple:
         r, c = queue.popleft()
         for dr, dc in ((-1, 0), (0, 1), (1, 0), (0, -1)):
             rr, cc = r + dr, c + dc
-            if task == "manip":
+            if wraps:
                 rr, cc = rr % M, cc % M
             if 0 <= rr < M and 0 <= cc < M and not blocked[rr][cc] and dist[rr][cc] < 0:
                 dist[rr][cc] = dist[r][c] + 1
@@ -266,7 +267,7 @@ def bench_planners(quick: bool = False) -> list[dict]:
     rows = []
     for task, M in SETTINGS:
         for name, extra in PLANNER_VARIANTS:
-            kwargs = dict(extra) if name == "spt" else dict(extra, wrap=task == "manip")
+            kwargs = dict(extra) if name == "spt" else dict(extra, wrap=task_wraps(task))
             if name == "spt":
                 kwargs["dropout"] = 0.0
             model = build_model(name, M, **kwargs)
