@@ -33,3 +33,12 @@ def test_committed_peer_scores_are_used_without_the_checkpoints(tmp_path):
     rec = peer_score("nav", 15, "cpu", peer_dir=tmp_path)  # an empty folder: no checkpoint files
     assert rec is not None and 90 < rec["metrics"]["action_accuracy"] <= 100
     assert peer_score("nav", 50, "cpu", peer_dir=tmp_path) is None  # no checkpoint was released for M=50
+
+
+def test_every_committed_run_was_made_from_a_clean_tree():
+    """Committed results come from a committed, clean tree: no run record in the store says otherwise."""
+    import subprocess
+    tracked = subprocess.run(["git", "ls-files", "data/runs/*/run.json"], cwd=ROOT, capture_output=True, text=True)
+    paths = [ROOT / p for p in tracked.stdout.split()] if tracked.returncode == 0 else []
+    dirty = [p.parent.name for p in paths if json.loads(p.read_text()).get("git_dirty")]
+    assert not dirty, f"runs made from a modified tree: {', '.join(dirty)} (retrain them from a clean checkout)"
