@@ -39,11 +39,12 @@ def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
 
 def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: str | None = None,
                 scheduler_file: str | None = None, progress: bool = True) -> list[dict]:
-    """Train every config (duplicates once) and return their records in the order given."""
+    """Train every config (duplicates once) and return their records in the order given. Runs start seed by seed
+    (every point's first seed before any point's second), so a sweep stopped part-way has covered its whole grid."""
     if executor not in EXECUTORS:
         raise SPTError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
     unique = {}
-    for cfg in configs:
+    for cfg in sorted(configs, key=lambda c: c.seed):  # stable: points keep their order within a seed
         unique.setdefault(cfg.run_name, cfg)
     from .store import data_dir
     root = str(data_dir())

@@ -71,3 +71,16 @@ def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
     path.write_text("train: {task: nav, map_size: 7, profile: smoke}\nseeds: [0]\npoints:\n  - {seed: 1}\n")
     with pytest.raises(SPTError, match="not both"):
         load_spec(path)
+
+
+def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
+    import spt.train
+    from spt.config import make_config
+    from spt.executor import run_configs
+    order = []
+    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True: order.append((cfg.lr, cfg.seed)) or
+                        {"name": cfg.run_name})
+    configs = [make_config("nav", 7, "smoke", seed=s, overrides=dict(lr=lr)) for lr in (1e-3, 2e-3) for s in (0, 1)]
+    records = run_configs(configs, workers=1, progress=False)
+    assert order == [(1e-3, 0), (2e-3, 0), (1e-3, 1), (2e-3, 1)]
+    assert [r["name"] for r in records] == [c.run_name for c in configs]  # results in the order given
