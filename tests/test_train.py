@@ -72,6 +72,8 @@ def test_config_hash_is_stable():
     from spt.config import TrainConfig
     from spt.store import ROOT, read_json
     for path in (ROOT / "data" / "runs").glob("*/run.json"):
+        if path.parent.name.startswith("."):
+            continue  # a retrain in progress (.retrain-NAME), not a stored run
         assert TrainConfig(**read_json(path)["config"]).run_name == path.parent.name
 
 
