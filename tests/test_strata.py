@@ -65,3 +65,19 @@ def test_claim2_verdict_compares_detour_losses():
     text = claim2_verdict(pd.DataFrame(rows), {"verdict": "Mazes: not run yet."})
     assert "SPT falls from 99.00 to 97.00 %" in text and "SPT loses 2.00 points on long detours, less than VIN" in text
     assert "Euclidean" not in text and text.endswith("Mazes: not run yet.")
+
+
+def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeypatch):
+    import pandas as pd
+
+    from spt.report import ablations
+    monkeypatch.setattr("spt.evaluation.score", lambda *a, **k: {"metrics": {"action_accuracy": 51.9}})
+    rows = [dict(label="default", axis=None, value=None, recipe="lean", action_accuracy=a, val_loss=0.1, minutes=4.0)
+            for a in (98.0, 98.2)]
+    rows += [dict(label="layers 12, paper", axis="layers", value=12, recipe="paper", action_accuracy=a, val_loss=40.0,
+                  minutes=9.0) for a in (52.0, 53.0)]
+    text = ablations.twelve_layer_verdict(pd.DataFrame(rows))
+    assert "collapse as the reproduction's run did" in text and "51.90 %" in text
+    rows[2]["action_accuracy"] = rows[3]["action_accuracy"] = 97.0
+    assert "not reproduced here" in ablations.twelve_layer_verdict(pd.DataFrame(rows))
+    assert ablations.twelve_layer_verdict(pd.DataFrame(rows[:2])) == "Neither 12-layer point is stored yet."

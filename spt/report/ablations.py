@@ -78,3 +78,44 @@ def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
 def total_cpu_hours(points: pd.DataFrame) -> float:
     """The stored runs' training clocks, summed, in hours."""
     return float(points["minutes"].sum(skipna=True) / 60)
+
+
+def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
+    """The 12-layer question from the stored grid: 12 layers under our recipe and under the paper's, each against
+    the 5-layer default and the chance policy, and what the difference says."""
+    from ..config import make_config
+    from ..evaluation import score
+    from .glue import seeds_cell
+    lean = make_config("nav", 15, "cpu").recipe
+
+    def group(g):
+        done = g.dropna(subset=["action_accuracy"])
+        return done if len(done) else None
+    default = group(points[points.label == "default"])
+    ours = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe == lean)])
+    paper = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe != lean)])
+    if ours is None and paper is None:
+        return "Neither 12-layer point is stored yet."
+    chance = score("random", "nav", 15, profile)["metrics"]["action_accuracy"]
+    parts = []
+    for name, g in (("the 5-layer default", default), ("12 layers under our recipe", ours),
+                    ("12 layers under the paper's recipe", paper)):
+        if g is not None:
+            parts.append(f"{name} {seeds_cell(g['action_accuracy'])} % (validation loss "
+                         f"{g['val_loss'].mean():.3g}, {len(g)} seed{'s' if len(g) > 1 else ''})")
+    text = "Test action accuracy: " + "; ".join(parts) + f"; the random valid action scores {chance:.2f} %."
+    if paper is not None and paper["action_accuracy"].mean() < chance + 10:
+        text += (" Under the paper's recipe 12 layers collapse as the reproduction's run did: the model ends near the "
+                 "chance policy. The likely cause, from the literature rather than measured here: a post-norm layer "
+                 "normalises after the residual sum, so no identity path runs through the stack, and at "
+                 "initialisation the gradients near the output of a deep post-norm transformer are large (Xiong et "
+                 "al., 2020, On Layer Normalization in the Transformer Architecture); plain SGD at learning rate 1.0 "
+                 "with no warm-up can then throw it to a constant prediction. Pre-norm keeps the identity path"
+                 + (", and the same depth trains under our recipe here." if ours is not None else "."))
+    elif paper is not None:
+        text += " Under the paper's recipe 12 layers do not collapse at this budget, so the reproduction's collapse is not reproduced here."
+    if ours is not None and default is not None:
+        d = ours["action_accuracy"].mean() - default["action_accuracy"].mean()
+        text += f" Under our recipe 12 layers change action accuracy by {d:+.2f} points against 5 layers, at " \
+                f"{ours['minutes'].mean() / max(default['minutes'].mean(), 1e-9):.1f}× the minutes."
+    return text
