@@ -344,3 +344,22 @@ def throughput_levers_md(bench: dict | None) -> str:
             "just before each): " + "; ".join(parts) + ". "
             + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
                "None is faster, so none is the recipe."))
+
+
+def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
+    """A lever sweep whose first point is the reference: each other point's change in validation action and
+    hard-cell accuracy against it, and the point a validation-based choice would take (hard cells first)."""
+    if levers is None or not len(levers) or levers["val_action_accuracy"].isna().all():
+        return f"The sweep on {what} has not run yet."
+    done = levers.dropna(subset=["val_action_accuracy"])
+    base = done.iloc[0]
+    parts = [f"{r['label']}: {r['val_action_accuracy'] - base['val_action_accuracy']:+.2f} action, "
+             f"{r['val_hard_action_accuracy'] - base['val_hard_action_accuracy']:+.1f} hard-cell points"
+             for _, r in done.iloc[1:].iterrows()]
+    best = done.loc[done["val_hard_action_accuracy"].idxmax()]
+    text = f"Against {base['label']} on validation maps: " + ("; ".join(parts) if parts else "no other point stored") + "."
+    if parts:
+        text += (f" On validation hard cells the best point is {best['label']} ({best['val_hard_action_accuracy']:.1f} %, "
+                 f"{best['val_action_accuracy']:.2f} % action).")
+    missing = len(levers) - len(done)
+    return text + (f" {missing} point(s) not stored yet." if missing else "")
