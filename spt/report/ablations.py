@@ -19,7 +19,8 @@ def _parameters(cfg) -> int:
 
 
 def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.DataFrame:
-    """Every planned point of the sweep, one row per seed: its axis and value, and its run's results if stored."""
+    """Every planned point of the sweep, one row per seed: its axis and value, and its run's results if stored
+    (``minutes``: the run's CPU-minutes, which a busy machine does not inflate as it does wall-clock time)."""
     from .matched import SWEEP_DIR
     from ..sweep import load_spec, sweep_configs
     store = store or RunStore()
@@ -32,7 +33,7 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
         done = rec is not None and rec.complete
         rows.append(dict(label=label, axis=axis, value=point.get(axis) if axis else None, seed=cfg.seed,
                          recipe=cfg.recipe, run=cfg.run_name, status=rec.status.value if rec else "not run",
-                         parameters=_parameters(cfg), minutes=rec.minutes if done else math.nan,
+                         parameters=_parameters(cfg), minutes=rec.cpu_seconds / 60 if done else math.nan,
                          action_accuracy=rec.metric("action_accuracy") if rec else math.nan,
                          hard_action_accuracy=rec.metric("hard_action_accuracy") if rec else math.nan,
                          pct_opt=rec.metric("pct_opt") if rec else math.nan,
@@ -61,7 +62,7 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
                              ("pct_opt", "%Opt")):
                 row[label] = seeds_cell(done[m])
             row["val loss"] = done["val_loss"].mean() if len(done) else math.nan
-            row["minutes per run"] = done["minutes"].mean() if len(done) else math.nan
+            row["CPU-minutes per run"] = done["minutes"].mean() if len(done) else math.nan
             row["parameters"] = int(g["parameters"].iloc[0]) if len(g) else None
             rows.append(row)
     return pd.DataFrame(rows)
@@ -76,7 +77,7 @@ def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
 
 
 def total_cpu_hours(points: pd.DataFrame) -> float:
-    """The stored runs' training clocks, summed, in hours."""
+    """The stored runs' CPU time, summed, in hours."""
     return float(points["minutes"].sum(skipna=True) / 60)
 
 
