@@ -73,7 +73,7 @@ def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     from ..config import make_config
     other = points[points.recipe != make_config("nav", 15, "cpu").recipe]
     return other[["seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
-        columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss"})
+        columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
 
 def total_cpu_hours(points: pd.DataFrame) -> float:
