@@ -14,6 +14,21 @@ from spt.train import train
 pytest.importorskip("pybullet")
 
 
+class FakeStore:
+    """A run store whose ``run(cfg)`` answers from ``scores(cfg)``: (action %, hard-cell %) of a complete run, or None."""
+
+    def __init__(self, scores):
+        self.scores = scores
+
+    def run(self, cfg):
+        from types import SimpleNamespace
+        got = self.scores(cfg)
+        if got is None:
+            return None
+        a, h = got
+        return SimpleNamespace(complete=True, metric=lambda k: a if k == "action_accuracy" else h)
+
+
 def test_a_patch_is_centred_on_its_position_and_uncovered_cells_get_the_prior():
     M, R = 9, 2
     m = Mapper(M, radius=R)
@@ -99,21 +114,15 @@ def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):
 
 
 def test_robustness_compares_each_variant_with_the_clean_mapper(monkeypatch):
-    from types import SimpleNamespace
-
     from spt.report import mapping
 
     monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {
         "classical": dict(action_accuracy=97.0, hard_action_accuracy=70.0),
         "classical_depth_noise": dict(action_accuracy=96.0, hard_action_accuracy=60.0)}})
 
-    class Store:
-        def run(self, cfg):
-            if cfg.mapper_inputs == "rgb":
-                return None  # RGB-only variant not trained
-            a = 95.0 if cfg.depth_noise > 0 else 98.0
-            return SimpleNamespace(complete=True, metric=lambda k: a if k == "action_accuracy" else 50.0)
-    text = mapping.robustness_verdict("smoke", store=Store())
+    store = FakeStore(lambda cfg: None if cfg.mapper_inputs == "rgb"  # RGB-only variant not trained
+                      else (95.0 if cfg.depth_noise > 0 else 98.0, 50.0))
+    text = mapping.robustness_verdict("smoke", store=store)
     assert "action accuracy changes by -3.00 points" in text and "from RGB only: not run yet" in text
     assert "-1.00 (action) and -10.00 (hard cells)" in text
 
@@ -151,18 +160,13 @@ def test_the_same_seed_renders_byte_identical_views():
 
 
 def test_claim3_says_when_the_planner_itself_caps_the_mapper(monkeypatch):
-    from types import SimpleNamespace
-
     from spt.report import mapping
     monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {
         "classical": dict(action_accuracy=99.0, hard_action_accuracy=95.0),
         "ceiling": dict(action_accuracy=98.5, hard_action_accuracy=60.0)}})
 
-    class Store:
-        def run(self, cfg):
-            if cfg.mapper_loss != "planning" or cfg.depth_noise or cfg.mapper_inputs != "rgbd":
-                return None
-            return SimpleNamespace(complete=True, metric=lambda k: 98.0 if k == "action_accuracy" else 50.0)
-    text = mapping.claim3_verdict("smoke", store=Store())
+    store = FakeStore(lambda cfg: (98.0, 50.0) if cfg.mapper_loss == "planning" and not cfg.depth_noise
+                      and cfg.mapper_inputs == "rgbd" else None)
+    text = mapping.claim3_verdict("smoke", store=store)
     assert "60.00 % hard-cell accuracy (classical 95.00 %)" in text and "98.50 % action accuracy" in text
     assert "depth noise" not in text  # no noisy mapper stored: no noisy comparison
