@@ -50,8 +50,13 @@ def test_obstacle_transfer_scores_each_trained_run_on_each_test_split(tmp_data):
     assert list(t["tested on"]) == ["<= 5 obstacles", "<= 10 obstacles", "<= 5 obstacles", "<= 10 obstacles"]
     assert list(t["seeds"]) == [1, 1, 0, 0] and t["action %"].iloc[2] == "not run"
     assert 0 < float(t["action %"].iloc[1]) <= 100
+    assert list(t["not scored"]) == [0, 0, 0, 0]
+    (RunStore().root / rec["name"] / "best.pt").unlink()
     again = obstacle_transfer(points, tested_on=(5, 10), profile="smoke")  # from the evaluation store
     assert again.equals(t)
+    later = obstacle_transfer(points, tested_on=(5, 15), profile="smoke")  # not stored, no checkpoint to score it
+    assert list(later["seeds"]) == [1, 0, 0, 0] and list(later["not scored"]) == [0, 1, 0, 0]
+    assert later["action %"].iloc[1] == "no checkpoint here" and later["action %"].iloc[2] == "not run"
 
 
 def test_claim2_verdict_compares_detour_losses():

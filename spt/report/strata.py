@@ -107,7 +107,9 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     """Claim 2 (a): the ablation grid's runs trained on <= 5, <= 10 and <= 15 obstacles, each scored on the test
     splits of <= 5, <= 10 and <= 15 obstacles (same generator, same size). ``points`` is
     ``spt.report.ablations.ablation_points()``; one row per (trained on, tested on): seeds, action and hard-cell accuracy
-    as mean ± 95 % t-interval. Scores are kept in the evaluation store per run and test split."""
+    as mean ± 95 % t-interval. Scores are kept in the evaluation store per run and test split; a run with
+    neither a stored score nor a checkpoint in this checkout (checkpoints are not committed) is counted under
+    "not scored" instead of failing the chapter."""
     import dataclasses
 
     from ..config import make_config
@@ -119,11 +121,12 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
         done = runs.dropna(subset=["action_accuracy"])
         for k_test in tested_on:
             data_cfg = dataclasses.replace(base.data, max_obstacles=k_test)
-            scores = [_transfer_score(run, data_cfg) for run in done["run"]]
+            found = [_transfer_score(run, data_cfg) for run in done["run"]]
+            scores = [s for s in found if s is not None]
             row = {"trained on": f"<= {k_train} obstacles", "tested on": f"<= {k_test} obstacles",
-                   "seeds": len(scores)}
+                   "seeds": len(scores), "not scored": len(found) - len(scores)}
             for key, label in (("action_accuracy", "action %"), ("hard_action_accuracy", "hard-cell %")):
-                row[label] = seeds_cell([s[key] for s in scores])
+                row[label] = seeds_cell([s[key] for s in scores], "not run" if not found else "no checkpoint here")
             rows.append(row)
     return pd.DataFrame(rows)
 
@@ -161,15 +164,20 @@ def claim2_verdict(strata: pd.DataFrame, maze: dict) -> str:
     return " ".join(parts)
 
 
-def _transfer_score(run: str, data_cfg) -> dict:
-    """A run's test metrics on another data config's test split, kept in the evaluation store."""
+def _transfer_score(run: str, data_cfg) -> dict | None:
+    """A run's test metrics on another data config's test split, kept in the evaluation store; None where
+    the score is not stored and the run's checkpoint is not here to compute it."""
     import dataclasses
 
     from ..datasets import load_or_make_splits
     from ..evaluation import evaluate_model
-    from ..store import cached_json, data_dir, eval_folder
+    from ..store import RunStore, cached_json, data_dir, eval_folder
+
+    path = eval_folder() / f"obstacles-{run}-{data_cfg.key}.json"
+    if not path.is_file() and not (RunStore().root / run / "best.pt").is_file():
+        return None
 
     def compute():
         test = load_or_make_splits(data_cfg, root=data_dir() / "datasets", progress=False)["test"]
         return dict(run=run, data_config=dataclasses.asdict(data_cfg), metrics=evaluate_model(f"run:{run}", test))
-    return cached_json(eval_folder() / f"obstacles-{run}-{data_cfg.key}.json", compute)["metrics"]
+    return cached_json(path, compute)["metrics"]
