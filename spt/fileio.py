@@ -1,6 +1,7 @@
 """Files that are never half-written: atomic, fsynced writes, JSON records, torch files, stale temporaries."""
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -70,6 +71,15 @@ def remove_stale_temporaries(folder, older_than: float = 0.0) -> int:
         except OSError:
             pass
     return n
+
+
+def file_sha256(path) -> str:
+    """The SHA-256 of a file's bytes (hex)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def write_json(path, obj) -> None:

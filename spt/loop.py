@@ -17,6 +17,7 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 from .config import TrainConfig
 from .datasets import load_or_make_splits
 from .errors import SPTError
+from .fileio import file_sha256
 from .inference import default_device, load_weights, model_inputs, predict
 from .augment import augment_batch
 from .metrics import evaluate, hard_cells, optimal_actions
@@ -221,6 +222,9 @@ class Run:
                          data_sizes={s: len(d) for s, d in splits.items()},
                          used_sizes=dict(train=len(self.train_set), val=len(self.val_set), test=len(self.test_set)),
                          removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
+        if cfg.init_from:  # which version of the parent this run started from (it may be retrained later)
+            self.base["parent"] = dict(run=cfg.init_from, checkpoint_sha256=file_sha256(
+                self.store.root / cfg.init_from / "best.pt"))
 
     # -- resume ---------------------------------------------------------------------------------
     def resume(self) -> _Progress:

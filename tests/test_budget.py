@@ -5,6 +5,7 @@ import torch
 from spt.config import PROFILE_PER_SETTING, effective_train_maps, make_config
 from spt.report.curves import Trend, trend_of
 from spt.errors import SPTError
+from spt.fileio import save_torch
 from spt.models import build_model
 from spt.models.spt import repro_1d_encoding
 from spt.paper import SETTINGS
@@ -66,6 +67,14 @@ def test_fine_tuned_run_records_its_parent(tmp_data):
     train(parent, store, progress=False)
     rec = train(tiny("vin", 9, init_from=parent.run_name), store, progress=False)
     assert rec["status"] == "complete" and rec["config"]["init_from"] == parent.run_name
+    child = store.run(rec["name"])
+    assert child.parent["run"] == parent.run_name and child.parent_changed(store) is False
+    ckpt = store.folder(parent) / "best.pt"
+    saved = torch.load(ckpt, weights_only=False)
+    saved["state_dict"] = {k: v + 1 for k, v in saved["state_dict"].items()}
+    save_torch(ckpt, saved)  # as a retrain with another outcome would leave it
+    assert child.parent_changed(store) is True
+    assert store.run(parent.run_name).parent_changed(store) is None  # trained from scratch: nothing to compare
 
 
 def test_bad_init_from_is_a_clear_error(tmp_data):

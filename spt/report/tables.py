@@ -159,9 +159,7 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
                 "planner": MODEL_LABELS.get(model, model), "setting": SETTING_LABELS[(task, M)], "width": width,
                 "training maps": maps, "epochs": cfg.epochs,
                 "% of paper budget": round(100 * maps * cfg.epochs / _paper_samples(model, task, M), 2),
-                "start": (f"fine-tuned from {SETTING_LABELS.get((parent.task, parent.map_size), cfg.init_from)}"
-                          if parent else (f"fine-tuned from {cfg.init_from} (not in the store)" if cfg.init_from
-                                          else "scratch")),
+                "start": _start(cfg, parent, rec, store),
                 "status": rec.status.value if rec else "not run",
                 "train minutes": round(rec.minutes, 1) if done else math.nan,
                 "test maps": rec.metrics["num_maps"] if done else math.nan,
@@ -170,6 +168,18 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
                 "run": rec.name if rec else cfg.run_name,
             })
     return pd.DataFrame(rows)
+
+
+def _start(cfg, parent, rec, store) -> str:
+    """How a cell's run started: from scratch, or fine-tuned from which setting (and whether that parent
+    has been retrained since, so the cell no longer follows from the stored parent)."""
+    if not cfg.init_from:
+        return "scratch"
+    if parent is None:
+        return f"fine-tuned from {cfg.init_from} (not in the store)"
+    text = f"fine-tuned from {SETTING_LABELS.get((parent.task, parent.map_size), cfg.init_from)}"
+    return text + (" (an earlier version of it: retrain this cell)"
+                   if rec and rec.parent_changed(store or RunStore()) else "")
 
 
 def _paper_samples(model: str, task: str, map_size: int) -> int:

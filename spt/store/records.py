@@ -36,6 +36,7 @@ class RunRecord:
     git_commit: str = ""
     git_dirty: bool = False
     data: dict = field(default_factory=dict)
+    parent: dict = field(default_factory=dict)
 
     @classmethod
     def from_dict(cls, rec: dict) -> "RunRecord":
@@ -54,7 +55,7 @@ class RunRecord:
                    metrics=dict(rec.get("metrics") or {}), best=rec.get("best"),
                    train_seconds=_number(rec.get("train_seconds")), cpu_seconds=_number(rec.get("cpu_seconds")),
                    git_commit=rec.get("git_commit", ""), git_dirty=bool(rec.get("git_dirty", False)),
-                   data=dict(rec.get("data") or {}))
+                   data=dict(rec.get("data") or {}), parent=dict(rec.get("parent") or {}))
 
     @property
     def complete(self) -> bool:
@@ -73,6 +74,17 @@ class RunRecord:
         """Name, code commit and training clock: changes when a run is retrained under the same name (``--force``),
         so a result cached from the run can tell that it is stale."""
         return f"{self.name}@{self.git_commit[:12]}:{self.train_seconds:.2f}"
+
+    def parent_changed(self, store) -> bool | None:
+        """For a fine-tuned run: True when its parent's checkpoint is no longer the one this run started from
+        (the parent was retrained), False when it is, None when that cannot be told (no parent, parent
+        checkpoint not here, or a record older than this field)."""
+        from ..fileio import file_sha256
+        started = self.parent.get("checkpoint_sha256")
+        path = store.root / self.config.init_from / "best.pt"
+        if not self.config.init_from or not started or not path.is_file():
+            return None
+        return file_sha256(path) != started
 
     @property
     def best_point(self) -> dict:
