@@ -86,3 +86,24 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     rows[2]["action_accuracy"] = rows[3]["action_accuracy"] = 97.0
     assert "not reproduced here" in ablations.twelve_layer_verdict(pd.DataFrame(rows))
     assert ablations.twelve_layer_verdict(pd.DataFrame(rows[:2])) == "Neither 12-layer point is stored yet."
+
+
+def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
+    import pandas as pd
+
+    from spt.report.ablations import axis_findings
+    def pt(label, axis, value, acc, hard):
+        return dict(label=label, axis=axis, value=value, recipe="lean", action_accuracy=acc, hard_action_accuracy=hard)
+    rows = [pt("default", None, None, a, h) for a, h in ((97.0, 40.0), (97.2, 41.0), (97.1, 40.5))]
+    rows += [pt("d_model 128", "d_model", 128, a, h) for a, h in ((98.0, 50.0), (98.1, 51.0), (98.2, 50.5))]
+    rows += [pt("d_model 32", "d_model", 32, a, h) for a, h in ((96.5, 40.2), (97.6, 40.9), (97.2, 40.4))]
+    rows += [pt("heads 8", "heads", 8, 97.1, 40.0)]  # one seed: undecided
+    text = axis_findings(pd.DataFrame(rows))
+    assert "d_model 128 raises action accuracy by 1.00 points" in text
+    assert "d_model 128 raises hard-cell accuracy by 10.00 points" in text and "d_model 32 raises" not in text
+    assert "d_model 32 moves neither" in text
+    assert "heads 8, 16: fewer than two seeds stored, undecided." in text
+    rows = [r for r in rows if r["label"] != "d_model 128"]
+    text = axis_findings(pd.DataFrame(rows))
+    assert "d_model 32 moves neither action nor hard-cell accuracy beyond its interval from d_model 64." in text
+    assert "d_model 128: fewer than two seeds stored, undecided." in text and "No tested value" not in text

@@ -120,3 +120,42 @@ def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
         text += f" Under our recipe 12 layers change action accuracy by {d:+.2f} points against 5 layers, at " \
                 f"{ours['minutes'].mean() / max(default['minutes'].mean(), 1e-9):.1f}× the minutes."
     return text
+
+
+def axis_findings(points: pd.DataFrame) -> str:
+    """What each axis changes, from the stored seeds: every value against the default on action and hard-cell
+    accuracy (Welch's 95 % interval of the difference of means); a value "changes" a metric only where its
+    interval excludes zero. Axes with fewer than two seeds on either side are said to be undecided."""
+    from ..config import make_config
+    from .matched import welch_interval
+    base = make_config("nav", 15, "cpu")
+    default = points[points.label == "default"].dropna(subset=["action_accuracy"])
+    sentences = []
+    for axis, values in REPRO_ABLATIONS.items():
+        found, unchanged, undecided = [], [], []
+        for value in values:
+            if value == getattr(base, axis):
+                continue
+            g = points[(points.axis == axis) & (points.value == value) & (points.recipe == base.recipe)]
+            g = g.dropna(subset=["action_accuracy"])
+            if len(g) < 2 or len(default) < 2:
+                undecided.append(f"{value}")
+                continue
+            moved = []
+            for metric, name in (("action_accuracy", "action"), ("hard_action_accuracy", "hard-cell")):
+                d, lo, hi = welch_interval(g[metric], default[metric])
+                if lo > 0 or hi < 0:
+                    moved.append(f"{axis} {value} {'raises' if d > 0 else 'lowers'} {name} accuracy by "
+                                 f"{abs(d):.2f} points ({lo:+.2f} to {hi:+.2f})")
+            found += moved
+            unchanged += [] if moved else [f"{value}"]
+        default_value = getattr(base, axis)
+        if found:
+            sentences.append("; ".join(found) + f" against {axis} {default_value}.")
+        if unchanged:
+            which = "No tested value" if not found and not undecided else f"{axis} {', '.join(unchanged)}"
+            sentences.append(f"{which} {'of ' + axis + ' ' if which.startswith('No') else ''}moves neither action nor "
+                             f"hard-cell accuracy beyond its interval from {axis} {default_value}.")
+        if undecided:
+            sentences.append(f"{axis} {', '.join(undecided)}: fewer than two seeds stored, undecided.")
+    return " ".join(sentences)
