@@ -48,11 +48,31 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
         unique.setdefault(cfg.run_name, cfg)
     from .store import data_dir
     root = str(data_dir())
+    done = {}
     if executor == "dask":
-        done = _run_dask(list(unique.values()), root, scheduler, scheduler_file, progress)
+        for stage in stages(list(unique.values())):
+            done.update(_run_dask(stage, root, scheduler, scheduler_file, progress))
     else:
         done = _run_local(list(unique.values()), root, workers, progress)
     return [done[c.run_name] for c in configs]
+
+
+def stages(configs: list) -> list[list]:
+    """Configs in waves: a config fine-tuned from another config of the list waits for a later wave than its parent."""
+    names = {c.run_name for c in configs}
+    depth = {}
+
+    def level(cfg, seen=()):
+        if cfg.run_name not in depth:
+            if cfg.run_name in seen:
+                raise SPTError(f"the sweep's init_from references form a loop through {cfg.run_name}")
+            parent = next((c for c in configs if c.run_name == cfg.init_from), None) if cfg.init_from in names else None
+            depth[cfg.run_name] = 0 if parent is None else level(parent, seen + (cfg.run_name,)) + 1
+        return depth[cfg.run_name]
+    waves = {}
+    for c in configs:
+        waves.setdefault(level(c), []).append(c)
+    return [waves[k] for k in sorted(waves)]
 
 
 def _run_local(configs, root, workers, progress) -> dict:
@@ -61,16 +81,25 @@ def _run_local(configs, root, workers, progress) -> dict:
     out = {}
     if workers == 1:  # in this process: progress of the run itself stays visible, tracebacks stay simple
         from .train import train
-        for cfg in configs:
+        for cfg in (c for stage in stages(configs) for c in stage):
             bar.set_postfix_str(cfg.run_name)
             out[cfg.run_name] = train(cfg, progress=progress)
             bar.update(1)
         bar.close()
         return out
+    names = {c.run_name for c in configs}
+    waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(train_point, c.to_dict(), root, threads): c.run_name for c in configs}
-        for f in as_completed(futures):
-            out[futures[f]] = f.result()
+        futures = {}
+        while waiting or futures:
+            ready = [c for c in waiting if c.init_from not in names or c.init_from in out]
+            for c in ready:
+                futures[pool.submit(train_point, c.to_dict(), root, threads)] = c.run_name
+                waiting.remove(c)
+            if not futures:
+                raise SPTError(f"the sweep's init_from references form a loop through {waiting[0].run_name}")
+            f = next(as_completed(futures))
+            out[futures.pop(f)] = f.result()
             bar.update(1)
     bar.close()
     return out

@@ -12,6 +12,14 @@ Chapter sweep (each point becomes papermill parameters)::
     chapter: models
     profile: smoke
     points: [{MAP_SIZE: 15}, {MAP_SIZE: 30}]
+
+A point may start from another point of the same sweep (a curriculum)::
+
+      - {label: small first, map_size: 8, budget_minutes: 6}
+      - {label: then M=15, init_from: {point: small first}, budget_minutes: 14}
+
+``init_from: {point: LABEL}`` names the run of the point labelled LABEL with the same seed; the executor trains it
+first.
 """
 from __future__ import annotations
 
@@ -63,10 +71,24 @@ def sweep_configs(spec: dict) -> list:
     bad = set(base) - set(IDENTITY)
     if bad:
         raise SPTError(f"'train' takes {', '.join(IDENTITY)}; put {sorted(bad)} in the points")
-    return [make_config(**{**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
-                           **{k: p[k] for k in IDENTITY if k in p}},
-                        overrides={k: v for k, v in p.items() if k not in IDENTITY and k != LABEL})
-            for p in spec["points"]]
+    made = {}  # (label, seed) -> run name, for points that start from another point
+    configs = []
+    for p in spec["points"]:
+        overrides = {k: v for k, v in p.items() if k not in IDENTITY and k != LABEL}
+        identity = {**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
+                    **{k: p[k] for k in IDENTITY if k in p}}
+        if isinstance(overrides.get("init_from"), dict):
+            ref = overrides["init_from"]
+            key = (ref.get("point"), identity["seed"])
+            if set(ref) != {"point"} or key not in made:
+                raise SPTError(f"init_from {ref}: name an earlier point of this sweep as {{point: LABEL}} "
+                               f"(labels so far: {sorted({k[0] for k in made})})")
+            overrides["init_from"] = made[key]
+        cfg = make_config(**identity, overrides=overrides)
+        if LABEL in p:
+            made[(p[LABEL], cfg.seed)] = cfg.run_name
+        configs.append(cfg)
+    return configs
 
 
 def point_row(point: dict, rec: dict) -> dict:

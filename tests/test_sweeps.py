@@ -84,3 +84,40 @@ def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
     records = run_configs(configs, workers=1, progress=False)
     assert order == [(1e-3, 0), (2e-3, 0), (1e-3, 1), (2e-3, 1)]
     assert [r["name"] for r in records] == [c.run_name for c in configs]  # results in the order given
+
+
+def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monkeypatch):
+    import spt.train
+    from spt.errors import SPTError
+    from spt.sweep import load_spec, sweep_configs
+    path = tmp_path / "curriculum.yaml"
+    path.write_text("train: {task: nav, map_size: 9, profile: smoke}\nseeds: [0, 1]\npoints:\n"
+                    "  - {label: then nine, init_from: {point: small}, lr: 0.002}\n"
+                    "  - {label: small, map_size: 7}\n")
+    with pytest.raises(SPTError, match="name an earlier point"):  # a reference must point back, not forward
+        sweep_configs(load_spec(path))
+    path.write_text("train: {task: nav, map_size: 9, profile: smoke}\nseeds: [0, 1]\npoints:\n"
+                    "  - {label: small, map_size: 7}\n"
+                    "  - {label: then nine, init_from: {point: small}, lr: 0.002}\n")
+    configs = sweep_configs(load_spec(path))
+    small, nine = configs[:2], configs[2:]
+    assert [c.init_from for c in nine] == [c.run_name for c in small]  # the same seed's parent
+    assert [c.map_size for c in configs] == [7, 7, 9, 9]
+    order = []
+    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True: order.append(cfg.run_name) or {"name": cfg.run_name})
+    records = run_configs(list(reversed(configs)), workers=1, progress=False)
+    assert order[:2] == [c.run_name for c in small] and set(order[2:]) == {c.run_name for c in nine}
+    assert [r["name"] for r in records] == [c.run_name for c in reversed(configs)]
+
+
+def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_data, tmp_path):
+    from spt.sweep import load_spec, sweep_configs
+    path = tmp_path / "curriculum.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 9, profile: smoke}}\npoints:\n"
+                    f"  - {POINT}, label: small, map_size: 7}}\n"
+                    f"  - {POINT}, label: then nine, init_from: {{point: small}}}}\n")
+    configs = sweep_configs(load_spec(path))
+    records = run_configs(configs, workers=2, progress=False)
+    assert [r["status"] for r in records] == ["complete", "complete"]
+    child = RunStore(tmp_data / "runs").run(configs[1].run_name)
+    assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
