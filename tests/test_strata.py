@@ -107,3 +107,30 @@ def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
     text = axis_findings(pd.DataFrame(rows))
     assert "d_model 32 moves neither action nor hard-cell accuracy beyond its interval from d_model 64." in text
     assert "d_model 128: fewer than two seeds stored, undecided." in text and "No tested value" not in text
+
+
+def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
+    import pandas as pd
+
+    from spt.config import make_config
+    from spt.report.analysis import at_size, fast_goal_md
+    from spt.store import RunStore
+    from spt.train import train
+    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    store = RunStore()
+    small = train(make_config("nav", 7, "smoke", overrides=tiny), store, progress=False)
+    child = train(make_config("nav", 9, "smoke", overrides=dict(tiny, init_from=small["name"])), store, progress=False)
+    rows = pd.DataFrame([
+        dict(label="scratch", run="x", train_seconds=600.0, action_accuracy=99.5, hard_action_accuracy=91.0,
+             val_action_accuracy=99.0, val_hard_action_accuracy=80.0),
+        dict(label="stage 1", map_size=7, run=small["name"], train_seconds=small["train_seconds"], action_accuracy=1.0,
+             hard_action_accuracy=1.0, val_action_accuracy=99.9, val_hard_action_accuracy=99.9),
+        dict(label="curriculum", run=child["name"], train_seconds=1000.0, action_accuracy=99.5,
+             hard_action_accuracy=92.0, val_action_accuracy=99.0, val_hard_action_accuracy=85.0)])
+    shown = at_size(rows, 9)
+    assert list(shown["label"]) == ["scratch", "curriculum"]  # the small-map stage is not compared
+    text = fast_goal_md(shown, dict(minutes=20.0, action=99.0, hard=90.0), store)
+    total = (1000.0 + small["train_seconds"]) / 60  # 16.7 minutes and the small stage's few seconds
+    assert text.startswith("Chosen on validation: curriculum") and f"after {total:.1f} minutes" in text
+    assert text.endswith("20 minutes: met.")
+    assert fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store).endswith("not met.")

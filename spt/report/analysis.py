@@ -363,3 +363,35 @@ def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
                  f"{best['val_action_accuracy']:.2f} % action).")
     missing = len(levers) - len(done)
     return text + (f" {missing} point(s) not stored yet." if missing else "")
+
+
+FAST_GOAL = dict(minutes=20.0, action=99.0, hard=90.0)  # issue 10: navigation M=15 from scratch, on the test split
+
+
+def at_size(levers: pd.DataFrame | None, map_size: int = 15) -> pd.DataFrame | None:
+    """The points of a lever sweep trained at ``map_size`` (a point without a ``map_size`` column value takes the
+    sweep's, which for the navigation lever sweeps is 15): a curriculum's small-map stage is not compared."""
+    if levers is None or "map_size" not in levers:
+        return levers
+    return levers[levers["map_size"].fillna(map_size) == map_size].reset_index(drop=True)
+
+
+def fast_goal_md(levers: pd.DataFrame | None, goal: dict = FAST_GOAL, store=None) -> str:
+    """The point a validation-based choice takes (hard cells first), scored on the test split against the
+    goal: action and hard-cell accuracy within the minutes, where the minutes of a curriculum count every stage."""
+    if levers is None or levers["val_action_accuracy"].isna().all():
+        return "The goal has not been tested yet."
+    done = levers.dropna(subset=["val_action_accuracy"])
+    best = done.loc[done["val_hard_action_accuracy"].idxmax()]
+    from ..store import RunStore
+    store = store or RunStore()
+    minutes, rec = best["train_seconds"] / 60, store.run(best["run"])
+    while rec is not None and rec.config.init_from:  # a curriculum's earlier stages count
+        rec = store.run(rec.config.init_from)
+        minutes += rec.minutes if rec is not None else float("nan")
+    met = (best["action_accuracy"] >= goal["action"] and best["hard_action_accuracy"] >= goal["hard"]
+           and minutes <= goal["minutes"])
+    return (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "
+            f"and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after {minutes:.1f} minutes of training in "
+            f"all, against the goal of {goal['action']:g} % and {goal['hard']:g} % within {goal['minutes']:g} minutes: "
+            + ("met." if met else "not met."))
