@@ -161,7 +161,10 @@ def init_weights(model, store: RunStore, name: str) -> None:
     """Load another run's best weights into ``model`` (fixed positional encodings are rebuilt for its size)."""
     path = store.root / name / "best.pt"
     if not path.is_file():
-        raise SPTError(f"init_from run {name} has no best.pt in {store.root}; train that run first")
+        stored = (store.root / name / "run.json").is_file()
+        raise SPTError(f"init_from run {name} has no best.pt in {store.root}; " + (
+            "its record is stored without its checkpoint (checkpoints are not committed): retrain it with "
+            "`spt train --force` and its config" if stored else "train that run first"))
     load_weights(model, load_torch(path), f"init_from run {name}")
 
 

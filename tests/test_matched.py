@@ -104,3 +104,31 @@ def test_throughput_sentences_say_only_what_the_benchmark_stored():
     bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
     text = throughput_levers_md(bench)
     assert "0.60×" in text and "after 50 s of compiling" in text and "`torch.compile` — a candidate" in text
+
+
+def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):
+    import yaml
+
+    import spt.report.matched as matched
+    from spt.report.matched import finished_points, matched_curves, matched_runs
+    from spt.store import RunStore
+    from spt.sweep import sweep_configs
+    from spt.train import train
+    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1,
+                budget_minutes=0.05, threads=1)
+    spec = dict(train=dict(task="nav", map_size=9, profile="smoke"),
+                points=[dict(tiny, label="SPT small", map_size=7), dict(tiny, label="SPT", init_from={"point": "SPT small"})])
+    configs = sweep_configs(spec)
+    for c in configs:
+        train(c, RunStore(), progress=False)
+    points = finished_points(spec, configs)
+    parent = RunStore().run(configs[0])
+    runs = matched_runs(points).set_index("planner")
+    assert runs.loc["SPT", "budget_minutes"] == 0.1 and runs.loc["SPT small", "budget_minutes"] == 0.05
+    assert runs.loc["SPT", "cpu_minutes"] > parent.cpu_seconds / 60 > 0
+    curves = matched_curves(points)
+    assert curves[curves.planner == "SPT"]["cpu_minutes"].min() > parent.cpu_seconds / 60  # starts after stage 1
+    (tmp_path / "staged.yaml").write_text(yaml.safe_dump(spec))
+    monkeypatch.setattr(matched, "SWEEP_DIR", tmp_path)
+    report = matched.matched_report("nav", 9, "smoke", name="staged")
+    assert report["planners"] == ["SPT"] and list(report["runs"]["planner"]) == ["SPT"] and report["budget"] == 0.1

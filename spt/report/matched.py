@@ -18,7 +18,7 @@ from ..store import ROOT, RunStore
 from .glue import mean_pm
 
 SWEEP_DIR = ROOT / "sweeps"
-MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18"}
+MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18", ("nav", 30): "matched_nav30"}
 # Claim 2's harder family (the ablations chapter), at each budget tried, shortest first
 CLAIM2_MATCHED = {("maze", 15): ("matched_maze15", "matched_maze15_long")}
 SWEEPS = {**MATCHED, **{k: v[0] for k, v in CLAIM2_MATCHED.items()}}
@@ -34,22 +34,35 @@ def load_sweep(name: str) -> tuple[dict, list]:
 
 
 def finished_points(spec: dict, configs: list, store: RunStore | None = None) -> list:
-    """(planner label, config, typed record) of every point whose run is stored complete."""
+    """(planner label, config, typed record, prior) of every point whose run is stored complete; ``prior`` is
+    the budget and CPU-minutes of the runs it was fine-tuned from (zero for a run from scratch)."""
     store = store or RunStore()
     out = []
     for point, cfg in zip(spec["points"], configs):
         rec = store.run(cfg)
         if rec is not None and rec.complete:
-            out.append((point.get("label", cfg.model), cfg, rec))
+            out.append((point.get("label", cfg.model), cfg, rec, prior_cost(rec, store)))
     return out
 
 
+def prior_cost(rec, store: RunStore) -> dict:
+    """The budget minutes and CPU-minutes of every run a fine-tuned run descends from (its earlier stages)."""
+    budget = minutes = 0.0
+    while rec is not None and rec.config.init_from:
+        rec = store.run(rec.config.init_from)
+        budget += rec.config.budget_minutes if rec is not None else math.nan
+        minutes += rec.cpu_seconds / 60 if rec is not None else math.nan
+    return dict(budget=budget, minutes=minutes)
+
+
 def matched_runs(points: list) -> pd.DataFrame:
-    """One row per finished point: planner label, seed, budget, minutes, maps seen, test metrics."""
-    return pd.DataFrame([dict(planner=label, seed=cfg.seed, run=rec.name, budget_minutes=cfg.budget_minutes,
-                              cpu_minutes=rec.cpu_seconds / 60, wall_minutes=rec.minutes,
+    """One row per finished point: planner label, seed, budget, minutes, maps seen, test metrics; the budget
+    and CPU-minutes include a fine-tuned run's earlier stages."""
+    return pd.DataFrame([dict(planner=label, seed=cfg.seed, run=rec.name,
+                              budget_minutes=cfg.budget_minutes + prior["budget"],
+                              cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS})
-                         for label, cfg, rec in points])
+                         for label, cfg, rec, prior in points])
 
 
 def planned(spec: dict, configs: list) -> tuple[list, int, str]:
@@ -137,11 +150,12 @@ def verdict(diffs: pd.DataFrame, setting: str, budget: float, subject: str = "SP
 
 
 def matched_curves(points: list) -> pd.DataFrame:
-    """Every finished run's validation curve: planner, seed, evaluation index, CPU-minutes and the val metrics."""
+    """Every finished run's validation curve: planner, seed, evaluation index, CPU-minutes (from the start of a
+    fine-tuned run's first stage) and the val metrics."""
     return pd.DataFrame([dict(planner=label, seed=cfg.seed, index=i,
-                              cpu_minutes=h.get("cpu_seconds", h["train_seconds"]) / 60,
+                              cpu_minutes=h.get("cpu_seconds", h["train_seconds"]) / 60 + prior["minutes"],
                               **{m: h.get(f"val_{m}", math.nan) for m in METRICS})
-                         for label, cfg, rec in points for i, h in enumerate(rec.history)])
+                         for label, cfg, rec, prior in points for i, h in enumerate(rec.history)])
 
 
 def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
@@ -167,6 +181,9 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     from ..paper import SETTING_LABELS
     name = name or SWEEPS[(task, map_size)]
     spec, configs = load_sweep(name)
+    # a staged sweep also holds its earlier stages (e.g. M=15 before M=30): only this setting's points are compared
+    kept = [(p, c) for p, c in zip(spec["points"], configs) if (c.task, c.map_size) == (task, map_size)]
+    spec, configs = dict(spec, points=[p for p, _ in kept]), [c for _, c in kept]
     labels, seeds, sweep_profile = planned(spec, configs)
     out = dict(name=name, setting=SETTING_LABELS.get((task, map_size), f"{task.capitalize()} M={map_size}"), planners=labels, seeds_planned=seeds,
                profile=sweep_profile, available=False)
