@@ -2,6 +2,8 @@
 training throughput of our SPT against a stock-PyTorch mirror of the reproduction's model."""
 from __future__ import annotations
 
+import dataclasses
+
 import time
 from collections import deque
 
@@ -196,7 +198,8 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
 def throughput_levers(cfg, steps: int) -> dict:
     """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
-    compile time reported apart) and bfloat16 autocast."""
+    compile time reported apart), bfloat16 autocast, and fewer heads of a larger dimension (the same FLOPs in
+    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/heads_levers.yaml``'s)."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
     from .loop import make_optimizer
@@ -224,6 +227,11 @@ def throughput_levers(cfg, steps: int) -> dict:
         out["torch_compile"] = dict(baseline_maps_per_s=base, maps_per_s=rate(compiled, opt), compile_seconds=compile_s)
     except Exception as e:  # no C++ compiler, unsupported op: the lever is unavailable here
         out["torch_compile"] = dict(error=f"{type(e).__name__}: {str(e).splitlines()[0][:120]}")
+    for heads in (2, 1):
+        base = rate(model, opt)
+        fewer = dataclasses.replace(cfg, heads=heads)
+        m = build_model("spt", cfg.map_size, **model_kwargs(fewer))
+        out[f"heads_{heads}"] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(fewer, m)))
     for v in out.values():
         if "maps_per_s" in v:
             v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]

@@ -104,6 +104,9 @@ def test_throughput_sentences_say_only_what_the_benchmark_stored():
     bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
     text = throughput_levers_md(bench)
     assert "0.60×" in text and "after 50 s of compiling" in text and "`torch.compile` — a candidate" in text
+    bench["levers"] = {"math_attention": {"speedup": 0.6}, "heads_1": {"speedup": 1.4}}
+    text = throughput_levers_md(bench)
+    assert "No lever that keeps the model is faster" in text and "different model: 1 head of dimension 64" in text
 
 
 def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):
@@ -132,3 +135,18 @@ def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_
     monkeypatch.setattr(matched, "SWEEP_DIR", tmp_path)
     report = matched.matched_report("nav", 9, "smoke", name="staged")
     assert report["planners"] == ["SPT"] and list(report["runs"]["planner"]) == ["SPT"] and report["budget"] == 0.1
+
+
+def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
+    from spt.report.analysis import seeded_lever_findings
+    rows = []
+    for label, acc, hard, secs in (("4 heads", (97.0, 97.2, 97.1), (40.0, 41.0, 40.5), 240.0),
+                                   ("1 head", (96.0, 96.1, 96.2), (40.2, 40.9, 40.4), 180.0)):
+        rows += [dict(label=label, val_action_accuracy=a, val_hard_action_accuracy=h, train_seconds=secs)
+                 for a, h in zip(acc, hard)]
+    rows.append(dict(label="2 heads", val_action_accuracy=float("nan"), val_hard_action_accuracy=float("nan"),
+                     train_seconds=float("nan")))
+    text = seeded_lever_findings(pd.DataFrame(rows), "heads")
+    assert text.startswith("Against 4 heads (3 seeds)") and "1 head: -1.00 action points (" in text
+    assert "in 0.75× the minutes (3 seeds)" in text and text.endswith("1 run(s) not stored yet.")
+    assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."

@@ -1,7 +1,7 @@
 """Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
 from __future__ import annotations
 
-
+import numpy as np
 import pandas as pd
 
 from ..datasets import generate
@@ -319,7 +319,9 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
-                "torch_compile": "`torch.compile`"}
+                "torch_compile": "`torch.compile`", "heads_2": "2 heads of dimension 32",
+                "heads_1": "1 head of dimension 64"}
+MODEL_LEVERS = ("heads_2", "heads_1")  # these change the model: faster is not enough, it must learn as well
 
 
 def throughput_single_thread(bench: dict | None) -> str:
@@ -339,11 +341,14 @@ def throughput_levers_md(bench: dict | None) -> str:
              for k, v in levers.items() if "speedup" in v]
     if not parts:
         return ""
-    faster = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05]
+    faster = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05 and k not in MODEL_LEVERS]
+    model = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05 and k in MODEL_LEVERS]
     return ("Levers the benchmark measures against the plain configuration (maps/s relative to a baseline measured "
             "just before each): " + "; ".join(parts) + ". "
             + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
-               "None is faster, so none is the recipe."))
+               "No lever that keeps the model is faster, so none is the recipe.")
+            + (f" Faster, but a different model: {', '.join(model)} — a candidate only if it learns as well per "
+               "map, which the heads lever sweep measures." if model else ""))
 
 
 def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
@@ -395,3 +400,24 @@ def fast_goal_md(levers: pd.DataFrame | None, goal: dict = FAST_GOAL, store=None
             f"and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after {minutes:.1f} minutes of training in "
             f"all, against the goal of {goal['action']:g} % and {goal['hard']:g} % within {goal['minutes']:g} minutes: "
             + ("met." if met else "not met."))
+
+
+def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
+    """A lever sweep with seeds whose first point is the reference: each other point against it on validation
+    action and hard-cell accuracy (Welch's 95 % interval of the difference of means) and in training minutes."""
+    from .matched import welch_interval
+    if levers is None or levers["val_action_accuracy"].isna().all():
+        return f"The sweep on {what} has not run yet."
+    done = levers.dropna(subset=["val_action_accuracy"])
+    groups = list(done.groupby("label", sort=False))
+    (ref_label, ref), parts = groups[0], []
+    for label, g in groups[1:]:
+        bits = []
+        for m, name in (("val_action_accuracy", "action"), ("val_hard_action_accuracy", "hard-cell")):
+            d, lo, hi = welch_interval(g[m], ref[m])
+            bits.append(f"{d:+.2f} {name} points" + (f" ({lo:+.2f} to {hi:+.2f})" if not np.isnan(lo) else " (one seed)"))
+        speed = ref["train_seconds"].mean() / g["train_seconds"].mean()
+        parts.append(f"{label}: {', '.join(bits)}, in {1 / speed:.2f}× the minutes ({len(g)} seeds)")
+    text = f"Against {ref_label} ({len(ref)} seeds) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
+    missing = len(levers) - len(done)
+    return text + (f" {missing} run(s) not stored yet." if missing else "")
