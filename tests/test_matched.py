@@ -150,3 +150,11 @@ def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
     assert text.startswith("Against 4 heads (3 seeds)") and "1 head: -1.00 action points (" in text
     assert "in 0.75× the minutes (3 seeds)" in text and text.endswith("1 run(s) not stored yet.")
     assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."
+
+
+def test_a_benchmark_reads_as_one_row_per_figure():
+    from spt.report.analysis import bench_frame
+    df = bench_frame({"result": {"maps_per_s": 138.20794, "levers": {"heads_1": {"speedup": 1.2624}}, "threads": 2},
+                      "git_dirty": False})
+    assert list(df["figure"]) == ["result / maps_per_s", "result / levers / heads_1 / speedup", "result / threads", "git_dirty"]
+    assert list(df["value"]) == ["138.21", "1.26", "2", "False"]

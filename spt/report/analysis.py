@@ -421,3 +421,19 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     text = f"Against {ref_label} ({len(ref)} seeds) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
     missing = len(levers) - len(done)
     return text + (f" {missing} run(s) not stored yet." if missing else "")
+
+
+def bench_frame(bench: dict) -> pd.DataFrame:
+    """A stored benchmark for reading: one row per measured figure (nested results flattened as
+    ``levers / heads_1 / speedup``), numbers at two decimals, the machine and code last."""
+    rows = []
+
+    def walk(prefix, value):
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(f"{prefix} / {k}" if prefix else k, v)
+        else:
+            shown = f"{value:.2f}" if isinstance(value, float) else str(value)
+            rows.append(dict(figure=prefix, value=shown))
+    walk("", bench)
+    return pd.DataFrame(rows)
