@@ -97,6 +97,8 @@ def point_row(point: dict, rec: dict) -> dict:
     best = (rec.get("best") or {}).get("step")
     val = next((h for h in rec.get("history") or [] if h["step"] == best), {})
     row = dict(point, run=rec["name"], status=rec["status"], train_seconds=rec.get("train_seconds"))
+    if isinstance(point.get("init_from"), dict):  # a reference to another point: the CSV names the run it resolved to
+        row["init_from"] = (rec.get("config") or {}).get("init_from", "")
     row.update({k: m.get(k) for k in RESULT_COLUMNS if k in m or k in ("action_accuracy",)})
     row.update({k: val.get(k) for k in ("val_action_accuracy", "val_hard_action_accuracy", "val_pct_opt", "val_loss")})
     return row

@@ -119,5 +119,7 @@ def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_da
     configs = sweep_configs(load_spec(path))
     records = run_configs(configs, workers=2, progress=False)
     assert [r["status"] for r in records] == ["complete", "complete"]
+    from spt.sweep import point_row
+    assert point_row(load_spec(path)["points"][1], records[1])["init_from"] == configs[0].run_name
     child = RunStore(tmp_data / "runs").run(configs[1].run_name)
     assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
