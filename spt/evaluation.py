@@ -75,15 +75,21 @@ def score_path(spec: str, task: str, map_size: int, profile: str = "cpu") -> Pat
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
     from .config import make_config
+    dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
+    return score_on(spec, dcfg, force=force, profile=profile)
+
+
+def score_on(spec: str, dcfg, force: bool = False, profile: str = "") -> dict:
+    """Metrics of predictor ``spec`` on the test split of data config ``dcfg`` (e.g. more obstacles than a
+    profile's own), cached in the evaluation store under the data's key."""
     from .datasets import load_or_make_splits
     from .store import cached_json, data_dir
-    dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
 
     def compute():
         data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
-        return dict(model=spec, task=task, map_size=map_size, profile=profile, data_config=dcfg.__dict__,
+        return dict(model=spec, task=dcfg.task, map_size=dcfg.map_size, profile=profile, data_config=dcfg.__dict__,
                     data_sha256=data.sha256, metrics=evaluate_predictions(load_predictor(spec)(data), data))
-    return cached_json(score_path(spec, task, map_size, profile), compute, force=force)
+    return cached_json(eval_folder() / f"{_tag(spec)}-{dcfg.key}.json", compute, force=force)
 
 
 def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):

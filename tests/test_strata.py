@@ -134,3 +134,18 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     assert text.startswith("Chosen on validation: curriculum") and f"after {total:.1f} minutes" in text
     assert text.endswith("20 minutes: met.")
     assert fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store).endswith("not met.")
+
+
+def test_the_grid_says_when_no_point_clears_the_heuristic(monkeypatch):
+    import pandas as pd
+
+    from spt.report import ablations
+    monkeypatch.setattr(ablations, "bars", lambda k, profile="cpu": dict(heuristic=97.7, chance_hard=39.0))
+    rows = [dict(label=l, axis=None, value=None, recipe="lean", max_obstacles=5, action_accuracy=a, hard_action_accuracy=h)
+            for l, a, h in (("default", 97.6, 37.0), ("default", 97.8, 38.0), ("d_model 128", 97.9, 38.5))]
+    text = ablations.grid_learned_md(pd.DataFrame(rows))
+    assert text.startswith("1 of 2 stored points clear") and "-0.00 to +0.20 points" in text
+    assert "No point clears it by a full point" in text and "31.78" not in text
+    rows[2]["action_accuracy"] = 99.5
+    assert "No point clears it" not in ablations.grid_learned_md(pd.DataFrame(rows))
+    assert ablations.grid_learned_md(pd.DataFrame(rows).assign(action_accuracy=float("nan"))) == "No point of the grid is stored yet."

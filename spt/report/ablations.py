@@ -9,6 +9,7 @@ import pandas as pd
 from ..paper import REPRO_ABLATIONS
 from ..store import RunStore
 from .glue import seeds_cell
+from .matched import NOT_LEARNED
 
 SWEEP = "ablations"
 
@@ -36,7 +37,7 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
                          parameters=_parameters(cfg), minutes=rec.cpu_seconds / 60 if done else math.nan,
                          action_accuracy=rec.metric("action_accuracy") if rec else math.nan,
                          hard_action_accuracy=rec.metric("hard_action_accuracy") if rec else math.nan,
-                         pct_opt=rec.metric("pct_opt") if rec else math.nan,
+                         pct_opt=rec.metric("pct_opt") if rec else math.nan, max_obstacles=cfg.data.max_obstacles,
                          val_loss=rec.best_point.get("val_loss", math.nan) if done else math.nan))
     return pd.DataFrame(rows)
 
@@ -61,11 +62,57 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
             for m, label in (("action_accuracy", "action %"), ("hard_action_accuracy", "hard-cell %"),
                              ("pct_opt", "%Opt")):
                 row[label] = seeds_cell(done[m])
+            bar = bars(int(g["max_obstacles"].iloc[0]) if len(g) else base.data.max_obstacles)
+            row["heuristic action %"] = bar["heuristic"]
+            row["learned?"] = ("—" if not len(done) else "yes" if done["action_accuracy"].mean() > bar["heuristic"]
+                               else NOT_LEARNED)
             row["val loss"] = done["val_loss"].mean() if len(done) else math.nan
             row["CPU-minutes per run"] = done["minutes"].mean() if len(done) else math.nan
             row["parameters"] = int(g["parameters"].iloc[0]) if len(g) else None
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+def bars(max_obstacles: int, profile: str = "cpu") -> dict:
+    """The bars a grid point trained on at most ``max_obstacles`` obstacles must clear, on its own test split:
+    the obstacle-blind Euclidean heuristic's action accuracy and the random valid action's hard-cell accuracy."""
+    import dataclasses
+
+    from ..config import make_config
+    from ..evaluation import score_on
+    data = dataclasses.replace(make_config("nav", 15, profile).data, max_obstacles=max_obstacles)
+    return dict(heuristic=score_on("euclidean", data, profile=profile)["metrics"]["action_accuracy"],
+                chance_hard=score_on("random", data, profile=profile)["metrics"]["hard_action_accuracy"])
+
+
+def grid_learned_md(points: pd.DataFrame) -> str:
+    """Whether the grid's points learned more than the obstacle-blind heuristic at the grid's budget, and how their
+    hard-cell accuracy compares with a random valid action's, from the stored seeds."""
+    done = points.dropna(subset=["action_accuracy"])
+    if not len(done):
+        return "No point of the grid is stored yet."
+    rows = []
+    for label, g in done.groupby("label", sort=False):
+        bar = bars(int(g["max_obstacles"].iloc[0]))
+        rows.append(dict(label=label, above=g["action_accuracy"].mean() > bar["heuristic"],
+                         margin=g["action_accuracy"].mean() - bar["heuristic"],
+                         hard=g["hard_action_accuracy"].mean(), chance=bar["chance_hard"]))
+    above = [r for r in rows if r["above"]]
+    lo, hi = min(r["margin"] for r in rows), max(r["margin"] for r in rows)
+    text = (f"{len(above)} of {len(rows)} stored points clear the obstacle-blind Euclidean heuristic on their own test "
+            f"split (mean action accuracy minus the heuristic's: {lo:+.2f} to {hi:+.2f} points). ")
+    hard_lo, hard_hi = min(r["hard"] for r in rows), max(r["hard"] for r in rows)
+    chance = sorted({round(r["chance"], 2) for r in rows})
+    text += (f"On hard cells the points score {hard_lo:.2f}–{hard_hi:.2f} %, where a random valid action scores "
+             f"{', '.join(f'{c:.2f}' for c in chance)} %. ")
+    if hi < 1.0:  # no point is clearly above the heuristic
+        theirs = [acc for values in REPRO_ABLATIONS.values() for acc, _ in values.values() if acc > 60]
+        text += ("No point clears it by a full point: at this budget the grid compares models that have learned the "
+                 "heuristic's straight line but not yet "
+                 "to route around obstacles: it says what an axis costs, and little about what it buys once SPT plans. "
+                 f"The reproduction's grid was as flat: {min(theirs):.2f}–{max(theirs):.2f} % by its own metric on "
+                 "every point but the collapsed 12-layer run.")
+    return text
 
 
 def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:

@@ -252,9 +252,10 @@ def plot_hard_maps(preds: dict, data: PlanningData, indices):
     return _done(fig)
 
 
-def plot_ablation_axes(points, repro: dict | None = None):
+def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
     """One panel per ablation axis: our test action and hard-cell accuracy per value (mean over seeds with 95 %
-    t-interval bars; the default point stands at the default's value) and the reproduction's one-seed accuracy."""
+    t-interval bars; the default point stands at the default's value) and the reproduction's one-seed accuracy;
+    ``heuristic(max_obstacles)``, where given, draws the Euclidean heuristic's action accuracy on each point's split."""
     from ..config import make_config
     from ..metrics import t_half_width
     from ..paper import REPRO_ABLATIONS
@@ -275,6 +276,9 @@ def plot_ablation_axes(points, repro: dict | None = None):
                 halves.append(t_half_width(vals) if len(vals) > 1 else 0.0)
             ax.errorbar(range(len(xs)), means, yerr=halves, marker="o", capsize=4, **style)
         ax.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey", label="reproduction (1 seed, its metric)")
+        if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
+            ax.plot(range(len(xs)), [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs],
+                    ":", color="black", label="Euclidean heuristic (action)")
         ax.set_xticks(range(len(xs)), [str(v) for v in xs])
         ax.set_xlabel(axis)
         ax.set_ylim(0, 100)
