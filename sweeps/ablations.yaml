@@ -1,7 +1,7 @@
 # The reproduction's ablation grids (navigation M=15), honestly run: one field varied from the cpu profile's
 # SPT recipe per point, every point on the first 20 000 training maps for one epoch, validated on the first
 # 500 validation maps, three seeds each, scored on the test split of its own data.
-# Run: spt sweep sweeps/ablations.yaml   (about 90 minutes on 2 cores; writes data/sweeps/ablations.csv)
+# Run: spt sweep sweeps/ablations.yaml   (about 2 hours on 2 cores; writes data/sweeps/ablations.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:

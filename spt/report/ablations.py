@@ -42,6 +42,18 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
     return pd.DataFrame(rows)
 
 
+def grid_budget(name: str = SWEEP) -> str:
+    """What every point of a grid trains on, read off its default point: maps, epochs, validation maps."""
+    from .matched import SWEEP_DIR
+    from ..sweep import load_spec
+    point = next(p for p in load_spec(SWEEP_DIR / f"{name}.yaml")["points"] if p.get("label") == "default")
+    maps, epochs = point.get("train_maps", 0), point.get("epochs", 1)
+    def n(x):
+        return f"{x:,}".replace(",", " ")
+    return (f"the first {n(maps)} training maps of navigation M=15 for {epochs} epoch{'s' if epochs != 1 else ''}, "
+            f"chosen on the first {n(point.get('val_maps', 0))} validation maps")
+
+
 def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
     """Per axis value: the reproduction's accuracy and validation loss, our seeds, action, hard-cell and %Opt
     as mean ± half-width, validation loss, minutes and parameters. The default point stands in every axis

@@ -1,0 +1,21 @@
+# The reproduction's ablation grids (navigation M=15), honestly run: one field varied from the cpu profile's
+# SPT recipe per point, every point on the first 100 000 training maps for one epoch, validated on the first
+# 500 validation maps, three seeds each, scored on the test split of its own data. The budget of
+# sweeps/ablations.yaml (20 000 maps) leaves every point at the obstacle-blind heuristic; the cpu profile's Table 1
+# run was past it after about 100 000 maps (validation 98.45 % action, 59.3 % hard cells), so an axis can show what it buys.
+# Run: spt sweep --workers 2 sweeps/ablations_long.yaml   (about 10 hours on 2 cores, a piece per sitting; writes data/sweeps/ablations_long.csv)
+train: {task: nav, map_size: 15, profile: cpu}
+seeds: [0, 1, 2]
+points:
+  - {label: "default", train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "encoder_depth 4", encoder_depth: 4, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "encoder_depth 8", encoder_depth: 8, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "d_model 32", d_model: 32, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "d_model 128", d_model: 128, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "heads 8", heads: 8, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "heads 16", heads: 16, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "layers 8", layers: 8, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "layers 12", layers: 12, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "layers 12, paper recipe (post-norm, SGD lr 1.0)", layers: 12, recipe: paper, norm: post, pos_encoding: repro_1d, heads: 8, ff: 512, attn_dropout: 0.0, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "max_obstacles 10", max_obstacles: 10, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "max_obstacles 15", max_obstacles: 15, train_maps: 100000, epochs: 1, val_maps: 500}
