@@ -17,5 +17,6 @@ points:
   - {label: "layers 8", layers: 8, train_maps: 100000, epochs: 1, val_maps: 500}
   - {label: "layers 12", layers: 12, train_maps: 100000, epochs: 1, val_maps: 500}
   - {label: "layers 12, paper recipe (post-norm, SGD lr 1.0)", layers: 12, recipe: paper, norm: post, pos_encoding: repro_1d, heads: 8, ff: 512, attn_dropout: 0.0, train_maps: 100000, epochs: 1, val_maps: 500}
+  - {label: "layers 5, paper recipe (the control: does depth or the recipe collapse?)", layers: 5, recipe: paper, norm: post, pos_encoding: repro_1d, heads: 8, ff: 512, attn_dropout: 0.0, train_maps: 100000, epochs: 1, val_maps: 500}
   - {label: "max_obstacles 10", max_obstacles: 10, train_maps: 100000, epochs: 1, val_maps: 500}
   - {label: "max_obstacles 15", max_obstacles: 15, train_maps: 100000, epochs: 1, val_maps: 500}

@@ -82,7 +82,12 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     rows += [dict(label="layers 12, paper", axis="layers", value=12, recipe="paper", action_accuracy=a, val_loss=40.0,
                   minutes=9.0) for a in (52.0, 53.0)]
     text = ablations.twelve_layer_verdict(pd.DataFrame(rows))
-    assert "collapse as the reproduction's run did" in text and "51.90 %" in text
+    assert "collapse as the reproduction's run did" in text and "51.90 %" in text and "5 layers learns" not in text
+    control = [dict(label="layers 5, paper", axis="layers", value=5, recipe="paper", action_accuracy=a, val_loss=1.5,
+                    minutes=5.0) for a in (90.0, 91.0)]
+    assert "The same recipe at 5 layers learns (90.50 %), so it is the depth" in ablations.twelve_layer_verdict(pd.DataFrame(rows + control))
+    control = [dict(r, action_accuracy=52.0) for r in control]
+    assert "the collapse comes from the recipe" in ablations.twelve_layer_verdict(pd.DataFrame(rows + control))
     rows[2]["action_accuracy"] = rows[3]["action_accuracy"] = 97.0
     assert "not reproduced here" in ablations.twelve_layer_verdict(pd.DataFrame(rows))
     assert ablations.twelve_layer_verdict(pd.DataFrame(rows[:2])) == "Neither 12-layer point is stored yet."

@@ -154,19 +154,27 @@ def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
     default = group(points[points.label == "default"])
     ours = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe == lean)])
     paper = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe != lean)])
+    control = group(points[(points.axis == "layers") & (points.value == 5) & (points.recipe != lean)])
     if ours is None and paper is None:
         return "Neither 12-layer point is stored yet."
     chance = score("random", "nav", 15, profile)["metrics"]["action_accuracy"]
     parts = []
     for name, g in (("the 5-layer default", default), ("12 layers under our recipe", ours),
-                    ("12 layers under the paper's recipe", paper)):
+                    ("5 layers under the paper's recipe", control), ("12 layers under the paper's recipe", paper)):
         if g is not None:
             parts.append(f"{name} {seeds_cell(g['action_accuracy'])} % (validation loss "
                          f"{g['val_loss'].mean():.3g}, {len(g)} seed{'s' if len(g) > 1 else ''})")
     text = "Test action accuracy: " + "; ".join(parts) + f"; the random valid action scores {chance:.2f} %."
-    if paper is not None and paper["action_accuracy"].mean() < chance + 10:
-        text += (" Under the paper's recipe 12 layers collapse as the reproduction's run did: the model ends near the "
-                 "chance policy. The likely cause, from the literature rather than measured here: a post-norm layer "
+    if paper is not None and control is not None and paper["action_accuracy"].mean() < chance + 10 \
+            and control["action_accuracy"].mean() < chance + 10:
+        text += (" Under the paper's recipe 5 layers end near the chance policy too, so at this budget the collapse "
+                 "comes from the recipe (post-norm, SGD at learning rate 1.0), not from the depth.")
+    elif paper is not None and paper["action_accuracy"].mean() < chance + 10:
+        text += " Under the paper's recipe 12 layers collapse as the reproduction's run did: the model ends near the chance policy."
+        if control is not None:
+            text += (f" The same recipe at 5 layers learns ({control['action_accuracy'].mean():.2f} %), so it is the "
+                     "depth that collapses under it.")
+        text += (" The likely mechanism, from the literature rather than measured here: a post-norm layer "
                  "normalises after the residual sum, so no identity path runs through the stack, and at "
                  "initialisation the gradients near the output of a deep post-norm transformer are large (Xiong et "
                  "al., 2020, On Layer Normalization in the Transformer Architecture); plain SGD at learning rate 1.0 "
