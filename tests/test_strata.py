@@ -148,8 +148,9 @@ def test_the_grid_says_when_no_point_clears_the_heuristic(monkeypatch):
     monkeypatch.setattr(ablations, "bars", lambda k, profile="cpu": dict(heuristic=97.7, chance_hard=39.0))
     rows = [dict(label=l, axis=None, value=None, recipe="lean", max_obstacles=5, action_accuracy=a, hard_action_accuracy=h)
             for l, a, h in (("default", 97.6, 37.0), ("default", 97.8, 38.0), ("d_model 128", 97.9, 38.5))]
+    rows.append(dict(rows[0], label="layers 12, paper", recipe="paper", action_accuracy=52.0))  # judged elsewhere
     text = ablations.grid_learned_md(pd.DataFrame(rows))
-    assert text.startswith("1 of 2 stored points clear") and "-0.00 to +0.20 points" in text
+    assert text.startswith("Under our recipe, 1 of 2 stored points clear") and "-0.00 to +0.20 points" in text
     assert "No point clears it by a full point" in text and "31.78" not in text
     rows[2]["action_accuracy"] = 99.5
     assert "No point clears it" not in ablations.grid_learned_md(pd.DataFrame(rows))

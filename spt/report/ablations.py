@@ -98,9 +98,11 @@ def bars(max_obstacles: int, profile: str = "cpu") -> dict:
 
 
 def grid_learned_md(points: pd.DataFrame) -> str:
-    """Whether the grid's points learned more than the obstacle-blind heuristic at the grid's budget, and how their
+    """Whether the grid's points under our recipe learned more than the obstacle-blind heuristic at the grid's budget, and
     hard-cell accuracy compares with a random valid action's, from the stored seeds."""
+    from ..config import make_config
     done = points.dropna(subset=["action_accuracy"])
+    done = done[done["recipe"] == make_config("nav", 15, "cpu").recipe]  # the paper-recipe points have a verdict of their own
     if not len(done):
         return "No point of the grid is stored yet."
     rows = []
@@ -111,7 +113,7 @@ def grid_learned_md(points: pd.DataFrame) -> str:
                          hard=g["hard_action_accuracy"].mean(), chance=bar["chance_hard"]))
     above = [r for r in rows if r["above"]]
     lo, hi = min(r["margin"] for r in rows), max(r["margin"] for r in rows)
-    text = (f"{len(above)} of {len(rows)} stored points clear the obstacle-blind Euclidean heuristic on their own test "
+    text = (f"Under our recipe, {len(above)} of {len(rows)} stored points clear the obstacle-blind Euclidean heuristic on their own test "
             f"split (mean action accuracy minus the heuristic's: {lo:+.2f} to {hi:+.2f} points). ")
     hard_lo, hard_hi = min(r["hard"] for r in rows), max(r["hard"] for r in rows)
     chance = sorted({round(r["chance"], 2) for r in rows})
