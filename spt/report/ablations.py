@@ -99,7 +99,7 @@ def bars(max_obstacles: int, profile: str = "cpu") -> dict:
 
 def grid_learned_md(points: pd.DataFrame) -> str:
     """Whether the grid's points under our recipe learned more than the obstacle-blind heuristic at the grid's budget, and
-    hard-cell accuracy compares with a random valid action's, from the stored seeds."""
+    how their hard-cell accuracy compares with a random valid action's, from the stored seeds."""
     from ..config import make_config
     done = points.dropna(subset=["action_accuracy"])
     done = done[done["recipe"] == make_config("nav", 15, "cpu").recipe]  # the paper-recipe points have a verdict of their own
