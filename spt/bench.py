@@ -3,7 +3,6 @@ training throughput of our SPT against a stock-PyTorch mirror of the reproductio
 from __future__ import annotations
 
 import dataclasses
-
 import time
 from collections import deque
 

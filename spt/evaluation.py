@@ -69,7 +69,12 @@ def _tag(spec: str) -> str:
 def score_path(spec: str, task: str, map_size: int, profile: str = "cpu") -> Path:
     """Where the evaluation store keeps predictor ``spec``'s score on the setting's test split at ``profile``."""
     from .config import make_config
-    return eval_folder() / f"{_tag(spec)}-{make_config(task, map_size, profile).data.key}.json"
+    return _score_file(spec, make_config(task, map_size, profile).data)
+
+
+def _score_file(spec: str, dcfg) -> Path:
+    """The evaluation-store file of predictor ``spec`` on data config ``dcfg``'s test split."""
+    return eval_folder() / f"{_tag(spec)}-{dcfg.key}.json"
 
 
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
@@ -89,7 +94,7 @@ def score_on(spec: str, dcfg, force: bool = False, profile: str = "") -> dict:
         data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
         return dict(model=spec, task=dcfg.task, map_size=dcfg.map_size, profile=profile, data_config=dcfg.__dict__,
                     data_sha256=data.sha256, metrics=evaluate_predictions(load_predictor(spec)(data), data))
-    return cached_json(eval_folder() / f"{_tag(spec)}-{dcfg.key}.json", compute, force=force)
+    return cached_json(_score_file(spec, dcfg), compute, force=force)
 
 
 def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):

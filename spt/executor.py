@@ -59,14 +59,14 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
 
 def stages(configs: list) -> list[list]:
     """Configs in waves: a config fine-tuned from another config of the list waits for a later wave than its parent."""
-    names = {c.run_name for c in configs}
+    by_name = {c.run_name: c for c in configs}
     depth = {}
 
     def level(cfg, seen=()):
         if cfg.run_name not in depth:
             if cfg.run_name in seen:
                 raise SPTError(f"the sweep's init_from references form a loop through {cfg.run_name}")
-            parent = next((c for c in configs if c.run_name == cfg.init_from), None) if cfg.init_from in names else None
+            parent = by_name.get(cfg.init_from)
             depth[cfg.run_name] = 0 if parent is None else level(parent, seen + (cfg.run_name,)) + 1
         return depth[cfg.run_name]
     waves = {}

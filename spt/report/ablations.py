@@ -222,9 +222,9 @@ def axis_findings(points: pd.DataFrame) -> str:
         if found:
             sentences.append("; ".join(found) + f" against {axis} {default_value}.")
         if unchanged:
-            which = "No tested value" if not found and not undecided else f"{axis} {', '.join(unchanged)}"
-            sentences.append(f"{which} {'of ' + axis + ' ' if which.startswith('No') else ''}moves neither action nor "
-                             f"hard-cell accuracy beyond its interval from {axis} {default_value}.")
+            subject = f"No tested value of {axis}" if not found and not undecided else f"{axis} {', '.join(unchanged)}"
+            sentences.append(f"{subject} moves neither action nor hard-cell accuracy beyond its interval from "
+                             f"{axis} {default_value}.")
         if undecided:
             sentences.append(f"{axis} {', '.join(undecided)}: fewer than two seeds stored, undecided.")
     return " ".join(sentences)

@@ -390,10 +390,9 @@ def fast_goal_md(levers: pd.DataFrame | None, goal: dict = FAST_GOAL, store=None
     best = done.loc[done["val_hard_action_accuracy"].idxmax()]
     from ..store import RunStore
     store = store or RunStore()
-    minutes, rec = best["train_seconds"] / 60, store.run(best["run"])
-    while rec is not None and rec.config.init_from:  # a curriculum's earlier stages count
-        rec = store.run(rec.config.init_from)
-        minutes += rec.minutes if rec is not None else float("nan")
+    rec = store.run(best["run"])  # a curriculum's earlier stages count
+    minutes = best["train_seconds"] / 60 + sum(r.minutes if r is not None else float("nan")
+                                               for r in (rec.ancestors(store) if rec is not None else []))
     met = (best["action_accuracy"] >= goal["action"] and best["hard_action_accuracy"] >= goal["hard"]
            and minutes <= goal["minutes"])
     return (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "

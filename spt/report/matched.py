@@ -47,12 +47,9 @@ def finished_points(spec: dict, configs: list, store: RunStore | None = None) ->
 
 def prior_cost(rec, store: RunStore) -> dict:
     """The budget minutes and CPU-minutes of every run a fine-tuned run descends from (its earlier stages)."""
-    budget = minutes = 0.0
-    while rec is not None and rec.config.init_from:
-        rec = store.run(rec.config.init_from)
-        budget += rec.config.budget_minutes if rec is not None else math.nan
-        minutes += rec.cpu_seconds / 60 if rec is not None else math.nan
-    return dict(budget=budget, minutes=minutes)
+    earlier = rec.ancestors(store)
+    return dict(budget=sum(r.config.budget_minutes if r is not None else math.nan for r in earlier),
+                minutes=sum(r.cpu_seconds / 60 if r is not None else math.nan for r in earlier))
 
 
 def matched_runs(points: list) -> pd.DataFrame:

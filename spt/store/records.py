@@ -75,16 +75,24 @@ class RunRecord:
         so a result cached from the run can tell that it is stale."""
         return f"{self.name}@{self.git_commit[:12]}:{self.train_seconds:.2f}"
 
+    def ancestors(self, store) -> list:
+        """The records this run was fine-tuned from, parent first (a None entry where a parent is not stored)."""
+        out, rec = [], self
+        while rec is not None and rec.config.init_from:
+            rec = store.run(rec.config.init_from)
+            out.append(rec)
+        return out
+
     def parent_changed(self, store) -> bool | None:
         """For a fine-tuned run: True when its parent's checkpoint is no longer the one this run started from
         (the parent was retrained), False when it is, None when that cannot be told (no parent, parent
         checkpoint not here, or a record older than this field)."""
         from ..fileio import file_sha256
         started = self.parent.get("checkpoint_sha256")
-        path = store.root / self.config.init_from / "best.pt"
-        if not self.config.init_from or not started or not path.is_file():
+        if not self.config.init_from or not started:
             return None
-        return file_sha256(path) != started
+        path = store.root / self.config.init_from / "best.pt"
+        return file_sha256(path) != started if path.is_file() else None
 
     @property
     def best_point(self) -> dict:
