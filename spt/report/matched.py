@@ -48,8 +48,8 @@ def finished_points(spec: dict, configs: list, store: RunStore | None = None) ->
 def prior_cost(rec, store: RunStore) -> dict:
     """The budget minutes and CPU-minutes of every run a fine-tuned run descends from (its earlier stages)."""
     earlier = rec.ancestors(store)
-    return dict(budget=sum(r.config.budget_minutes if r is not None else math.nan for r in earlier),
-                minutes=sum(r.cpu_seconds / 60 if r is not None else math.nan for r in earlier))
+    return dict(budget=sum((r.config.budget_minutes if r is not None else math.nan for r in earlier), 0.0),
+                minutes=sum((r.cpu_seconds / 60 if r is not None else math.nan for r in earlier), 0.0))
 
 
 def matched_runs(points: list) -> pd.DataFrame:
