@@ -9,7 +9,7 @@ from dataclasses import dataclass, fields
 
 from .datasets import DataConfig, check_map_size, check_task
 from .errors import SPTError
-from .models.spt import NORMS, OUTPUT_SCALES, POS_ENCODINGS
+from .models.spt import ATTN_BIASES, NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
 MODELS = ("spt", "vin", "gppn", "repro_spt", "mapper")
 MAPPER_LOSSES = ("planning", "map", "sparse", "noisy")
@@ -43,6 +43,7 @@ class TrainConfig:
     attn_dropout: float = 0.0   # dropout on attention weights; > 0 forces the slow unfused path on CPU
     encoder_depth: int = 2
     pos_encoding: str = "repro_1d"
+    attn_bias: str = "none"     # none | alibi_2d: a fixed per-head attention penalty on the distance between two cells
     norm: str = "post"          # post: the paper's post-norm layers; pre: pre-norm (LayerNorm before each block)
     output_scale: str = "steps" # steps: the model outputs steps; map_size: it outputs steps / M (targets scaled by M)
     hidden: int = 150           # VIN/GPPN hidden channels
@@ -112,6 +113,7 @@ class TrainConfig:
         if self.loss not in ("mse_all", "mse_free", "ce_action"):
             raise SPTError(f"unknown loss {self.loss!r}")
         _choice("pos_encoding", self.pos_encoding, POS_ENCODINGS)
+        _choice("attn_bias", self.attn_bias, ATTN_BIASES)
         _choice("norm", self.norm, NORMS)
         _choice("output_scale", self.output_scale, OUTPUT_SCALES)
         _choice("augment", self.augment, AUGMENTS)
@@ -175,7 +177,7 @@ HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init
                         "diff_weight": 0.0, "precision": "fp32", "mapper_loss": "planning", "planner_run": "",
                         "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
                         "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0,
-                        "budget_minutes": 0.0, "budget_evals": 8, "threads": 0}
+                        "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none"}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).

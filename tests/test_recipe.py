@@ -8,7 +8,7 @@ from spt.config import make_config
 from spt.datasets import generate
 from spt.labels import distance_labels
 from spt.models import build_model
-from spt.models.spt import SPT, goal_offset_encoding
+from spt.models.spt import SPT, alibi_2d_bias, alibi_slopes, goal_offset_encoding
 from spt.store import RunStore
 from spt.loop import init_weights
 from spt.train import train
@@ -51,6 +51,38 @@ def test_token_embedding_away_from_edges_does_not_depend_on_map_size():
     a = captured["small"].view(9, 9, 16)[reach:9 - reach, reach:9 - reach]
     b = captured["large"].view(20, 20, 16)[10 - 4 + reach:10 - 4 + 9 - reach, 10 - 4 + reach:10 - 4 + 9 - reach]
     torch.testing.assert_close(a, b)
+
+
+def test_alibi_2d_bias_penalises_distance_per_head_and_wraps_on_a_torus():
+    M, heads = 6, 4
+    bias = alibi_2d_bias(heads, M, wrap=False)[0]
+    assert bias.shape == (heads, M * M, M * M)
+    torch.testing.assert_close(bias, bias.transpose(1, 2))
+    assert torch.all(bias.diagonal(dim1=1, dim2=2) == 0)
+    a, b = 0 * M + 0, 3 * M + 4  # cells (0, 0) and (3, 4): 5 apart
+    torch.testing.assert_close(bias[:, a, b], -5.0 * alibi_slopes(heads))
+    torus = alibi_2d_bias(heads, M, wrap=True)[0]
+    far = 0 * M + 5  # (0, 5) is one step from (0, 0) round the torus, five without it
+    torch.testing.assert_close(torus[:, a, far], -1.0 * alibi_slopes(heads))
+    torch.testing.assert_close(bias[:, a, far], -5.0 * alibi_slopes(heads))
+    # the same pair of cells gets the same bias in a larger map: no table tied to M
+    big = alibi_2d_bias(heads, 10, wrap=False)[0]
+    torch.testing.assert_close(big[:, 0, 3 * 10 + 4], bias[:, a, b])
+
+
+def test_attention_bias_changes_the_output_and_keeps_every_weight():
+    torch.manual_seed(0)
+    x = (torch.rand(2, 2, 7, 7) > 0.8).float()
+    x[:, 1] = 0
+    x[:, 1, 3, 3] = 1
+    plain = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre")
+    biased = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre",
+                 attn_bias="alibi_2d")
+    assert biased.load_state_dict(plain.state_dict()) is not None  # the bias adds no parameter
+    assert not torch.allclose(plain(x), biased(x))
+    with pytest.raises(ValueError, match="attn_bias"):
+        SPT(7, attn_bias="rotary")
+    assert make_config("nav", 15, "cpu", overrides={"attn_bias": "alibi_2d"}).hash != make_config("nav", 15, "cpu").hash
 
 
 def test_pre_norm_and_scaled_output_build_and_differ():

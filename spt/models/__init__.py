@@ -23,7 +23,8 @@ def model_kwargs(cfg) -> dict:
     if cfg.model == "spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout,
                     attn_dropout=cfg.attn_dropout, encoder_depth=cfg.encoder_depth, pos_encoding=cfg.pos_encoding,
-                    norm=cfg.norm, output_scale=cfg.output_scale, wrap=task_wraps(cfg.task))
+                    norm=cfg.norm, output_scale=cfg.output_scale, wrap=task_wraps(cfg.task),
+                    attn_bias=cfg.attn_bias)
     if cfg.model == "mapper":
         return dict(inputs=cfg.mapper_inputs)
     if cfg.model == "repro_spt":

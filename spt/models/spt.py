@@ -12,6 +12,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
+ATTN_BIASES = ("none", "alibi_2d")
 NORMS = ("post", "pre")
 OUTPUT_SCALES = ("steps", "map_size")
 
@@ -87,6 +88,28 @@ class EdgeEmbedding(nn.Module):
         return ((top + bottom)[:, None, :] + (left + right)[None, :, :]).reshape(map_size * map_size, -1)
 
 
+def alibi_slopes(heads: int) -> torch.Tensor:
+    """ALiBi's geometric head slopes, from 1 down: head h penalises distance by 2^(-8h/H) per cell."""
+    return torch.tensor([2.0 ** (-8.0 * h / heads) for h in range(heads)])
+
+
+def alibi_2d_bias(heads: int, map_size: int, wrap: bool) -> torch.Tensor:
+    """A fixed attention bias, ``(1, heads, M*M, M*M)``: minus each head's slope times the Euclidean distance
+    between the two cells (the shorter way round on a torus).
+
+    Size-agnostic and learned-free: each head attends within its own radius at any map size, from
+    near-neighbours (slope 1) to almost the whole map. Being a constant, it keeps the fused CPU attention
+    kernel (a learned bias needs the gradient of the mask, which only the slow unfused path computes).
+    """
+    idx = torch.arange(map_size)
+    r, c = idx.repeat_interleave(map_size), idx.repeat(map_size)
+    dr, dc = (r[:, None] - r[None, :]).abs(), (c[:, None] - c[None, :]).abs()
+    if wrap:
+        dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
+    dist = torch.sqrt((dr ** 2 + dc ** 2).float())
+    return (-alibi_slopes(heads)[:, None, None] * dist)[None]
+
+
 class SelfAttention(nn.Module):
     def __init__(self, d_model: int, heads: int, dropout: float):
         super().__init__()
@@ -99,11 +122,13 @@ class SelfAttention(nn.Module):
         nn.init.xavier_uniform_(self.in_proj_weight)
         nn.init.zeros_(self.out_proj.bias)
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
         B, L, D = x.shape
         qkv = F.linear(x, self.in_proj_weight, self.in_proj_bias)
         q, k, v = qkv.view(B, L, 3, self.heads, D // self.heads).permute(2, 0, 3, 1, 4)
-        y = F.scaled_dot_product_attention(q, k, v, dropout_p=self.dropout if self.training else 0.0)
+        if bias is not None:
+            bias = bias.to(q.dtype)
+        y = F.scaled_dot_product_attention(q, k, v, attn_mask=bias, dropout_p=self.dropout if self.training else 0.0)
         return self.out_proj(y.transpose(1, 2).reshape(B, L, D))
 
 
@@ -122,13 +147,13 @@ class EncoderLayer(nn.Module):
         self.norm2 = nn.LayerNorm(d_model)
         self.dropout = dropout
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
         p = self.dropout if self.training else 0.0
         if self.pre_norm:
-            x = x + F.dropout(self.self_attn(self.norm1(x)), p, self.training)
+            x = x + F.dropout(self.self_attn(self.norm1(x), bias), p, self.training)
             h = F.dropout(F.relu(self.linear1(self.norm2(x))), p, self.training)
             return x + F.dropout(self.linear2(h), p, self.training)
-        x = self.norm1(x + F.dropout(self.self_attn(x), p, self.training))
+        x = self.norm1(x + F.dropout(self.self_attn(x, bias), p, self.training))
         h = F.dropout(F.relu(self.linear1(x)), p, self.training)
         return self.norm2(x + F.dropout(self.linear2(h), p, self.training))
 
@@ -147,7 +172,7 @@ class SPT(nn.Module):
     def __init__(self, map_size: int, d_model: int = 64, heads: int = 8, layers: int = 5, ff: int = 512,
                  dropout: float = 0.1, attn_dropout: float = 0.0, encoder_depth: int = 2,
                  pos_encoding: str = "repro_1d", norm: str = "post", output_scale: str = "steps",
-                 wrap: bool = False):
+                 wrap: bool = False, attn_bias: str = "none"):
         super().__init__()
         if norm not in NORMS:
             raise ValueError(f"unknown norm {norm!r}; choose one of {', '.join(NORMS)}")
@@ -155,10 +180,13 @@ class SPT(nn.Module):
             raise ValueError(f"unknown output_scale {output_scale!r}; choose one of {', '.join(OUTPUT_SCALES)}")
         if pos_encoding not in POS_ENCODINGS:
             raise ValueError(f"unknown pos_encoding {pos_encoding!r}; choose one of {', '.join(POS_ENCODINGS)}")
+        if attn_bias not in ATTN_BIASES:
+            raise ValueError(f"unknown attn_bias {attn_bias!r}; choose one of {', '.join(ATTN_BIASES)}")
         if encoder_depth < 1:
             raise ValueError("encoder_depth must be >= 1")
         self.map_size, self.d_model, self.wrap = map_size, d_model, wrap
-        self.pos_encoding, self.output_scale = pos_encoding, output_scale
+        self.pos_encoding, self.output_scale, self.attn_bias, self.heads = pos_encoding, output_scale, attn_bias, heads
+        self._bias_cache: dict = {}
         enc = [nn.Linear(2, d_model)]  # 1x1 convolutions are linear maps over the channel axis
         for _ in range(encoder_depth - 1):
             enc += [nn.ReLU(), nn.Linear(d_model, d_model)]
@@ -191,13 +219,24 @@ class SPT(nn.Module):
                 h = h + self.edges(M)
         else:
             h = h + self.pos_encoder.pe.transpose(1, 2)
+        bias = self.attention_bias(M, h.device)
         for layer in self.layers:
-            h = layer(h)
+            h = layer(h, bias)
         if self.final_norm is not None:
             h = self.final_norm(h)
         with torch.autocast(h.device.type, enabled=False):  # distances keep fp32 resolution under bf16 autocast
             out = self.decoder(h.float()).view(B, M, M)
         return out * M if self.output_scale == "map_size" else out
+
+
+    def attention_bias(self, map_size: int, device) -> torch.Tensor | None:
+        """The fixed attention bias for this map size (``None`` without one), built once per size and device."""
+        if self.attn_bias == "none":
+            return None
+        key = (map_size, str(device))
+        if key not in self._bias_cache:
+            self._bias_cache[key] = alibi_2d_bias(self.heads, map_size, self.wrap).to(device)
+        return self._bias_cache[key]
 
 
 class _Buffer(nn.Module):
