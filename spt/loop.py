@@ -159,7 +159,7 @@ def logged_config(cfg) -> dict:
 
 def init_weights(model, store: RunStore, name: str) -> None:
     """Load another run's best weights into ``model`` (fixed positional encodings are rebuilt for its size)."""
-    path = store.root / name / "best.pt"
+    path = store.checkpoint(name)
     if not path.is_file():
         stored = (store.root / name / "run.json").is_file()
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; " + (
@@ -227,7 +227,7 @@ class Run:
                          removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
         if cfg.init_from:  # which version of the parent this run started from (it may be retrained later)
             self.base["parent"] = dict(run=cfg.init_from, checkpoint_sha256=file_sha256(
-                self.store.root / cfg.init_from / "best.pt"))
+                self.store.checkpoint(cfg.init_from)))
 
     # -- resume ---------------------------------------------------------------------------------
     def resume(self) -> _Progress:

@@ -283,9 +283,8 @@ def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu",
     preds = {}
     for model in ("spt", "vin", "gppn"):
         rec = find_run(model, task, map_size, profile)
-        folder = RunStore().root / rec.name if rec else None
-        if rec and rec.complete and (folder / "best.pt").is_file():
-            preds[model.upper()] = predict(load_run_model(folder), maps)
+        if rec and rec.complete and RunStore().checkpoint(rec.name).is_file():
+            preds[model.upper()] = predict(load_run_model(RunStore().root / rec.name), maps)
     return plot_hard_maps(preds, maps, range(n)) if preds else None
 
 

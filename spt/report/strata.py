@@ -174,7 +174,7 @@ def _transfer_score(run: str, data_cfg) -> dict | None:
     from ..store import RunStore, cached_json, data_dir, eval_folder
 
     path = eval_folder() / f"obstacles-{run}-{data_cfg.key}.json"
-    if not path.is_file() and not (RunStore().root / run / "best.pt").is_file():
+    if not path.is_file() and not RunStore().checkpoint(run).is_file():
         return None
 
     def compute():

@@ -91,7 +91,7 @@ class RunRecord:
         started = self.parent.get("checkpoint_sha256")
         if not self.config.init_from or not started:
             return None
-        path = store.root / self.config.init_from / "best.pt"
+        path = store.checkpoint(self.config.init_from)
         return file_sha256(path) != started if path.is_file() else None
 
     @property

@@ -116,6 +116,10 @@ class RunStore:
         """Where ``cfg``'s run lives (whether or not it exists yet)."""
         return self.root / cfg.run_name
 
+    def checkpoint(self, name: str) -> Path:
+        """Where the run called ``name`` keeps its best weights, ``best.pt`` (whether or not it exists)."""
+        return self.root / name / "best.pt"
+
     def record(self, cfg):
         """The stored record of ``cfg``'s run, or None."""
         path = self.folder(cfg) / "run.json"
