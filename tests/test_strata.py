@@ -139,6 +139,12 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     assert text.startswith("Chosen on validation: curriculum") and f"after {total:.1f} minutes" in text
     assert text.endswith("20 minutes: met.")
     assert fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store).endswith("not met.")
+    # several sweeps' points are one choice; a sweep not run yet is left out
+    other = pd.DataFrame([dict(label="other sweep", run="y", train_seconds=60.0, action_accuracy=99.9,
+                               hard_action_accuracy=95.0, val_action_accuracy=99.0, val_hard_action_accuracy=90.0)])
+    assert fast_goal_md([shown, None, other], dict(minutes=20.0, action=99.0, hard=90.0), store).startswith(
+        "Chosen on validation: other sweep")
+    assert fast_goal_md([None, None]) == "The goal has not been tested yet."
 
 
 def test_the_grid_says_when_no_point_clears_the_heuristic(monkeypatch):

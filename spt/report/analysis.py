@@ -380,9 +380,13 @@ def at_size(levers: pd.DataFrame | None, map_size: int = 15) -> pd.DataFrame | N
     return levers[levers["map_size"].fillna(map_size) == map_size].reset_index(drop=True)
 
 
-def fast_goal_md(levers: pd.DataFrame | None, goal: dict = FAST_GOAL, store=None) -> str:
-    """The point a validation-based choice takes (hard cells first), scored on the test split against the
-    goal: action and hard-cell accuracy within the minutes, where the minutes of a curriculum count every stage."""
+def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> str:
+    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points,
+    scored on the test split against the goal: action and hard-cell accuracy within the minutes, where the
+    minutes of a curriculum count every stage."""
+    if isinstance(levers, list):
+        frames = [f for f in levers if f is not None]
+        levers = pd.concat(frames, ignore_index=True) if frames else None
     if levers is None or levers["val_action_accuracy"].isna().all():
         return "The goal has not been tested yet."
     done = levers.dropna(subset=["val_action_accuracy"])
