@@ -207,8 +207,8 @@ RECIPE_DEFAULTS = {
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="lean", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
-    "cpu": dict(recipe="lean", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "smoke": dict(recipe="local", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="local", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
 
@@ -276,12 +276,17 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         values.update(MAPPER_PER_PROFILE[profile])
     values.update(overrides)
     if model == "mapper" and not values.get("planner_run"):
-        values["planner_run"] = make_config("nav", map_size, profile, "spt").run_name
+        planner = {"recipe": MAPPER_PLANNER_RECIPE[profile]} if profile in MAPPER_PLANNER_RECIPE else {}
+        values["planner_run"] = make_config("nav", map_size, profile, "spt", overrides=planner).run_name
     if isinstance(values.get("init_from"), tuple):  # (task, size): this profile's run of the model there
         parent_task, parent_size = values["init_from"]
         values["init_from"] = make_config(parent_task, parent_size, profile, model, seed).run_name
     return TrainConfig(**values)
 
+
+# The recipe of the frozen SPT a profile's mapper plans with, where it is not the profile's own: the cpu profile's
+# mappers were trained against its lean-recipe navigation M=15 run, before the local recipe replaced it.
+MAPPER_PLANNER_RECIPE = {"cpu": "lean"}
 
 # The mapper's budget per profile: how many maps get rendered views (train / val / test) and epochs.
 MAPPER_PER_PROFILE = {
@@ -316,12 +321,12 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, lean recipe (~140 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores): each run sized to the
+    # SPT, local recipe (as the lean one: ~140 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores): each run sized to the
     # issue's budget, 20 minutes at nav M=15 and 30 minutes per fine-tune at M=30 and M=50.
     ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=30_000, epochs=1, val_maps=200, batch_size=16, init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    # Manipulation, lean recipe: M=18 from scratch (the lean recipe's goal-relative encoding leaves the mean-distance
+    # Manipulation, local recipe (the lean recipe's sizing): M=18 from scratch (the lean recipe's goal-relative encoding leaves the mean-distance
     # solution at once; the old fast recipe from scratch never did: run spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned
     # from it. The fast-recipe cells they replace stay in the store as other runs.
     ("cpu", "spt", "manip", 18): dict(train_maps=50_000, epochs=1, val_maps=500),

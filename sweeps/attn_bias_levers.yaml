@@ -9,5 +9,5 @@
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: "no attention bias (the lean recipe)", train_maps: 20000, epochs: 1, val_maps: 500}
-  - {label: "2-D ALiBi attention bias", attn_bias: alibi_2d, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "no attention bias (the lean recipe)", recipe: lean, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "2-D ALiBi attention bias", recipe: lean, attn_bias: alibi_2d, train_maps: 20000, epochs: 1, val_maps: 500}

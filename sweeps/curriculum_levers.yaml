@@ -7,6 +7,6 @@
 # Run: spt sweep --workers 2 sweeps/curriculum_levers.yaml   (about 25 minutes on 2 cores; writes data/sweeps/curriculum_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 points:
-  - {label: "M=15 from scratch, 20 CPU-minutes", budget_minutes: 20, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}
-  - {label: "stage 1: M=10, 5 CPU-minutes", map_size: 10, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}
-  - {label: "curriculum: M=10 for 5, then M=15 for 15 CPU-minutes", init_from: {point: "stage 1: M=10, 5 CPU-minutes"}, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}
+  - {label: "M=15 from scratch, 20 CPU-minutes", recipe: lean, budget_minutes: 20, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}
+  - {label: "stage 1: M=10, 5 CPU-minutes", recipe: lean, map_size: 10, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}
+  - {label: "curriculum: M=10 for 5, then M=15 for 15 CPU-minutes", recipe: lean, init_from: {point: "stage 1: M=10, 5 CPU-minutes"}, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}

@@ -4,6 +4,6 @@
 # Run: spt sweep --workers 2 sweeps/hard_levers.yaml   (about 8 minutes on 2 cores; writes data/sweeps/hard_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 points:
-  - {label: "lean recipe (hard weight 5)", train_maps: 20000, epochs: 1, val_maps: 500}
-  - {label: "hard weight 20", hard_weight: 20.0, train_maps: 20000, epochs: 1, val_maps: 500}
-  - {label: "hard weight 50", hard_weight: 50.0, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "lean recipe (hard weight 5)", recipe: lean, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "hard weight 20", recipe: lean, hard_weight: 20.0, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "hard weight 50", recipe: lean, hard_weight: 50.0, train_maps: 20000, epochs: 1, val_maps: 500}

@@ -7,6 +7,6 @@
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: "4 heads of dimension 16 (the lean recipe)", train_maps: 20000, epochs: 1, val_maps: 500}
-  - {label: "2 heads of dimension 32", heads: 2, train_maps: 20000, epochs: 1, val_maps: 500}
-  - {label: "1 head of dimension 64", heads: 1, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "4 heads of dimension 16 (the lean recipe)", recipe: lean, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "2 heads of dimension 32", recipe: lean, heads: 2, train_maps: 20000, epochs: 1, val_maps: 500}
+  - {label: "1 head of dimension 64", recipe: lean, heads: 1, train_maps: 20000, epochs: 1, val_maps: 500}

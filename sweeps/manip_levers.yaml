@@ -5,11 +5,11 @@
 # Run: spt sweep --workers 2 sweeps/manip_levers.yaml   (about 15 minutes on 2 cores; writes data/sweeps/manip_levers.csv)
 train: {task: manip, map_size: 18, profile: cpu, model: spt}
 points:
-  - {label: "lean recipe", train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "1-D encoding over the flattened index", pos_encoding: repro_1d, train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "absolute 2-D sin-cos encoding", pos_encoding: sincos_2d, train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "post-norm", norm: post, train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "no hard-cell weight", hard_weight: 0.0, train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "learning rate 1e-3", lr: 0.001, train_maps: 10000, epochs: 1, val_maps: 500}
-  - {label: "8 heads, feed-forward 512", heads: 8, ff: 512, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "lean recipe", recipe: lean, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "1-D encoding over the flattened index", recipe: lean, pos_encoding: repro_1d, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "absolute 2-D sin-cos encoding", recipe: lean, pos_encoding: sincos_2d, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "post-norm", recipe: lean, norm: post, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "no hard-cell weight", recipe: lean, hard_weight: 0.0, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "learning rate 1e-3", recipe: lean, lr: 0.001, train_maps: 10000, epochs: 1, val_maps: 500}
+  - {label: "8 heads, feed-forward 512", recipe: lean, heads: 8, ff: 512, train_maps: 10000, epochs: 1, val_maps: 500}
   - {label: "all of them: the fast recipe", recipe: fast, heads: 8, ff: 512, norm: post, pos_encoding: repro_1d, lr: 0.001, hard_weight: 0.0, train_maps: 10000, epochs: 1, val_maps: 500}

@@ -12,6 +12,6 @@
 train: {task: maze, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: lean, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, q_channels: 10, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 12, val_maps: 500}
   - {label: GPPN, model: gppn, hidden: 64, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}

@@ -10,6 +10,6 @@
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: lean, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 6, val_maps: 500}
   - {label: GPPN, model: gppn, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}

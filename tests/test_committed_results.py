@@ -42,3 +42,25 @@ def test_every_committed_run_was_made_from_a_clean_tree():
     paths = [ROOT / p for p in tracked.stdout.split()] if tracked.returncode == 0 else []
     dirty = [p.parent.name for p in paths if json.loads(p.read_text()).get("git_dirty")]
     assert not dirty, f"runs made from a modified tree: {', '.join(dirty)} (retrain them from a clean checkout)"
+
+
+def test_committed_sweep_results_name_the_runs_their_sweep_files_give():
+    """A change to a profile or a recipe must not silently rename a sweep's stored runs: every committed sweep CSV
+    lists exactly the runs its sweep file resolves to now (points pin the recipe they ran under)."""
+    import pandas as pd
+
+    from spt.sweep import load_spec, sweep_configs
+    stale = []
+    for csv in sorted((ROOT / "data" / "sweeps").glob("*.csv")):
+        spec_path = ROOT / "sweeps" / f"{csv.stem}.yaml"
+        frame = pd.read_csv(csv)
+        if not spec_path.is_file() or "run" not in frame:
+            continue
+        spec = load_spec(spec_path)
+        if "points" not in spec:
+            continue
+        named = {c.run_name for c in sweep_configs(spec)}
+        missing = set(frame["run"]) - named
+        if missing:
+            stale.append(f"{csv.name}: {len(missing)} run(s), e.g. {sorted(missing)[0]}")
+    assert not stale, "sweep results whose runs the sweep files no longer give: " + "; ".join(stale)

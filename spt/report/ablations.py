@@ -42,6 +42,15 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
     return pd.DataFrame(rows)
 
 
+def grid_recipe(points: pd.DataFrame) -> str:
+    """The recipe of the grid's default point: "our recipe", against which the paper-recipe points stand apart."""
+    default = points[points.label == "default"]
+    if len(default):
+        return str(default["recipe"].iloc[0])
+    from ..config import make_config
+    return make_config("nav", 15, "cpu").recipe
+
+
 def grid_budget(name: str = SWEEP) -> str:
     """What every point of a grid trains on, read off its default point: maps, epochs, validation maps."""
     from .matched import SWEEP_DIR
@@ -67,7 +76,7 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
             if value == getattr(base, axis):
                 g = default
             else:
-                g = points[(points.axis == axis) & (points.value == value) & (points.recipe == base.recipe)]
+                g = points[(points.axis == axis) & (points.value == value) & (points.recipe == grid_recipe(points))]
             done = g.dropna(subset=["action_accuracy"])
             row = {"axis": axis, "value": value, "reproduction accuracy %": acc, "reproduction val loss": loss,
                    "seeds": f"{len(done)} of {len(g)}" if len(g) else "not in the grid"}
@@ -100,9 +109,8 @@ def bars(max_obstacles: int, profile: str = "cpu") -> dict:
 def grid_learned_md(points: pd.DataFrame) -> str:
     """Whether the grid's points under our recipe learned more than the obstacle-blind heuristic at the grid's budget, and
     how their hard-cell accuracy compares with a random valid action's, from the stored seeds."""
-    from ..config import make_config
     done = points.dropna(subset=["action_accuracy"])
-    done = done[done["recipe"] == make_config("nav", 15, "cpu").recipe]  # the paper-recipe points have a verdict of their own
+    done = done[done["recipe"] == grid_recipe(points)]  # the paper-recipe points have a verdict of their own
     if not len(done):
         return "No point of the grid is stored yet."
     rows = []
@@ -131,8 +139,7 @@ def grid_learned_md(points: pd.DataFrame) -> str:
 
 def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     """The points trained under another recipe than the grid's (the 12-layer paper-recipe question), per seed."""
-    from ..config import make_config
-    other = points[points.recipe != make_config("nav", 15, "cpu").recipe]
+    other = points[points.recipe != grid_recipe(points)]
     return other[["seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
         columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
@@ -145,18 +152,17 @@ def total_cpu_hours(points: pd.DataFrame) -> float:
 def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
     """The 12-layer question from the stored grid: 12 layers under our recipe and under the paper's, each against
     the 5-layer default and the chance policy, and what the difference says."""
-    from ..config import make_config
     from ..evaluation import score
     from .glue import seeds_cell
-    lean = make_config("nav", 15, "cpu").recipe
+    ours_recipe = grid_recipe(points)
 
     def group(g):
         done = g.dropna(subset=["action_accuracy"])
         return done if len(done) else None
     default = group(points[points.label == "default"])
-    ours = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe == lean)])
-    paper = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe != lean)])
-    control = group(points[(points.axis == "layers") & (points.value == 5) & (points.recipe != lean)])
+    ours = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe == ours_recipe)])
+    paper = group(points[(points.axis == "layers") & (points.value == 12) & (points.recipe != ours_recipe)])
+    control = group(points[(points.axis == "layers") & (points.value == 5) & (points.recipe != ours_recipe)])
     if ours is None and paper is None:
         return "Neither 12-layer point is stored yet."
     chance = score("random", "nav", 15, profile)["metrics"]["action_accuracy"]
@@ -205,7 +211,7 @@ def axis_findings(points: pd.DataFrame) -> str:
         for value in values:
             if value == getattr(base, axis):
                 continue
-            g = points[(points.axis == axis) & (points.value == value) & (points.recipe == base.recipe)]
+            g = points[(points.axis == axis) & (points.value == value) & (points.recipe == grid_recipe(points))]
             g = g.dropna(subset=["action_accuracy"])
             if len(g) < 2 or len(default) < 2:
                 undecided.append(f"{value}")
