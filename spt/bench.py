@@ -197,8 +197,9 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
 def throughput_levers(cfg, steps: int) -> dict:
     """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
-    compile time reported apart), bfloat16 autocast, and fewer heads of a larger dimension (the same FLOPs in
-    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/heads_levers.yaml``'s)."""
+    compile time reported apart), bfloat16 autocast, fewer heads of a larger dimension (the same FLOPs in
+    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/heads_levers.yaml``'s), and
+    the profile without its attention bias (what the bias costs)."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
     from .loop import make_optimizer
@@ -226,11 +227,14 @@ def throughput_levers(cfg, steps: int) -> dict:
         out["torch_compile"] = dict(baseline_maps_per_s=base, maps_per_s=rate(compiled, opt), compile_seconds=compile_s)
     except Exception as e:  # no C++ compiler, unsupported op: the lever is unavailable here
         out["torch_compile"] = dict(error=f"{type(e).__name__}: {str(e).splitlines()[0][:120]}")
-    for heads in (2, 1):
+    for name, change in (("heads_2", dict(heads=2)), ("heads_1", dict(heads=1)),
+                         ("no_attn_bias", dict(attn_bias="none"))):
+        if all(getattr(cfg, k) == v for k, v in change.items()):
+            continue  # the profile already has it
         base = rate(model, opt)
-        fewer = dataclasses.replace(cfg, heads=heads)
-        m = build_model("spt", cfg.map_size, **model_kwargs(fewer))
-        out[f"heads_{heads}"] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(fewer, m)))
+        other = dataclasses.replace(cfg, **change)
+        m = build_model("spt", cfg.map_size, **model_kwargs(other))
+        out[name] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(other, m)))
     for v in out.values():
         if "maps_per_s" in v:
             v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]

@@ -60,7 +60,7 @@ def load_spec(path) -> dict:
     return spec
 
 
-RESULT_COLUMNS = ("run", "status", "train_seconds", "action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc",
+RESULT_COLUMNS = ("run", "status", "train_seconds", "cpu_seconds", "action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc",
                   "mse", "test_loss", "val_action_accuracy", "val_hard_action_accuracy", "val_pct_opt", "val_loss")
 
 
@@ -96,7 +96,8 @@ def point_row(point: dict, rec: dict) -> dict:
     m = rec.get("metrics") or {}
     best = (rec.get("best") or {}).get("step")
     val = next((h for h in rec.get("history") or [] if h["step"] == best), {})
-    row = dict(point, run=rec["name"], status=rec["status"], train_seconds=rec.get("train_seconds"))
+    row = dict(point, run=rec["name"], status=rec["status"], train_seconds=rec.get("train_seconds"),
+               cpu_seconds=rec.get("cpu_seconds"))
     if isinstance(point.get("init_from"), dict):  # a reference to another point: the CSV names the run it resolved to
         row["init_from"] = (rec.get("config") or {}).get("init_from", "")
     row.update({k: m.get(k) for k in RESULT_COLUMNS if k in m or k in ("action_accuracy",)})

@@ -149,6 +149,10 @@ def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
     text = seeded_lever_findings(pd.DataFrame(rows), "heads")
     assert text.startswith("Against 4 heads (3 seeds)") and "1 head: -1.00 action points (" in text
     assert "in 0.75× the minutes (3 seeds)" in text and text.endswith("1 run(s) not stored yet.")
+    # CPU time, where the sweep recorded it, is the clock: a busy machine inflates wall-clock time, not CPU time
+    frame = pd.DataFrame(rows).assign(cpu_seconds=lambda d: d["train_seconds"] * 2 * (d["label"] != "1 head")
+                                      + d["train_seconds"] * (d["label"] == "1 head"))
+    assert "in 0.38× the CPU-minutes (3 seeds)" in seeded_lever_findings(frame, "heads")
     assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."
 
 

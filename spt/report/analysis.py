@@ -319,8 +319,8 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
                 "torch_compile": "`torch.compile`", "heads_2": "2 heads of dimension 32",
-                "heads_1": "1 head of dimension 64"}
-MODEL_LEVERS = ("heads_2", "heads_1")  # these change the model: faster is not enough, it must learn as well
+                "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias"}
+MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias")  # these change the model: faster is not enough, it must learn as well
 
 
 def throughput_single_thread(bench: dict | None) -> str:
@@ -347,7 +347,7 @@ def throughput_levers_md(bench: dict | None) -> str:
             + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
                "No lever that keeps the model is faster, so none is the recipe.")
             + (f" Faster, but a different model: {', '.join(model)} — a candidate only if it learns as well per "
-               "map, which the heads lever sweep measures." if model else ""))
+               "map, which the heads and attention-bias lever sweeps measure." if model else ""))
 
 
 def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
@@ -418,8 +418,10 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
         for m, name in (("val_action_accuracy", "action"), ("val_hard_action_accuracy", "hard-cell")):
             d, lo, hi = welch_interval(g[m], ref[m])
             bits.append(f"{d:+.2f} {name} points" + (f" ({lo:+.2f} to {hi:+.2f})" if not np.isnan(lo) else " (one seed)"))
-        speed = ref["train_seconds"].mean() / g["train_seconds"].mean()
-        parts.append(f"{label}: {', '.join(bits)}, in {1 / speed:.2f}× the minutes ({len(g)} seeds)")
+        clock = "cpu_seconds" if "cpu_seconds" in done and done["cpu_seconds"].notna().all() else "train_seconds"
+        ratio = g[clock].mean() / ref[clock].mean()  # CPU time is not inflated by a busy machine, wall-clock time is
+        parts.append(f"{label}: {', '.join(bits)}, in {ratio:.2f}× the {'CPU-' if clock == 'cpu_seconds' else ''}"
+                     f"minutes ({len(g)} seeds)")
     text = f"Against {ref_label} ({len(ref)} seeds) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
     missing = len(levers) - len(done)
     return text + (f" {missing} run(s) not stored yet." if missing else "")
