@@ -82,7 +82,7 @@ def test_attention_bias_changes_the_output_and_keeps_every_weight():
     assert not torch.allclose(plain(x), biased(x))
     with pytest.raises(ValueError, match="attn_bias"):
         SPT(7, attn_bias="rotary")
-    assert make_config("nav", 15, "cpu", overrides={"attn_bias": "alibi_2d"}).hash != make_config("nav", 15, "cpu").hash
+    assert make_config("nav", 15, "cpu", overrides={"attn_bias": "none"}).hash != make_config("nav", 15, "cpu").hash
 
 
 def test_pre_norm_and_scaled_output_build_and_differ():
