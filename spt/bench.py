@@ -185,7 +185,7 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 ratio_nodropout_vs_reference_nodropout=ours_nodrop / ref_nodrop,
                 spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
                 reference_gflops=ref * flops / 1e9,
-                profile_config={k: getattr(cfg, k) for k in ("map_size", "d_model", "heads", "layers", "ff",
+                profile_config={k: getattr(cfg, k) for k in ("map_size", "d_model", "heads", "layers", "ff", "attn_bias",
                                                              "norm", "pos_encoding", "batch_size", "optimizer",
                                                              "precision")},
                 bf16_matmul_gflops=peak_bf16,
