@@ -162,3 +162,16 @@ def test_a_benchmark_reads_as_one_row_per_figure():
                       "git_dirty": False})
     assert list(df["figure"]) == ["result / maps_per_s", "result / levers / heads_1 / speedup", "result / threads", "git_dirty"]
     assert list(df["value"]) == ["138.21", "1.26", "2", "False"]
+
+
+def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
+    from spt.config import make_config
+    from spt.report.analysis import bench_config_md
+    cfg = make_config("nav", 15, "cpu")
+    same = {k: getattr(cfg, k) for k in ("map_size", "heads", "ff", "norm", "pos_encoding", "batch_size", "optimizer",
+                                         "precision", "attn_bias")}
+    assert "measured before" not in bench_config_md({"profile_config": same}, cfg)
+    older = {k: v for k, v in same.items() if k != "attn_bias"}  # a benchmark from before the field existed
+    text = bench_config_md({"profile_config": older}, cfg)
+    assert f"measured before the profile changed to `attn_bias={cfg.attn_bias}`" in text
+    assert "not measured yet" in bench_config_md(None, cfg)

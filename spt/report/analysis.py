@@ -323,6 +323,21 @@ LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_a
 MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias")  # these change the model: faster is not enough, it must learn as well
 
 
+def bench_config_md(bench: dict | None, cfg) -> str:
+    """The configuration the stored training benchmark measured, and whether it is still the profile's ``cfg``."""
+    measured = (bench or {}).get("profile_config")
+    if not measured:
+        return "the cpu profile's configuration (not measured yet)"
+    text = "the configuration " + ", ".join(f"`{k}={v}`" for k, v in measured.items())
+    changed = {k: getattr(cfg, k) for k in ("heads", "ff", "norm", "pos_encoding", "batch_size", "optimizer",
+                                             "precision", "attn_bias")
+               if measured.get(k, "none" if k == "attn_bias" else None) != getattr(cfg, k)}
+    if changed:
+        text += (" — measured before the profile changed to " + ", ".join(f"`{k}={v}`" for k, v in changed.items())
+                 + "; `spt bench train --save` measures the profile as it is")
+    return text
+
+
 def throughput_single_thread(bench: dict | None) -> str:
     """The stored training benchmark's one-thread measurement as a sentence (empty when it has none)."""
     one = (bench or {}).get("single_thread")
