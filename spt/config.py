@@ -192,11 +192,6 @@ RECIPE_DEFAULTS = {
     "lean": dict(optimizer="adamw", lr=2e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
                  weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0,
                  heads=4, ff=256, norm="pre", pos_encoding="goal_2d", hard_weight=5.0),
-    # "local": the lean recipe with the fixed 2-D ALiBi attention bias (each head penalises attention by the distance
-    # between two cells), which won on validation in sweeps/attn_bias_levers.yaml.
-    "local": dict(optimizer="adamw", lr=2e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
-                  weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0,
-                  heads=4, ff=256, norm="pre", pos_encoding="goal_2d", hard_weight=5.0, attn_bias="alibi_2d"),
     # VIN/GPPN as in the GPPN code: cross-entropy on optimal actions, RMSprop lr 1e-3 eps 1e-6, batch 32, clip 40.
     "native": dict(optimizer="rmsprop", lr=1e-3, lr_schedule="constant", lr_decay=1.0, warmup_steps=0,
                    weight_decay=0.0, batch_size=32, grad_clip=40.0, loss="ce_action", dropout=0.0),
@@ -204,6 +199,10 @@ RECIPE_DEFAULTS = {
     "mapper": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=50,
                    weight_decay=0.0, batch_size=8, grad_clip=1.0, loss="mse_free", dropout=0.0),
 }
+
+# "local": the lean recipe with the fixed 2-D ALiBi attention bias (each head penalises attention by the distance
+# between two cells), which won on validation in sweeps/attn_bias_levers.yaml.
+RECIPE_DEFAULTS["local"] = dict(RECIPE_DEFAULTS["lean"], attn_bias="alibi_2d")
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
