@@ -145,16 +145,24 @@ def summary(df: pd.DataFrame) -> str:
 
 def lever_table(df: pd.DataFrame) -> pd.DataFrame:
     """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
-    maps = df["train_maps"] * df.get("epochs", 1)
+    maps = pd.Series([_maps_seen(run) for run in df["run"]], index=df.index, dtype=float)
     out = pd.DataFrame({"lever": df["label"],
                         "val action %": df["val_action_accuracy"].round(2),
-                        "val hard-cell %": df["val_hard_action_accuracy"].round(1),
-                        "val %Opt": df["val_pct_opt"].round(1),
+                        "val hard-cell %": df["val_hard_action_accuracy"].round(2),
+                        "val %Opt": df["val_pct_opt"].round(2),
                         "train minutes": (df["train_seconds"] / 60).round(1),
                         "maps/s": (maps / df["train_seconds"]).round(0),
                         "run": df["run"]})
     out.index = range(1, len(out) + 1)
     return out
+
+
+def _maps_seen(run: str) -> float:
+    """How many training maps the stored run ``run`` has processed (NaN if it is not stored)."""
+    from .store import RunStore
+    rec = RunStore().run(run) if isinstance(run, str) else None
+    samples = rec.history[-1].get("samples") if rec is not None and rec.history else None
+    return float(samples) if samples else float("nan")
 
 
 def seed_summary(df: pd.DataFrame, by: str = "label",
