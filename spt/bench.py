@@ -149,6 +149,11 @@ def step_breakdown(model, M: int, batch: int, optimizer, bf16: bool = False) -> 
     return {k: v / total for k, v in parts.items()}
 
 
+# The fields of the cpu profile's configuration a stored training benchmark records.
+PROFILE_FIELDS = ("map_size", "d_model", "heads", "layers", "ff", "attn_bias", "norm", "pos_encoding", "batch_size",
+                  "optimizer", "precision")
+
+
 def profile_config():
     """The configuration the cpu profile trains SPT with at navigation M=15, its model and its optimizer."""
     from .config import make_config
@@ -185,9 +190,7 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 ratio_nodropout_vs_reference_nodropout=ours_nodrop / ref_nodrop,
                 spt_gflops=ours * flops / 1e9, spt_nodropout_gflops=ours_nodrop * flops / 1e9,
                 reference_gflops=ref * flops / 1e9,
-                profile_config={k: getattr(cfg, k) for k in ("map_size", "d_model", "heads", "layers", "ff", "attn_bias",
-                                                             "norm", "pos_encoding", "batch_size", "optimizer",
-                                                             "precision")},
+                profile_config={k: getattr(cfg, k) for k in PROFILE_FIELDS},
                 bf16_matmul_gflops=peak_bf16,
                 profile_maps_per_s=prof_rate, profile_gflops=prof_rate * prof_flops / 1e9,
                 fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown,

@@ -145,7 +145,9 @@ def summary(df: pd.DataFrame) -> str:
 
 def lever_table(df: pd.DataFrame) -> pd.DataFrame:
     """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
-    maps = pd.Series([_maps_seen(run) for run in df["run"]], index=df.index, dtype=float)
+    from .store import RunStore
+    store = RunStore()
+    maps = pd.Series([_maps_seen(store, run) for run in df["run"]], index=df.index, dtype=float)
     out = pd.DataFrame({"lever": df["label"],
                         "val action %": df["val_action_accuracy"].round(2),
                         "val hard-cell %": df["val_hard_action_accuracy"].round(2),
@@ -157,10 +159,9 @@ def lever_table(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _maps_seen(run: str) -> float:
+def _maps_seen(store, run: str) -> float:
     """How many training maps the stored run ``run`` has processed (NaN if it is not stored)."""
-    from .store import RunStore
-    rec = RunStore().run(run) if isinstance(run, str) else None
+    rec = store.run(run) if isinstance(run, str) else None
     samples = rec.history[-1].get("samples") if rec is not None and rec.history else None
     return float(samples) if samples else float("nan")
 

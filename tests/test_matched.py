@@ -165,11 +165,11 @@ def test_a_benchmark_reads_as_one_row_per_figure():
 
 
 def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
+    from spt.bench import PROFILE_FIELDS
     from spt.config import make_config
     from spt.report.analysis import bench_config_md
     cfg = make_config("nav", 15, "cpu")
-    same = {k: getattr(cfg, k) for k in ("map_size", "heads", "ff", "norm", "pos_encoding", "batch_size", "optimizer",
-                                         "precision", "attn_bias")}
+    same = {k: getattr(cfg, k) for k in PROFILE_FIELDS}
     assert "measured before" not in bench_config_md({"profile_config": same}, cfg)
     older = {k: v for k, v in same.items() if k != "attn_bias"}  # a benchmark from before the field existed
     text = bench_config_md({"profile_config": older}, cfg)

@@ -228,7 +228,6 @@ class SPT(nn.Module):
             out = self.decoder(h.float()).view(B, M, M)
         return out * M if self.output_scale == "map_size" else out
 
-
     def attention_bias(self, map_size: int, device) -> torch.Tensor | None:
         """The fixed attention bias for this map size (``None`` without one), built once per size and device."""
         if self.attn_bias == "none":

@@ -70,13 +70,14 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
     from ..config import make_config
     base = make_config("nav", 15, "cpu")
     default = points[points.label == "default"]
+    ours = points[points.recipe == grid_recipe(points)]
     rows = []
     for axis, values in REPRO_ABLATIONS.items():
         for value, (acc, loss) in values.items():
             if value == getattr(base, axis):
                 g = default
             else:
-                g = points[(points.axis == axis) & (points.value == value) & (points.recipe == grid_recipe(points))]
+                g = ours[(ours.axis == axis) & (ours.value == value)]
             done = g.dropna(subset=["action_accuracy"])
             row = {"axis": axis, "value": value, "reproduction accuracy %": acc, "reproduction val loss": loss,
                    "seeds": f"{len(done)} of {len(g)}" if len(g) else "not in the grid"}
@@ -205,14 +206,14 @@ def axis_findings(points: pd.DataFrame) -> str:
     from .matched import welch_interval
     base = make_config("nav", 15, "cpu")
     default = points[points.label == "default"].dropna(subset=["action_accuracy"])
+    ours = points[points.recipe == grid_recipe(points)]
     sentences = []
     for axis, values in REPRO_ABLATIONS.items():
         found, unchanged, undecided = [], [], []
         for value in values:
             if value == getattr(base, axis):
                 continue
-            g = points[(points.axis == axis) & (points.value == value) & (points.recipe == grid_recipe(points))]
-            g = g.dropna(subset=["action_accuracy"])
+            g = ours[(ours.axis == axis) & (ours.value == value)].dropna(subset=["action_accuracy"])
             if len(g) < 2 or len(default) < 2:
                 undecided.append(f"{value}")
                 continue

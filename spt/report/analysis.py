@@ -280,11 +280,11 @@ def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu",
     test = load_or_make_splits(make_config(task, map_size, profile).data, root=data_dir() / "datasets",
                                progress=False)["test"]
     maps = test.subset(hardest_maps(test, n))
-    preds = {}
+    preds, store = {}, RunStore()
     for model in ("spt", "vin", "gppn"):
         rec = find_run(model, task, map_size, profile)
-        if rec and rec.complete and RunStore().checkpoint(rec.name).is_file():
-            preds[model.upper()] = predict(load_run_model(RunStore().root / rec.name), maps)
+        if rec and rec.complete and store.checkpoint(rec.name).is_file():
+            preds[model.upper()] = predict(load_run_model(store.root / rec.name), maps)
     return plot_hard_maps(preds, maps, range(n)) if preds else None
 
 
@@ -328,10 +328,12 @@ def bench_config_md(bench: dict | None, cfg) -> str:
     measured = (bench or {}).get("profile_config")
     if not measured:
         return "the cpu profile's configuration (not measured yet)"
+    from ..bench import PROFILE_FIELDS
+    from ..config import HASH_EXEMPT_DEFAULTS
     text = "the configuration " + ", ".join(f"`{k}={v}`" for k, v in measured.items())
-    changed = {k: getattr(cfg, k) for k in ("heads", "ff", "norm", "pos_encoding", "batch_size", "optimizer",
-                                             "precision", "attn_bias")
-               if measured.get(k, "none" if k == "attn_bias" else None) != getattr(cfg, k)}
+    # a field an older benchmark did not record had the value every run had before the field existed
+    changed = {k: getattr(cfg, k) for k in PROFILE_FIELDS
+               if measured.get(k, HASH_EXEMPT_DEFAULTS.get(k)) != getattr(cfg, k)}
     if changed:
         text += (" — measured before the profile changed to " + ", ".join(f"`{k}={v}`" for k, v in changed.items())
                  + "; `spt bench train --save` measures the profile as it is")
@@ -428,13 +430,14 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     done = levers.dropna(subset=["val_action_accuracy"])
     groups = list(done.groupby("label", sort=False))
     (ref_label, ref), parts = groups[0], []
+    # CPU time is not inflated by a busy machine, wall-clock time is
+    clock = "cpu_seconds" if "cpu_seconds" in done and done["cpu_seconds"].notna().all() else "train_seconds"
     for label, g in groups[1:]:
         bits = []
         for m, name in (("val_action_accuracy", "action"), ("val_hard_action_accuracy", "hard-cell")):
             d, lo, hi = welch_interval(g[m], ref[m])
             bits.append(f"{d:+.2f} {name} points" + (f" ({lo:+.2f} to {hi:+.2f})" if not np.isnan(lo) else " (one seed)"))
-        clock = "cpu_seconds" if "cpu_seconds" in done and done["cpu_seconds"].notna().all() else "train_seconds"
-        ratio = g[clock].mean() / ref[clock].mean()  # CPU time is not inflated by a busy machine, wall-clock time is
+        ratio = g[clock].mean() / ref[clock].mean()
         parts.append(f"{label}: {', '.join(bits)}, in {ratio:.2f}× the {'CPU-' if clock == 'cpu_seconds' else ''}"
                      f"minutes ({len(g)} seeds)")
     text = f"Against {ref_label} ({len(ref)} seeds) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
