@@ -3,14 +3,13 @@
 # cores) on the same cpu-profile training maps,
 # validated on the same first 500 validation maps 8 times at even fractions of the budget, the best of
 # those checkpoints scored on the test split; three seeds each. Each planner keeps its own recipe and the
-# cpu profile's model size (SPT lean; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
-# SPT trains from scratch with the lean recipe (the cpu profile's Table 1 cell is still a fine-tune of the
-# old fast recipe, so the lean fields are given here).
+# cpu profile's model size (SPT local, the cpu profile's recipe: lean plus the 2-D attention bias; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
+# SPT trains from scratch with the local recipe; its fields are given in full here.
 # `epochs` only caps the data a run could reach: the budget ends every run first.
 # Run: spt sweep --workers 2 sweeps/matched_manip18.yaml   (about 30 minutes on 2 cores; writes data/sweeps/matched_manip18.csv)
 train: {task: manip, map_size: 18, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, recipe: lean, heads: 4, ff: 256, norm: pre, pos_encoding: goal_2d, lr: 0.002, hard_weight: 5.0, init_from: "", budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: local, heads: 4, ff: 256, norm: pre, pos_encoding: goal_2d, lr: 0.002, hard_weight: 5.0, init_from: "", budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 2, val_maps: 500}
   - {label: GPPN, model: gppn, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}

@@ -9,9 +9,9 @@
 train: {task: nav, map_size: 30, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT M=15, model: spt, recipe: lean, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT M=15, model: spt, recipe: local, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN M=15, model: vin, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 6, val_maps: 500}
   - {label: GPPN M=15, model: gppn, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
-  - {label: SPT, model: spt, recipe: lean, init_from: {point: SPT M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
+  - {label: SPT, model: spt, recipe: local, init_from: {point: SPT M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
   - {label: VIN, model: vin, init_from: {point: VIN M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 3, val_maps: 200}
   - {label: GPPN, model: gppn, init_from: {point: GPPN M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
