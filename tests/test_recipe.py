@@ -70,6 +70,21 @@ def test_alibi_2d_bias_penalises_distance_per_head_and_wraps_on_a_torus():
     torch.testing.assert_close(big[:, 0, 3 * 10 + 4], bias[:, a, b])
 
 
+def test_bias_shapes_count_unit_steps_or_halve_their_slopes():
+    M, heads = 6, 4
+    a, b = 0, 3 * M + 4  # cells (0, 0) and (3, 4): 7 unit steps, 5 apart in a straight line
+    l1 = alibi_2d_bias(heads, M, wrap=False, shape="alibi_l1")[0]
+    torch.testing.assert_close(l1[:, a, b], -7.0 * alibi_slopes(heads))
+    torus_l1 = alibi_2d_bias(heads, M, wrap=True, shape="alibi_l1")[0]
+    torch.testing.assert_close(torus_l1[:, a, b], -5.0 * alibi_slopes(heads))  # 3 rows + 2 columns round the torus
+    steep = alibi_2d_bias(heads, M, wrap=False, shape="alibi_2d_steep")[0]
+    torch.testing.assert_close(steep[:, a, b], -5.0 * torch.tensor([1.0, 0.5, 0.25, 0.125]))
+    torch.testing.assert_close(alibi_slopes(heads), torch.tensor([1.0, 0.25, 0.0625, 0.015625]))
+    model = SPT(M, d_model=16, heads=heads, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre",
+                attn_bias="alibi_l1")
+    torch.testing.assert_close(model.attention_bias(M, "cpu")[0], l1)
+
+
 def test_attention_bias_changes_the_output_and_keeps_every_weight():
     torch.manual_seed(0)
     x = (torch.rand(2, 2, 7, 7) > 0.8).float()

@@ -12,7 +12,11 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
-ATTN_BIASES = ("none", "alibi_2d")
+# The fixed attention biases: (distance between two cells, ALiBi slope base). "alibi_2d" is Euclidean with ALiBi's
+# slopes (1, 1/4, 1/16, 1/64 with 4 heads); "alibi_l1" counts unit steps (the 4-connected moves' distance on an
+# empty map); "alibi_2d_steep" halves the slope per head instead (1, 1/2, 1/4, 1/8), so more heads stay local.
+BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0), "alibi_l1": ("manhattan", 8.0), "alibi_2d_steep": ("euclidean", 4.0)}
+ATTN_BIASES = ("none", *BIAS_SHAPES)
 NORMS = ("post", "pre")
 OUTPUT_SCALES = ("steps", "map_size")
 
@@ -88,14 +92,14 @@ class EdgeEmbedding(nn.Module):
         return ((top + bottom)[:, None, :] + (left + right)[None, :, :]).reshape(map_size * map_size, -1)
 
 
-def alibi_slopes(heads: int) -> torch.Tensor:
-    """ALiBi's geometric head slopes, from 1 down: head h penalises distance by 2^(-8h/H) per cell."""
-    return torch.tensor([2.0 ** (-8.0 * h / heads) for h in range(heads)])
+def alibi_slopes(heads: int, base: float = 8.0) -> torch.Tensor:
+    """ALiBi's geometric head slopes, from 1 down: head h penalises distance by 2^(-base*h/H) per cell."""
+    return torch.tensor([2.0 ** (-base * h / heads) for h in range(heads)])
 
 
-def alibi_2d_bias(heads: int, map_size: int, wrap: bool) -> torch.Tensor:
-    """A fixed attention bias, ``(1, heads, M*M, M*M)``: minus each head's slope times the Euclidean distance
-    between the two cells (the shorter way round on a torus).
+def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d") -> torch.Tensor:
+    """A fixed attention bias, ``(1, heads, M*M, M*M)``: minus each head's slope times the distance between the
+    two cells (the shorter way round on a torus); ``shape`` names the distance and slopes (``BIAS_SHAPES``).
 
     Size-agnostic and learned-free: each head attends within its own radius at any map size, from
     near-neighbours (slope 1) to almost the whole map. Being a constant, it keeps the fused CPU attention
@@ -106,8 +110,9 @@ def alibi_2d_bias(heads: int, map_size: int, wrap: bool) -> torch.Tensor:
     dr, dc = (r[:, None] - r[None, :]).abs(), (c[:, None] - c[None, :]).abs()
     if wrap:
         dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
-    dist = torch.sqrt((dr ** 2 + dc ** 2).float())
-    return (-alibi_slopes(heads)[:, None, None] * dist)[None]
+    metric, base = BIAS_SHAPES[shape]
+    dist = (dr + dc).float() if metric == "manhattan" else torch.sqrt((dr ** 2 + dc ** 2).float())
+    return (-alibi_slopes(heads, base)[:, None, None] * dist)[None]
 
 
 class SelfAttention(nn.Module):
@@ -234,7 +239,7 @@ class SPT(nn.Module):
             return None
         key = (map_size, str(device))
         if key not in self._bias_cache:
-            self._bias_cache[key] = alibi_2d_bias(self.heads, map_size, self.wrap).to(device)
+            self._bias_cache[key] = alibi_2d_bias(self.heads, map_size, self.wrap, self.attn_bias).to(device)
         return self._bias_cache[key]
 
 
