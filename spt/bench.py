@@ -202,7 +202,8 @@ def throughput_levers(cfg, steps: int) -> dict:
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
     compile time reported apart), bfloat16 autocast, fewer heads of a larger dimension (the same FLOPs in
     fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/heads_levers.yaml``'s), and
-    the profile without its attention bias (what the bias costs)."""
+    the profile without its attention bias (what the bias costs), and twice the batch (larger products; fewer
+    optimiser steps per map, so it too must learn as well per map)."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
     from .loop import make_optimizer
@@ -212,8 +213,8 @@ def throughput_levers(cfg, steps: int) -> dict:
         model = build_model("spt", cfg.map_size, **model_kwargs(cfg))
         return model, make_optimizer(cfg, model)
 
-    def rate(model, opt, bf16=False):
-        return train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt, bf16=bf16)
+    def rate(model, opt, bf16=False, batch_size=None):
+        return train_throughput(model, cfg.map_size, batch_size or cfg.batch_size, steps, optimizer=opt, bf16=bf16)
     out = {}
     model, opt = fresh()
     base = rate(model, opt)
@@ -231,13 +232,13 @@ def throughput_levers(cfg, steps: int) -> dict:
     except Exception as e:  # no C++ compiler, unsupported op: the lever is unavailable here
         out["torch_compile"] = dict(error=f"{type(e).__name__}: {str(e).splitlines()[0][:120]}")
     for name, change in (("heads_2", dict(heads=2)), ("heads_1", dict(heads=1)),
-                         ("no_attn_bias", dict(attn_bias="none"))):
+                         ("no_attn_bias", dict(attn_bias="none")), ("batch_64", dict(batch_size=64))):
         if all(getattr(cfg, k) == v for k, v in change.items()):
             continue  # the profile already has it
         base = rate(model, opt)
         other = dataclasses.replace(cfg, **change)
         m = build_model("spt", cfg.map_size, **model_kwargs(other))
-        out[name] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(other, m)))
+        out[name] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(other, m), batch_size=other.batch_size))
     for v in out.values():
         if "maps_per_s" in v:
             v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]

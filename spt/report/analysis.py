@@ -319,8 +319,10 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
                 "torch_compile": "`torch.compile`", "heads_2": "2 heads of dimension 32",
-                "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias"}
-MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias")  # these change the model: faster is not enough, it must learn as well
+                "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias",
+                "batch_64": "a batch of 64 maps"}
+# these change the model or its training: faster is not enough, it must learn as well per map
+MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias", "batch_64")
 
 
 def bench_config_md(bench: dict | None, cfg) -> str:
@@ -364,7 +366,7 @@ def throughput_levers_md(bench: dict | None) -> str:
             + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
                "No lever that keeps the model is faster, so none is the recipe.")
             + (f" Faster, but a different model: {', '.join(model)} — a candidate only if it learns as well per "
-               "map, which the heads and attention-bias lever sweeps measure." if model else ""))
+               "map, which the heads, attention-bias and bias-shape lever sweeps measure." if model else ""))
 
 
 def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
