@@ -156,6 +156,20 @@ def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
     assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."
 
 
+def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():
+    from spt.report.analysis import seeded_lever_table
+    rows = [dict(label="ref", val_action_accuracy=a, val_hard_action_accuracy=50.0, train_seconds=120.0)
+            for a in (97.0, 98.0, 99.0)]
+    rows.append(dict(label="new", val_action_accuracy=float("nan"), val_hard_action_accuracy=float("nan"),
+                     train_seconds=float("nan")))
+    table = seeded_lever_table(pd.DataFrame(rows))
+    assert list(table["point"]) == ["ref", "new"] and list(table["seeds"]) == ["3 of 3", "0 of 1"]
+    assert table["validation action accuracy (%)"][0] == "98.00 ± 2.48"  # t(0.975, 2) * 1 / sqrt(3)
+    assert table["validation hard-cell accuracy (%)"][0] == "50.00 ± 0.00"
+    assert table["minutes"][0] == "2.00 ± 0.00" and table["minutes"][1] == "not run"
+    assert seeded_lever_table(None) is None
+
+
 def test_a_benchmark_reads_as_one_row_per_figure():
     from spt.report.analysis import bench_frame
     df = bench_frame({"result": {"maps_per_s": 138.20794, "levers": {"heads_1": {"speedup": 1.2624}}, "threads": 2},

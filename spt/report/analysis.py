@@ -423,6 +423,27 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
             + ("met." if met else "not met."))
 
 
+LEVER_COLUMNS = {"val_action_accuracy": "validation action accuracy (%)",
+                 "val_hard_action_accuracy": "validation hard-cell accuracy (%)"}
+
+
+def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
+    """A lever sweep with seeds for reading: per point, its seeds, validation action and hard-cell accuracy
+    (mean ± 95 % t-interval half-width) and training minutes (CPU-minutes where the sweep recorded them)."""
+    from .glue import seeds_cell
+    if levers is None:
+        return None
+    clock = "cpu_seconds" if "cpu_seconds" in levers and levers["cpu_seconds"].notna().any() else "train_seconds"
+    rows = []
+    for label, g in levers.groupby("label", sort=False):
+        done = g.dropna(subset=["val_action_accuracy"])
+        row = {"point": label, "seeds": f"{len(done)} of {len(g)}"}
+        row.update({name: seeds_cell(done[m]) for m, name in LEVER_COLUMNS.items()})
+        row["CPU-minutes" if clock == "cpu_seconds" else "minutes"] = seeds_cell(done[clock] / 60)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     """A lever sweep with seeds whose first point is the reference: each other point against it on validation
     action and hard-cell accuracy (Welch's 95 % interval of the difference of means) and in training minutes."""
