@@ -64,3 +64,16 @@ def test_committed_sweep_results_name_the_runs_their_sweep_files_give():
         if missing:
             stale.append(f"{csv.name}: {len(missing)} run(s), e.g. {sorted(missing)[0]}")
     assert not stale, "sweep results whose runs the sweep files no longer give: " + "; ".join(stale)
+
+
+def test_no_committed_fine_tune_started_from_an_older_version_of_its_parent():
+    """A parent retrained after its fine-tune leaves the fine-tune's result about weights the store no longer
+    holds: every committed fine-tune whose record names its parent's checkpoint started from the committed one."""
+    import subprocess
+
+    from spt.store import RunStore
+    store = RunStore(ROOT / "data" / "runs")
+    tracked = subprocess.run(["git", "ls-files", "data/runs/*/run.json"], cwd=ROOT, capture_output=True, text=True)
+    names = [p.split("/")[2] for p in tracked.stdout.split()] if tracked.returncode == 0 else []
+    changed = [n for n in names if (rec := store.run(n)) is not None and rec.parent_changed(store)]
+    assert not changed, f"fine-tunes whose parent was retrained since: {', '.join(changed)} (retrain them)"
