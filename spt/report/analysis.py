@@ -320,9 +320,9 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
                 "torch_compile": "`torch.compile`", "heads_2": "2 heads of dimension 32",
                 "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias",
-                "batch_64": "a batch of 64 maps"}
+                "batch_64": "a batch of 64 maps", "heads_2_batch_64": "2 heads and a batch of 64 maps"}
 # these change the model or its training: faster is not enough, it must learn as well per map
-MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias", "batch_64")
+MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias", "batch_64", "heads_2_batch_64")
 
 
 def bench_config_md(bench: dict | None, cfg) -> str:
