@@ -1,5 +1,5 @@
-# Claim 2's harder family: GPPN-style mazes M=15, where the obstacle-blind heuristic fails. As in the
 # SPT here still trains with the lean recipe: the maze sweeps are re-run with the local recipe (the cpu profile's) next.
+# Claim 2's harder family: GPPN-style mazes M=15, where the obstacle-blind heuristic fails. As in the
 # matched-compute sweeps of Claim 1, SPT, VIN and GPPN each trained for the same 5 CPU-minutes
 # of one core (one thread per run, process CPU time, validation included; two runs at a time on two
 # cores) on the same cpu-profile training maps,
