@@ -98,6 +98,17 @@ def matmul_gflops(n: int = 1024, reps: int = 10, dtype=torch.float32) -> float:
     return reps * 2 * n ** 3 / (time.perf_counter() - t) / 1e9
 
 
+def one_thread_gflops(n: int = 512, reps: int = 20) -> float:
+    """The fp32 matmul GFLOP/s of one thread now: a run records it at its start, so runs compared at a CPU-time
+    budget can be checked for having had machines of the same speed (CPU time does not say how fast a core was)."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return matmul_gflops(n, reps)
+    finally:
+        torch.set_num_threads(before)
+
+
 def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2, optimizer=None,
                      bf16: bool = False) -> float:
     """Training samples/second (forward, MSE against random targets, backward, optimizer step) on random inputs.

@@ -225,6 +225,9 @@ class Run:
                          data_sizes={s: len(d) for s, d in splits.items()},
                          used_sizes=dict(train=len(self.train_set), val=len(self.val_set), test=len(self.test_set)),
                          removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
+        if self.device.type == "cpu":  # how fast one core was when this run (last) started
+            from .bench import one_thread_gflops
+            self.base["machine"] = dict(one_thread_matmul_gflops=round(one_thread_gflops(), 1))
         if cfg.init_from:  # which version of the parent this run started from (it may be retrained later)
             self.base["parent"] = dict(run=cfg.init_from, checkpoint_sha256=file_sha256(
                 self.store.checkpoint(cfg.init_from)))

@@ -156,6 +156,17 @@ def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
     assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."
 
 
+def test_machine_speeds_say_when_cores_differed_between_matched_runs():
+    from spt.report.matched import machine_speeds
+    runs = pd.DataFrame(dict(planner=["SPT", "SPT", "VIN"], core_gflops=[40.0, 42.0, 80.0]))
+    text = machine_speeds(runs)
+    assert "SPT 40–42; VIN 80–80" in text and "2.00× the slowest: the budgets are not matched in work" in text
+    assert machine_speeds(runs.assign(core_gflops=[40.0, 41.0, 44.0])).endswith("VIN 44–44.")
+    older = runs.assign(core_gflops=[40.0, float("nan"), float("nan")])
+    assert "(2 run(s) stored before it was recorded)" in machine_speeds(older)
+    assert "do not record" in machine_speeds(runs.assign(core_gflops=float("nan")))
+
+
 def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():
     from spt.report.analysis import seeded_lever_table
     rows = [dict(label="ref", val_action_accuracy=a, val_hard_action_accuracy=50.0, train_seconds=120.0)

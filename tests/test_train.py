@@ -45,6 +45,8 @@ def test_complete_run_is_returned_not_retrained(tmp_data):
     assert again == first and (store.folder(cfg) / "run.json").stat().st_mtime_ns == stamp
     assert [r["name"] for r in store.list()] == [cfg.run_name]
     assert store.find(model="spt", map_size=7)[0]["status"] == "complete"
+    # a run on the CPU records how fast one core was, so CPU-time budgets can be checked for matched work
+    assert store.run(cfg).machine["one_thread_matmul_gflops"] > 0
 
 
 def test_divergence_is_recorded(tmp_data):

@@ -58,7 +58,8 @@ def matched_runs(points: list) -> pd.DataFrame:
     return pd.DataFrame([dict(planner=label, seed=cfg.seed, run=rec.name,
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
-                              maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS})
+                              maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS},
+                              core_gflops=rec.machine.get("one_thread_matmul_gflops", math.nan))
                          for label, cfg, rec, prior in points])
 
 
@@ -200,8 +201,25 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     out.update(available=True, runs=runs, summary=summary, differences=diffs, budget=budget, bar=bar,
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,
-               verdict=verdict(diffs, out["setting"], budget))
+               verdict=verdict(diffs, out["setting"], budget), machine=machine_speeds(runs))
     return out
+
+
+def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
+    """Whether the planners' runs had cores of the same speed (each run's one-thread matmul GFLOP/s at its start):
+    a CPU-time budget is only matched if they did. Runs stored before the figure was recorded are counted."""
+    if "core_gflops" not in runs or runs["core_gflops"].isna().all():
+        return ("The runs do not record how fast their cores were (runs stored before that was recorded), so the "
+                "budget is matched in CPU time only.")
+    seen = runs.dropna(subset=["core_gflops"])
+    parts = [f"{p} {g['core_gflops'].min():.0f}–{g['core_gflops'].max():.0f}" for p, g in seen.groupby("planner", sort=False)]
+    lo, hi = seen["core_gflops"].min(), seen["core_gflops"].max()
+    text = "One core's fp32 matmul speed at each run's start, GFLOP/s: " + "; ".join(parts)
+    missing = int(runs["core_gflops"].isna().sum())
+    text += f" ({missing} run(s) stored before it was recorded)" if missing else ""
+    if hi > lo * (1 + spread):
+        return text + f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
+    return text + "."
 
 
 def shown(summary: pd.DataFrame) -> pd.DataFrame:

@@ -37,6 +37,7 @@ class RunRecord:
     git_dirty: bool = False
     data: dict = field(default_factory=dict)
     parent: dict = field(default_factory=dict)
+    machine: dict = field(default_factory=dict)  # e.g. one_thread_matmul_gflops, measured at the run's (last) start
 
     @classmethod
     def from_dict(cls, rec: dict) -> "RunRecord":
@@ -55,7 +56,8 @@ class RunRecord:
                    metrics=dict(rec.get("metrics") or {}), best=rec.get("best"),
                    train_seconds=_number(rec.get("train_seconds")), cpu_seconds=_number(rec.get("cpu_seconds")),
                    git_commit=rec.get("git_commit", ""), git_dirty=bool(rec.get("git_dirty", False)),
-                   data=dict(rec.get("data") or {}), parent=dict(rec.get("parent") or {}))
+                   data=dict(rec.get("data") or {}), parent=dict(rec.get("parent") or {}),
+                   machine=dict(rec.get("machine") or {}))
 
     @property
     def complete(self) -> bool:
