@@ -1,8 +1,10 @@
+import json
 import math
 
 import pandas as pd
 import pytest
 
+from spt.config import make_config
 from spt.report.matched import curve_bands, differences, matched_summary, verdict, welch_interval
 
 
@@ -165,6 +167,20 @@ def test_machine_speeds_say_when_cores_differed_between_matched_runs():
     older = runs.assign(core_gflops=[40.0, float("nan"), float("nan")])
     assert "(2 run(s) stored before it was recorded)" in machine_speeds(older)
     assert "do not record" in machine_speeds(runs.assign(core_gflops=float("nan")))
+
+
+def test_maps_per_cpu_second_reads_the_last_history_point(tmp_path):
+    from spt.report.matched import maps_per_cpu_second
+    from spt.store import RunStore
+    store = RunStore(tmp_path)
+    cfg = make_config("nav", 7, "smoke")
+    folder = store.folder(cfg)
+    folder.mkdir(parents=True)
+    (folder / "run.json").write_text(json.dumps(dict(name=cfg.run_name, status="complete", config=cfg.to_dict(),
+                                                     history=[dict(samples=100, cpu_seconds=50.0),
+                                                              dict(samples=300, cpu_seconds=100.0)])))
+    assert maps_per_cpu_second([cfg.run_name, "not-stored"], store) == 3.0
+    assert math.isnan(maps_per_cpu_second(["not-stored"], store))
 
 
 def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():

@@ -222,6 +222,30 @@ def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
     return text + "."
 
 
+def maps_per_cpu_second(runs, store: RunStore | None = None) -> float:
+    """Mean training maps per CPU-second over stored runs (names): how fast the machine was for that model."""
+    store = store or RunStore()
+    rates = [rec.history[-1]["samples"] / rec.history[-1]["cpu_seconds"] for rec in map(store.run, runs)
+             if rec is not None and rec.history and rec.history[-1].get("cpu_seconds")]
+    return float(np.mean(rates)) if rates else math.nan
+
+
+def sitting_speed_md(matched: str = "matched_nav15", other: str = "attn_bias_levers",
+                     other_label: str = "2-D ALiBi attention bias", store: RunStore | None = None) -> str:
+    """The same SPT model's training speed per CPU-second in two sittings: the matched sweep's SPT runs against
+    a lever sweep's runs of the same model (the two differ only in budget and recipe name)."""
+    from ..sweep import load_results
+    a, b = load_results(matched), load_results(other)
+    if a is None or b is None:
+        return ""
+    fast = maps_per_cpu_second(b[b["label"] == other_label]["run"], store)
+    slow = maps_per_cpu_second(a[a["label"] == "SPT"]["run"], store)
+    if np.isnan(fast) or np.isnan(slow):
+        return ""
+    return (f"The same SPT model processed {slow:.0f} training maps per CPU-second in `{matched}`'s runs and "
+            f"{fast:.0f} in `{other}`'s, trained in another sitting ({slow / fast:.2f}×).")
+
+
 def shown(summary: pd.DataFrame) -> pd.DataFrame:
     """The per-planner summary for reading: "mean ± half-width" cells, no index."""
     out = summary[["planner", "seeds", "CPU-minutes", "maps seen"]].copy()
