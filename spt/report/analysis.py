@@ -423,6 +423,12 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
             + ("met." if met else "not met."))
 
 
+def lever_clock(done: pd.DataFrame) -> str:
+    """The column a lever sweep's stored runs are timed by: CPU time where every one recorded it (a busy machine
+    inflates wall-clock time, not CPU time), else wall-clock time."""
+    return "cpu_seconds" if "cpu_seconds" in done and done["cpu_seconds"].notna().all() else "train_seconds"
+
+
 LEVER_COLUMNS = {"val_action_accuracy": "validation action accuracy (%)",
                  "val_hard_action_accuracy": "validation hard-cell accuracy (%)"}
 
@@ -433,7 +439,7 @@ def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
     from .glue import seeds_cell
     if levers is None:
         return None
-    clock = "cpu_seconds" if "cpu_seconds" in levers and levers["cpu_seconds"].notna().any() else "train_seconds"
+    clock = lever_clock(levers.dropna(subset=["val_action_accuracy"]))
     rows = []
     for label, g in levers.groupby("label", sort=False):
         done = g.dropna(subset=["val_action_accuracy"])
@@ -453,8 +459,7 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     done = levers.dropna(subset=["val_action_accuracy"])
     groups = list(done.groupby("label", sort=False))
     (ref_label, ref), parts = groups[0], []
-    # CPU time is not inflated by a busy machine, wall-clock time is
-    clock = "cpu_seconds" if "cpu_seconds" in done and done["cpu_seconds"].notna().all() else "train_seconds"
+    clock = lever_clock(done)
     for label, g in groups[1:]:
         bits = []
         for m, name in (("val_action_accuracy", "action"), ("val_hard_action_accuracy", "hard-cell")):
