@@ -190,7 +190,7 @@ def cmd_scores(a):
 def cmd_sweep(a):
     from .sweep import run_sweep, summary
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
-                        scheduler=a.scheduler, scheduler_file=a.scheduler_file)
+                        scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before)
     print(summary(df))
     print(f"results: {out}")
 
@@ -291,6 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local pool size (default 1: one run uses every core; threads = cores / workers)")
     w.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT")
     w.add_argument("--scheduler-file", help="Dask scheduler file (as dask-jobqueue or dask-scheduler write it)")
+    w.add_argument("--retrain-before", metavar="DATE",
+                   help="retrain the stored runs that finished before DATE (ISO, UTC: 2026-12-16 or 2026-12-16T18:00), "
+                        "so every point is trained in one sitting; re-run with the same DATE to resume")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func=cmd_sweep)
     for parser in sub.choices.values():  # every option says what it is, its default and its choices

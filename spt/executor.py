@@ -17,8 +17,9 @@ from .errors import SPTError
 EXECUTORS = ("local", "dask")
 
 
-def train_point(config: dict, data_root: str | None = None, threads: int = 0) -> dict:
-    """Train one point in this process (a pool or Dask worker) and return its run record."""
+def train_point(config: dict, data_root: str | None = None, threads: int = 0, retrain_before: str | None = None) -> dict:
+    """Train one point in this process (a pool or Dask worker) and return its run record (a stored run that
+    finished before ``retrain_before`` is retrained)."""
     import torch
     from .config import TrainConfig
     from .train import train
@@ -26,7 +27,8 @@ def train_point(config: dict, data_root: str | None = None, threads: int = 0) ->
         os.environ["SPT_DATA"] = data_root
     if threads:
         torch.set_num_threads(threads)
-    return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"))
+    return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"),
+                 retrain_before=retrain_before)
 
 
 def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
@@ -38,11 +40,15 @@ def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
 
 
 def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: str | None = None,
-                scheduler_file: str | None = None, progress: bool = True) -> list[dict]:
+                scheduler_file: str | None = None, progress: bool = True, retrain_before: str | None = None) -> list[dict]:
     """Train every config (duplicates once) and return their records in the order given. Runs start seed by seed
-    (every point's first seed before any point's second), so a sweep stopped part-way has covered its whole grid."""
+    (every point's first seed before any point's second), so a sweep stopped part-way has covered its whole grid.
+    ``retrain_before`` (ISO date or time, UTC) retrains the stored runs that finished before it."""
     if executor not in EXECUTORS:
         raise SPTError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
+    if retrain_before:
+        from .train import parse_utc
+        parse_utc(retrain_before)  # a bad date fails here, before any worker starts
     unique = {}
     for cfg in sorted(configs, key=lambda c: c.seed):  # stable: points keep their order within a seed
         unique.setdefault(cfg.run_name, cfg)
@@ -51,9 +57,9 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
     done = {}
     if executor == "dask":
         for stage in stages(list(unique.values())):
-            done.update(_run_dask(stage, root, scheduler, scheduler_file, progress))
+            done.update(_run_dask(stage, root, scheduler, scheduler_file, progress, retrain_before))
     else:
-        done = _run_local(list(unique.values()), root, workers, progress)
+        done = _run_local(list(unique.values()), root, workers, progress, retrain_before)
     return [done[c.run_name] for c in configs]
 
 
@@ -75,7 +81,7 @@ def stages(configs: list) -> list[list]:
     return [waves[k] for k in sorted(waves)]
 
 
-def _run_local(configs, root, workers, progress) -> dict:
+def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
     workers, threads = local_layout(workers)
     bar = tqdm(total=len(configs), desc="sweep", unit="run", disable=not progress)
     out = {}
@@ -83,7 +89,7 @@ def _run_local(configs, root, workers, progress) -> dict:
         from .train import train
         for cfg in (c for stage in stages(configs) for c in stage):
             bar.set_postfix_str(cfg.run_name)
-            out[cfg.run_name] = train(cfg, progress=progress)
+            out[cfg.run_name] = train(cfg, progress=progress, retrain_before=retrain_before)
             bar.update(1)
         bar.close()
         return out
@@ -94,7 +100,7 @@ def _run_local(configs, root, workers, progress) -> dict:
         while waiting or futures:
             ready = [c for c in waiting if c.init_from not in names or c.init_from in out]
             for c in ready:
-                futures[pool.submit(train_point, c.to_dict(), root, threads)] = c.run_name
+                futures[pool.submit(train_point, c.to_dict(), root, threads, retrain_before)] = c.run_name
                 waiting.remove(c)
             if not futures:
                 raise SPTError(f"the sweep's init_from references form a loop through {waiting[0].run_name}")
@@ -105,7 +111,7 @@ def _run_local(configs, root, workers, progress) -> dict:
     return out
 
 
-def _run_dask(configs, root, scheduler, scheduler_file, progress) -> dict:
+def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before=None) -> dict:
     try:
         from dask.distributed import Client, as_completed as dask_completed
     except ImportError:
@@ -117,7 +123,8 @@ def _run_dask(configs, root, scheduler, scheduler_file, progress) -> dict:
     except (OSError, TimeoutError) as e:
         raise SPTError(f"cannot reach the Dask scheduler {scheduler or scheduler_file}: {e}") from None
     try:
-        futures = {client.submit(train_point, c.to_dict(), root, 0, key=f"spt-{c.run_name}", pure=False): c.run_name
+        futures = {client.submit(train_point, c.to_dict(), root, 0, retrain_before, key=f"spt-{c.run_name}", pure=False):
+                   c.run_name
                    for c in configs}
         out = {}
         bar = tqdm(total=len(configs), desc="sweep (dask)", unit="run", disable=not progress)

@@ -8,6 +8,7 @@ import random
 import sys
 import time
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 
 import numpy as np
 import torch
@@ -173,6 +174,11 @@ def _evaluate_split(model, split, cfg, device, intervals=False):
     with torch.no_grad():
         loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels), split.wrap))
     return loss, evaluate(pred, split.labels, split.goals, split.wrap, intervals=intervals)
+
+
+def utc_now() -> str:
+    """This moment in UTC, to the second, as ISO text (a run record's ``finished_at``)."""
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
 @dataclass
@@ -404,7 +410,7 @@ class Run:
         self.model.load_state_dict(load_torch(self.folder / "best.pt")["state_dict"])
         test_loss, metrics = self.evaluate(self.test_set, intervals=True)
         rec = self.write_record(Status.COMPLETE, p, train_seconds=round(p.train_seconds, 2),
-                                cpu_seconds=round(p.cpu_seconds, 2),
+                                cpu_seconds=round(p.cpu_seconds, 2), finished_at=utc_now(),
                                 metrics=dict(metrics, test_loss=test_loss))
         self.state_path.unlink(missing_ok=True)
         if run:

@@ -115,14 +115,15 @@ def results_frame(rows: list[dict], points: list[dict]) -> pd.DataFrame:
 
 
 def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
-              scheduler_file=None) -> tuple[Path, pd.DataFrame]:
-    """Run every point (stored runs are reused) and write ``data/sweeps/<name>.csv``; returns it and its rows."""
+              scheduler_file=None, retrain_before: str | None = None) -> tuple[Path, pd.DataFrame]:
+    """Run every point (stored runs are reused, except those finished before ``retrain_before``, an ISO date or
+    time) and write ``data/sweeps/<name>.csv``; returns it and its rows."""
     from .store import sweep_folder, write_if_changed
     spec = load_spec(path)
     if "train" in spec:
         from .executor import run_configs
         configs = sweep_configs(spec)
-        records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress)
+        records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress, retrain_before)
         rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
     else:
         from .book import BOOK, execute_chapter

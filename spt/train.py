@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import os
 import shutil
+from datetime import datetime, timezone
 
 from .config import TrainConfig
+from .errors import SPTError
 from .loop import Interrupted, Run
 from .store import RunLock, RunStore, Status
 
@@ -15,15 +17,20 @@ def retrain_folder(store: RunStore, cfg: TrainConfig):
 
 
 def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, progress: bool = True,
-          wandb_mode: str = "offline", device=None, stop_after_steps: int | None = None) -> dict:
+          wandb_mode: str = "offline", device=None, stop_after_steps: int | None = None,
+          retrain_before: str | None = None) -> dict:
     """Train ``cfg`` (or resume it, or return its stored result) and return its run record.
 
     ``force`` retrains a stored run in a folder aside and replaces the stored run only when the
-    new one is complete; an interrupted forced retrain resumes when forced again.
+    new one is complete; an interrupted forced retrain resumes when forced again. ``retrain_before``
+    (an ISO date or time, UTC) forces only a stored run that finished before it, so a sweep re-run with
+    the same value retrains each run once, in one sitting, and resumes where it stopped.
     """
     store = store or RunStore()
     record = store.record(cfg)
     finished = record and record["status"] in (Status.COMPLETE, Status.DIVERGED)
+    if finished and retrain_before and finished_before(record, parse_utc(retrain_before)):
+        force = True
     if finished and not force:
         return record
     with RunLock(store.folder(cfg)):
@@ -60,3 +67,18 @@ def _replace(new, old) -> None:
     os.replace(old, trash)
     os.replace(new, old)
     shutil.rmtree(trash, ignore_errors=True)
+
+
+def parse_utc(when: str) -> datetime:
+    """An ISO date or date-time (``2026-12-16`` or ``2026-12-16T18:00``), read as UTC when it names no zone."""
+    try:
+        t = datetime.fromisoformat(str(when))
+    except ValueError:
+        raise SPTError(f"retrain-before {when!r}: not an ISO date or time (e.g. 2026-12-16 or 2026-12-16T18:00)") from None
+    return t if t.tzinfo else t.replace(tzinfo=timezone.utc)
+
+
+def finished_before(record: dict, cutoff: datetime) -> bool:
+    """Whether a stored run finished before ``cutoff``; a record older than the ``finished_at`` field counts as before."""
+    stamp = record.get("finished_at")
+    return stamp is None or parse_utc(stamp) < cutoff

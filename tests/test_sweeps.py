@@ -78,7 +78,7 @@ def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
     from spt.config import make_config
     from spt.executor import run_configs
     order = []
-    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True: order.append((cfg.lr, cfg.seed)) or
+    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
                         {"name": cfg.run_name})
     configs = [make_config("nav", 7, "smoke", seed=s, overrides=dict(lr=lr)) for lr in (1e-3, 2e-3) for s in (0, 1)]
     records = run_configs(configs, workers=1, progress=False)
@@ -104,7 +104,7 @@ def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monk
     assert [c.init_from for c in nine] == [c.run_name for c in small]  # the same seed's parent
     assert [c.map_size for c in configs] == [7, 7, 9, 9]
     order = []
-    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True: order.append(cfg.run_name) or {"name": cfg.run_name})
+    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
     records = run_configs(list(reversed(configs)), workers=1, progress=False)
     assert order[:2] == [c.run_name for c in small] and set(order[2:]) == {c.run_name for c in nine}
     assert [r["name"] for r in records] == [c.run_name for c in reversed(configs)]
@@ -123,3 +123,27 @@ def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_da
     assert point_row(load_spec(path)["points"][1], records[1])["init_from"] == configs[0].run_name
     child = RunStore(tmp_data / "runs").run(configs[1].run_name)
     assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
+
+
+def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, tmp_path, capsys):
+    import time
+    from datetime import timedelta
+    from spt.cli import main
+    from spt.train import parse_utc
+    spec = write_sweep(tmp_path / "tiny.yaml")
+    _, first = run_sweep(spec, progress=False)
+    store = RunStore()
+    stamps = {r: store.run(r).finished_at for r in first["run"]}
+    latest = max(parse_utc(s) for s in stamps.values())
+    run_sweep(spec, progress=False, retrain_before=min(stamps.values()))  # nothing finished before its first run
+    assert {r: store.run(r).finished_at for r in first["run"]} == stamps
+    time.sleep(1.1)  # stamps are to the second: the retrains must finish after the cutoff
+    cutoff = (latest + timedelta(seconds=1)).isoformat()
+    _, again = run_sweep(spec, progress=False, retrain_before=cutoff)
+    retrained = {r: store.run(r).finished_at for r in again["run"]}
+    assert all(parse_utc(retrained[r]) > parse_utc(stamps[r]) for r in stamps)
+    assert list(again["action_accuracy"]) == list(first["action_accuracy"])  # same config, same seed: same result
+    run_sweep(spec, progress=False, retrain_before=cutoff)  # the same date again: every run is now newer, reused
+    assert {r: store.run(r).finished_at for r in again["run"]} == retrained
+    assert main(["sweep", str(spec), "--retrain-before", "last tuesday", "--quiet"]) != 0
+    assert "not an ISO date" in capsys.readouterr().err

@@ -38,6 +38,7 @@ class RunRecord:
     data: dict = field(default_factory=dict)
     parent: dict = field(default_factory=dict)
     machine: dict = field(default_factory=dict)  # e.g. one_thread_matmul_gflops, measured at the run's (last) start
+    finished_at: str = ""  # UTC ISO time the run completed ("" in records older than the field)
 
     @classmethod
     def from_dict(cls, rec: dict) -> "RunRecord":
@@ -57,7 +58,7 @@ class RunRecord:
                    train_seconds=_number(rec.get("train_seconds")), cpu_seconds=_number(rec.get("cpu_seconds")),
                    git_commit=rec.get("git_commit", ""), git_dirty=bool(rec.get("git_dirty", False)),
                    data=dict(rec.get("data") or {}), parent=dict(rec.get("parent") or {}),
-                   machine=dict(rec.get("machine") or {}))
+                   machine=dict(rec.get("machine") or {}), finished_at=rec.get("finished_at") or "")
 
     @property
     def complete(self) -> bool:
