@@ -189,7 +189,40 @@ def list_sweeps() -> list[str]:
 
 
 def load_results(name: str):
-    """The collected CSV of sweep ``name`` (``data/sweeps/<name>.csv``), or None if it has not run."""
+    """The results of sweep ``name``: for a trainer sweep whose file is in ``sweeps/``, one row per point from the
+    run store as it is now (a point whose run is not stored yet has status ``not stored`` and no metrics, so a
+    half-run sweep shows what it has); otherwise its collected CSV (``data/sweeps/<name>.csv``). None if nothing
+    of it has run."""
+    from .fileio import ROOT
     from .store import sweep_folder
+    frame = stored_results(ROOT / "sweeps" / f"{name}.yaml")
+    if frame is not None:
+        return frame
     path = sweep_folder() / f"{name}.csv"
     return pd.read_csv(path) if path.is_file() else None
+
+
+def stored_results(path, store=None):
+    """The rows of the trainer sweep in file ``path`` built from the run store, without training anything (None if
+    the file is absent, it is a chapter sweep, or none of its runs is stored)."""
+    from .store import RunStore, Status
+    path = Path(path)
+    if not path.is_file():
+        return None
+    spec = load_spec(path)
+    if "train" not in spec:
+        return None
+    store = store or RunStore()
+    rows = []
+    for point, cfg in zip(spec["points"], sweep_configs(spec)):
+        rec = store.record(cfg)
+        if rec and rec["status"] in (Status.COMPLETE, Status.DIVERGED):
+            rows.append(point_row(point, rec))
+        else:
+            missing = dict(point, run=cfg.run_name, status="not stored")
+            if isinstance(point.get("init_from"), dict):
+                missing["init_from"] = cfg.init_from
+            rows.append(missing)
+    if all(r["status"] == "not stored" for r in rows):
+        return None
+    return results_frame(rows, spec["points"])

@@ -147,3 +147,19 @@ def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, 
     assert {r: store.run(r).finished_at for r in again["run"]} == retrained
     assert main(["sweep", str(spec), "--retrain-before", "last tuesday", "--quiet"]) != 0
     assert "not an ISO date" in capsys.readouterr().err
+
+
+def test_a_half_run_sweep_shows_its_stored_runs_and_names_the_missing_ones(tmp_data, tmp_path):
+    from spt.sweep import load_spec, stored_results, sweep_configs
+    from spt.train import train
+    spec = write_sweep(tmp_path / "tiny.yaml")
+    assert stored_results(spec) is None  # nothing stored: the chapter says "not run yet"
+    first, second = sweep_configs(load_spec(spec))
+    train(first, progress=False)  # the sweep was stopped after its first run
+    df = stored_results(spec)
+    assert list(df["status"]) == ["complete", "not stored"] and list(df["run"]) == [first.run_name, second.run_name]
+    assert df["action_accuracy"].notna().tolist() == [True, False]
+    _, whole = run_sweep(spec, progress=False)
+    done = stored_results(spec)
+    assert list(done["action_accuracy"]) == list(whole["action_accuracy"]) and list(done["status"]) == ["complete"] * 2
+    assert stored_results(tmp_path / "absent.yaml") is None
