@@ -163,10 +163,20 @@ def test_machine_speeds_say_when_cores_differed_between_matched_runs():
     runs = pd.DataFrame(dict(planner=["SPT", "SPT", "VIN"], core_gflops=[40.0, 42.0, 80.0]))
     text = machine_speeds(runs)
     assert "SPT 40–42; VIN 80–80" in text and "2.00× the slowest: the budgets are not matched in work" in text
-    assert machine_speeds(runs.assign(core_gflops=[40.0, 41.0, 44.0])).endswith("VIN 44–44.")
+    assert "VIN 44–44. The runs do not record when they finished" in machine_speeds(runs.assign(core_gflops=[40.0, 41.0, 44.0]))
     older = runs.assign(core_gflops=[40.0, float("nan"), float("nan")])
     assert "(2 run(s) stored before it was recorded)" in machine_speeds(older)
     assert "do not record" in machine_speeds(runs.assign(core_gflops=float("nan")))
+
+
+def test_the_sitting_span_reads_the_runs_finish_times():
+    from spt.report.matched import sitting_span
+    runs = pd.DataFrame(dict(finished_at=["2026-12-16T19:05:00+00:00", "2026-12-16T18:40:10+00:00", ""]))
+    assert sitting_span(runs) == (" They finished between 2026-12-16 18:40 and 19:05 UTC; "
+                                  "1 run(s) from before finish times were recorded.")
+    two_days = runs.assign(finished_at=["2026-12-16T23:50:00+00:00", "2026-12-17T00:20:00+00:00", "2026-12-17T00:30:00+00:00"])
+    assert sitting_span(two_days) == " They finished between 2026-12-16 23:50 and 2026-12-17 00:30 UTC."
+    assert "do not record" in sitting_span(runs.assign(finished_at=""))
 
 
 def test_maps_per_cpu_second_reads_the_last_history_point(tmp_path):

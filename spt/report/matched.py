@@ -59,7 +59,8 @@ def matched_runs(points: list) -> pd.DataFrame:
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS},
-                              core_gflops=rec.machine.get("one_thread_matmul_gflops", math.nan))
+                              core_gflops=rec.machine.get("one_thread_matmul_gflops", math.nan),
+                              finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
 
 
@@ -218,8 +219,23 @@ def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
     missing = int(runs["core_gflops"].isna().sum())
     text += f" ({missing} run(s) stored before it was recorded)" if missing else ""
     if hi > lo * (1 + spread):
-        return text + f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
-    return text + "."
+        text += f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
+    else:
+        text += "."
+    return text + sitting_span(runs)
+
+
+def sitting_span(runs: pd.DataFrame) -> str:
+    """When the runs finished (UTC, from their records): one sitting, or how many runs do not say."""
+    stamps = pd.to_datetime(runs.get("finished_at", pd.Series(dtype=str)).replace("", None), utc=True, format="ISO8601")
+    known = stamps.dropna()
+    if known.empty:
+        return " The runs do not record when they finished (stored before that was recorded)."
+    first, last = known.min(), known.max()
+    text = (f" They finished between {first:%Y-%m-%d %H:%M} and {last:%H:%M} UTC" if first.date() == last.date()
+            else f" They finished between {first:%Y-%m-%d %H:%M} and {last:%Y-%m-%d %H:%M} UTC")
+    missing = len(runs) - len(known)
+    return text + (f"; {missing} run(s) from before finish times were recorded." if missing else ".")
 
 
 def maps_per_cpu_second(runs, store: RunStore | None = None) -> float:
