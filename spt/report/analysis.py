@@ -450,6 +450,10 @@ def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
     return pd.DataFrame(rows)
 
 
+def _seeds(n: int) -> str:
+    return f"{n} seed" + ("" if n == 1 else "s")
+
+
 def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     """A lever sweep with seeds whose first point is the reference: each other point against it on validation
     action and hard-cell accuracy (Welch's 95 % interval of the difference of means) and in training minutes."""
@@ -467,8 +471,8 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
             bits.append(f"{d:+.2f} {name} points" + (f" ({lo:+.2f} to {hi:+.2f})" if not np.isnan(lo) else " (one seed)"))
         ratio = g[clock].mean() / ref[clock].mean()
         parts.append(f"{label}: {', '.join(bits)}, in {ratio:.2f}× the {'CPU-' if clock == 'cpu_seconds' else ''}"
-                     f"minutes ({len(g)} seeds)")
-    text = f"Against {ref_label} ({len(ref)} seeds) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
+                     f"minutes ({_seeds(len(g))})")
+    text = f"Against {ref_label} ({_seeds(len(ref))}) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
     missing = len(levers) - len(done)
     return text + (f" {missing} run(s) not stored yet." if missing else "")
 
