@@ -112,6 +112,10 @@ def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
     text = axis_findings(pd.DataFrame(rows))
     assert "d_model 32 moves neither action nor hard-cell accuracy beyond its interval from d_model 64." in text
     assert "d_model 128: fewer than two seeds stored, undecided." in text and "No tested value" not in text
+    flat = [r for r in rows if r["label"] in ("default", "d_model 32")]
+    flat += [pt("d_model 128", "d_model", 128, a, h) for a, h in ((97.3, 40.1), (96.9, 41.2), (97.1, 40.0))]
+    assert ("No tested value of d_model moves action or hard-cell accuracy beyond its interval from d_model 64."
+            in axis_findings(pd.DataFrame(flat)))
 
 
 def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):

@@ -141,7 +141,8 @@ def grid_learned_md(points: pd.DataFrame) -> str:
 def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     """The points trained under another recipe than the grid's (the 12-layer paper-recipe question), per seed."""
     other = points[points.recipe != grid_recipe(points)]
-    return other[["seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
+    other = other.assign(point=[f"{v} layers, {r} recipe" for v, r in zip(other["value"], other["recipe"])])
+    return other[["point", "seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
         columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
 
@@ -229,9 +230,14 @@ def axis_findings(points: pd.DataFrame) -> str:
         if found:
             sentences.append("; ".join(found) + f" against {axis} {default_value}.")
         if unchanged:
-            subject = f"No tested value of {axis}" if not found and not undecided else f"{axis} {', '.join(unchanged)}"
-            sentences.append(f"{subject} moves neither action nor hard-cell accuracy beyond its interval from "
-                             f"{axis} {default_value}.")
+            if not found and not undecided:
+                sentences.append(f"No tested value of {axis} moves action or hard-cell accuracy beyond its interval "
+                                 f"from {axis} {default_value}.")
+            else:
+                many = len(unchanged) > 1
+                sentences.append(f"{axis} {', '.join(unchanged)} {'move' if many else 'moves'} neither action nor "
+                                 f"hard-cell accuracy beyond {'their intervals' if many else 'its interval'} from "
+                                 f"{axis} {default_value}.")
         if undecided:
             sentences.append(f"{axis} {', '.join(undecided)}: fewer than two seeds stored, undecided.")
     return " ".join(sentences)
