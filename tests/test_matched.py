@@ -226,3 +226,18 @@ def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
     text = bench_config_md({"profile_config": older}, cfg)
     assert f"measured before the profile changed to `attn_bias={cfg.attn_bias}`" in text
     assert "not measured yet" in bench_config_md(None, cfg)
+
+
+def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
+    from spt.report.analysis import lever_cores
+    from spt.store import RunStore, write_json
+    store = RunStore(tmp_path)
+    for name, machine in (("a", {"one_thread_matmul_gflops": 60.0}), ("b", {"one_thread_matmul_gflops": 90.0}),
+                          ("c", {})):
+        cfg = dict(task="nav", map_size=7, profile="smoke")
+        (tmp_path / name).mkdir()
+        write_json(tmp_path / name / "run.json", dict(name=name, status="complete", config=cfg, machine=machine))
+    assert "ranged 60–90 GFLOP/s; 1 run(s) do not record it: the minutes are not the same work" in lever_cores(
+        ["a", "b", "c"], store)
+    assert lever_cores(["a"], store) == " One core's matmul speed at the runs' starts: 60–60 GFLOP/s."
+    assert "do not record how fast" in lever_cores(["c", "missing"], store)

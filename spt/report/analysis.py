@@ -450,6 +450,24 @@ def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
     return pd.DataFrame(rows)
 
 
+def lever_cores(runs, store=None, spread: float = 0.15) -> str:
+    """Whether the stored runs' minutes compare: one core's matmul speed at each run's start, as recorded
+    (a lever's minutes are only the same work on equally fast cores; points trained in other sittings may not be)."""
+    from ..store import RunStore
+    store = store or RunStore()
+    records = [r for r in map(store.run, runs) if r is not None]
+    speeds = [r.machine["one_thread_matmul_gflops"] for r in records if "one_thread_matmul_gflops" in r.machine]
+    if not speeds:
+        return " The runs do not record how fast their cores were, so their minutes compare only within one sitting."
+    lo, hi = min(speeds), max(speeds)
+    older = len(records) - len(speeds)
+    tail = f"; {older} run(s) do not record it" if older else ""
+    if hi > lo * (1 + spread):
+        return (f" One core's matmul speed at the runs' starts ranged {lo:.0f}–{hi:.0f} GFLOP/s{tail}: the minutes "
+                f"are not the same work, so compare them with care.")
+    return f" One core's matmul speed at the runs' starts: {lo:.0f}–{hi:.0f} GFLOP/s{tail}."
+
+
 def _seeds(n: int) -> str:
     return f"{n} seed" + ("" if n == 1 else "s")
 
@@ -473,6 +491,7 @@ def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
         parts.append(f"{label}: {', '.join(bits)}, in {ratio:.2f}× the {'CPU-' if clock == 'cpu_seconds' else ''}"
                      f"minutes ({_seeds(len(g))})")
     text = f"Against {ref_label} ({_seeds(len(ref))}) on validation maps: " + ("; ".join(parts) or "no other point stored") + "."
+    text += lever_cores(done["run"]) if "run" in done else ""
     missing = len(levers) - len(done)
     return text + (f" {missing} run(s) not stored yet." if missing else "")
 
