@@ -231,9 +231,10 @@ class Run:
                          data_sizes={s: len(d) for s, d in splits.items()},
                          used_sizes=dict(train=len(self.train_set), val=len(self.val_set), test=len(self.test_set)),
                          removed_duplicates={s: d.manifest.get("removed_duplicates", 0) for s, d in splits.items()})
-        if self.device.type == "cpu":  # how fast one core was when this run (last) started
-            from .bench import one_thread_gflops
-            self.base["machine"] = dict(one_thread_matmul_gflops=round(one_thread_gflops(), 1))
+        if self.device.type == "cpu":  # how fast one core was when this run (last) started; the median of this
+            start = self.core_speed()    # and of every validation's measurement replaces it as the record is written
+            self.base["machine"] = dict(one_thread_matmul_gflops=start, one_thread_matmul_gflops_at_start=start,
+                                        clock="thread_cpu")
         if cfg.init_from:  # which version of the parent this run started from (it may be retrained later)
             self.base["parent"] = dict(run=cfg.init_from, checkpoint_sha256=file_sha256(
                 self.store.checkpoint(cfg.init_from)))
@@ -293,13 +294,15 @@ class Run:
     # -- evaluate and checkpoint ------------------------------------------------------------------
     def evaluate_point(self, p: _Progress, clock: Clock) -> dict:
         val_loss, val = self.evaluate(self.val_set)
+        core = self.core_speed()
         clock.add_to(p)  # validation time counts as training time (it is spent to choose the checkpoint)
         point = dict(step=p.step, epoch=p.step / self.steps_per_epoch,
                      samples=min(p.step * self.cfg.batch_size, self.cfg.epochs * self.N),
                      train_seconds=round(p.train_seconds, 2), cpu_seconds=round(p.cpu_seconds, 2),
                      train_loss=p.loss_sum / max(1, p.loss_n),
                      val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],
-                     **{f"val_{m}": val[m] for m in self.VAL_METRICS if m in val})
+                     **{f"val_{m}": val[m] for m in self.VAL_METRICS if m in val},
+                     **({} if core is None else dict(core_gflops=core)))
         p.history.append(point)
         p.loss_sum, p.loss_n = 0.0, 0
         if p.best is None or val_loss < p.best["val_loss"]:
@@ -322,8 +325,19 @@ class Run:
                                          cpu_seconds=p.cpu_seconds))
         self.write_record(Status.RUNNING, p)
 
+    def core_speed(self) -> float | None:
+        """One core's matmul GFLOP/s now (``spt.bench.one_thread_gflops``), on a CPU run; None on an accelerator."""
+        if self.device.type != "cpu":
+            return None
+        from .bench import one_thread_gflops
+        return round(one_thread_gflops(), 1)
+
     def write_record(self, status: Status, p: _Progress, **extra) -> dict:
         rec = dict(self.base, status=status.value, history=p.history, best=p.best, **extra)
+        speeds = [h["core_gflops"] for h in p.history if "core_gflops" in h]
+        if speeds and "machine" in rec:  # the run's figure: the median over its start and every validation
+            start = self.base["machine"]["one_thread_matmul_gflops_at_start"]
+            rec["machine"] = dict(self.base["machine"], one_thread_matmul_gflops=round(float(np.median([start, *speeds])), 1))
         write_json(self.folder / "run.json", rec)
         return rec
 

@@ -167,6 +167,8 @@ def test_machine_speeds_say_when_cores_differed_between_matched_runs():
     older = runs.assign(core_gflops=[40.0, float("nan"), float("nan")])
     assert "(2 run(s) stored before it was recorded)" in machine_speeds(older)
     assert "do not record" in machine_speeds(runs.assign(core_gflops=float("nan")))
+    coarse = machine_speeds(runs.assign(core_clock=["wall", "wall", "thread_cpu"]))
+    assert "(2 timed once at the run's start on the wall clock" in coarse and "not matched in work" not in coarse
 
 
 def test_the_sitting_span_reads_the_runs_finish_times():
@@ -232,12 +234,15 @@ def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
     from spt.report.analysis import lever_cores
     from spt.store import RunStore, write_json
     store = RunStore(tmp_path)
-    for name, machine in (("a", {"one_thread_matmul_gflops": 60.0}), ("b", {"one_thread_matmul_gflops": 90.0}),
-                          ("c", {})):
+    thread = dict(clock="thread_cpu")
+    for name, machine in (("a", {"one_thread_matmul_gflops": 60.0, **thread}), ("b", {"one_thread_matmul_gflops": 90.0, **thread}),
+                          ("c", {}), ("d", {"one_thread_matmul_gflops": 30.0})):
         cfg = dict(task="nav", map_size=7, profile="smoke")
         (tmp_path / name).mkdir()
         write_json(tmp_path / name / "run.json", dict(name=name, status="complete", config=cfg, machine=machine))
     assert "ranged 60–90 GFLOP/s; 1 run(s) do not record it: the minutes are not the same work" in lever_cores(
         ["a", "b", "c"], store)
-    assert lever_cores(["a"], store) == " One core's matmul speed at the runs' starts: 60–60 GFLOP/s."
+    assert lever_cores(["a"], store) == " One core's matmul speed, as the runs recorded it: 60–60 GFLOP/s."
     assert "do not record how fast" in lever_cores(["c", "missing"], store)
+    coarse = lever_cores(["a", "d"], store)
+    assert "30–60 GFLOP/s; 1 timed once on the wall clock, a coarse figure." in coarse and "not the same work" not in coarse

@@ -123,3 +123,17 @@ def test_lr_under_a_budget_follows_the_budget_used():
     assert lr_at(cfg, 10, 5, budget_used=0.0) == pytest.approx(cfg.lr)
     assert lr_at(cfg, 10, 5, budget_used=0.5) == pytest.approx(cfg.lr / 2)
     assert lr_at(cfg, 10, 5, budget_used=1.5) == pytest.approx(0.0)
+
+
+def test_a_cpu_run_records_its_cores_speed_at_every_validation_and_keeps_the_median(tmp_data):
+    import numpy as np
+    from spt.config import make_config
+    from spt.train import train
+    cfg = make_config("nav", 7, "smoke", overrides=dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2,
+                                                        layers=1, ff=32, batch_size=16, epochs=2, evals_per_epoch=2))
+    rec = train(cfg, progress=False)
+    speeds = [h["core_gflops"] for h in rec["history"]]
+    assert len(speeds) == len(rec["history"]) >= 2 and all(s > 0 for s in speeds)
+    machine = rec["machine"]
+    assert machine["clock"] == "thread_cpu"
+    assert machine["one_thread_matmul_gflops"] == round(float(np.median([machine["one_thread_matmul_gflops_at_start"], *speeds])), 1)

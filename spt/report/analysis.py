@@ -451,21 +451,25 @@ def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
 
 
 def lever_cores(runs, store=None, spread: float = 0.15) -> str:
-    """Whether the stored runs' minutes compare: one core's matmul speed at each run's start, as recorded
-    (a lever's minutes are only the same work on equally fast cores; points trained in other sittings may not be)."""
+    """Whether the stored runs' minutes compare: one core's matmul speed per run, as recorded (a lever's minutes
+    are only the same work on equally fast cores; points trained in other sittings may not be). Figures timed once
+    on the wall clock (runs stored before the thread's CPU clock was used) are too coarse to judge."""
     from ..store import RunStore
     store = store or RunStore()
     records = [r for r in map(store.run, runs) if r is not None]
-    speeds = [r.machine["one_thread_matmul_gflops"] for r in records if "one_thread_matmul_gflops" in r.machine]
-    if not speeds:
+    timed = [r for r in records if "one_thread_matmul_gflops" in r.machine]
+    if not timed:
         return " The runs do not record how fast their cores were, so their minutes compare only within one sitting."
+    speeds = [r.machine["one_thread_matmul_gflops"] for r in timed]
+    wall = sum(r.machine.get("clock", "wall") == "wall" for r in timed)
     lo, hi = min(speeds), max(speeds)
-    older = len(records) - len(speeds)
+    older = len(records) - len(timed)
     tail = f"; {older} run(s) do not record it" if older else ""
-    if hi > lo * (1 + spread):
-        return (f" One core's matmul speed at the runs' starts ranged {lo:.0f}–{hi:.0f} GFLOP/s{tail}: the minutes "
-                f"are not the same work, so compare them with care.")
-    return f" One core's matmul speed at the runs' starts: {lo:.0f}–{hi:.0f} GFLOP/s{tail}."
+    tail += f"; {wall} timed once on the wall clock, a coarse figure" if wall else ""
+    if hi > lo * (1 + spread) and not wall:
+        return (f" One core's matmul speed, as the runs recorded it, ranged {lo:.0f}–{hi:.0f} GFLOP/s{tail}: the "
+                f"minutes are not the same work, so compare them with care.")
+    return f" One core's matmul speed, as the runs recorded it: {lo:.0f}–{hi:.0f} GFLOP/s{tail}."
 
 
 def _seeds(n: int) -> str:

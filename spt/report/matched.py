@@ -60,6 +60,7 @@ def matched_runs(points: list) -> pd.DataFrame:
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS},
                               core_gflops=rec.machine.get("one_thread_matmul_gflops", math.nan),
+                              core_clock=rec.machine.get("clock", "wall") if rec.machine else "",
                               finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
 
@@ -207,18 +208,24 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
 
 
 def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
-    """Whether the planners' runs had cores of the same speed (each run's one-thread matmul GFLOP/s at its start):
-    a CPU-time budget is only matched if they did. Runs stored before the figure was recorded are counted."""
+    """Whether the planners' runs had cores of the same speed (each run's one-thread matmul GFLOP/s, as recorded):
+    a CPU-time budget is only matched if they did. Runs stored before the figure was recorded are counted.
+    Only figures timed on the thread's CPU clock (the median over a run's validations) are precise enough to
+    judge; earlier runs timed it once on the wall clock, which falls whenever the run waited for a core."""
     if "core_gflops" not in runs or runs["core_gflops"].isna().all():
         return ("The runs do not record how fast their cores were (runs stored before that was recorded), so the "
-                "budget is matched in CPU time only.")
+                "budget is matched in CPU time only." + sitting_span(runs))
     seen = runs.dropna(subset=["core_gflops"])
     parts = [f"{p} {g['core_gflops'].min():.0f}–{g['core_gflops'].max():.0f}" for p, g in seen.groupby("planner", sort=False)]
     lo, hi = seen["core_gflops"].min(), seen["core_gflops"].max()
-    text = "One core's fp32 matmul speed at each run's start, GFLOP/s: " + "; ".join(parts)
+    wall = int((seen.get("core_clock", pd.Series("thread_cpu", index=seen.index)) == "wall").sum())
+    how = ("per run, GFLOP/s" if not wall else
+           f"per run, GFLOP/s ({'all' if wall == len(seen) else wall} timed once at the run's start on the wall clock, "
+           "which falls whenever the run waited for a core: too coarse to judge matched work)")
+    text = f"One core's fp32 matmul speed {how}: " + "; ".join(parts)
     missing = int(runs["core_gflops"].isna().sum())
     text += f" ({missing} run(s) stored before it was recorded)" if missing else ""
-    if hi > lo * (1 + spread):
+    if hi > lo * (1 + spread) and not wall:
         text += f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
     else:
         text += "."

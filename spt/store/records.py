@@ -37,7 +37,7 @@ class RunRecord:
     git_dirty: bool = False
     data: dict = field(default_factory=dict)
     parent: dict = field(default_factory=dict)
-    machine: dict = field(default_factory=dict)  # e.g. one_thread_matmul_gflops, measured at the run's (last) start
+    machine: dict = field(default_factory=dict)  # one_thread_matmul_gflops: median over the run's start and validations
     finished_at: str = ""  # UTC ISO time the run completed ("" in records older than the field)
 
     @classmethod
