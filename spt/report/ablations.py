@@ -141,7 +141,8 @@ def grid_learned_md(points: pd.DataFrame) -> str:
 def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     """The points trained under another recipe than the grid's (the 12-layer paper-recipe question), per seed."""
     other = points[points.recipe != grid_recipe(points)]
-    other = other.assign(point=[f"{v} layers, {r} recipe" for v, r in zip(other["value"], other["recipe"])])
+    other = other.assign(point=[f"{int(v) if float(v).is_integer() else v} layers, {r} recipe"
+                                for v, r in zip(other["value"], other["recipe"])])
     return other[["point", "seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
         columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
