@@ -246,3 +246,11 @@ def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
     assert "do not record how fast" in lever_cores(["c", "missing"], store)
     coarse = lever_cores(["a", "d"], store)
     assert "30–60 GFLOP/s; 1 timed once on the wall clock, a coarse figure." in coarse and "not the same work" not in coarse
+
+
+def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
+    from spt.report.analysis import bf16_md
+    bench = dict(matmul_gflops=135.0, bf16_matmul_gflops=18.6, levers=dict(bf16_autocast=dict(speedup=0.39)))
+    assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32; "
+                              "autocast trained at 0.39× the maps/s")
+    assert bf16_md(None) == "not measured yet"

@@ -351,6 +351,17 @@ def throughput_single_thread(bench: dict | None) -> str:
             f"{one['fraction_of_peak']:.2f} of the one-thread matmul peak ({one['matmul_gflops']:.0f} GFLOP/s).")
 
 
+def bf16_md(bench: dict | None) -> str:
+    """What the benchmark measured of bfloat16: its matmul peak against fp32's, and autocast's training speed."""
+    bench = bench or {}
+    peak, bf16 = bench.get("matmul_gflops"), bench.get("bf16_matmul_gflops")
+    auto = ((bench.get("levers") or {}).get("bf16_autocast") or {}).get("speedup")
+    if not peak or not bf16:
+        return "not measured yet"
+    text = f"the benchmark's machine multiplies bf16 matrices at {bf16:.0f} GFLOP/s against {peak:.0f} fp32"
+    return text + (f"; autocast trained at {auto:.2f}× the maps/s" if auto else "")
+
+
 def throughput_levers_md(bench: dict | None) -> str:
     """The benchmark's throughput levers (each against a baseline measured just before it) as a sentence."""
     levers = (bench or {}).get("levers") or {}
