@@ -55,13 +55,13 @@ def planned_training(chapter: str, parameters: dict) -> list:
     if chapter != "models":
         return []
     from .config import make_config
-    from .store import RunStore, Status
+    from .store import FINISHED, RunStore
     p = {**chapter_parameters(chapter), **parameters}
     if not p.get("TRAIN_MISSING", True):
         return []
     cfg = make_config(p["TASK"], p["MAP_SIZE"], p["PROFILE"], p["MODEL"], p["SEED"])
     rec = RunStore().record(cfg)
-    return [] if rec and rec["status"] in (Status.COMPLETE, Status.DIVERGED) else [cfg]
+    return [] if rec and rec["status"] in FINISHED else [cfg]
 
 
 def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, progress: bool = False) -> Path:

@@ -77,10 +77,10 @@ def cmd_score(a):
 
 def cmd_train(a):
     from .config import make_config
-    from .store import RunStore, Status
+    from .store import FINISHED, RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
     stored = RunStore().record(cfg)
-    if stored and stored["status"] in (Status.COMPLETE, Status.DIVERGED) and not a.force:
+    if stored and stored["status"] in FINISHED and not a.force:
         print(f"{cfg.run_name} is stored ({stored['status']}); showing it. Retrain with --force.", file=sys.stderr)
     else:
         warn_training_cost(cfg)

@@ -205,7 +205,7 @@ def load_results(name: str):
 def stored_results(path, store=None):
     """The rows of the trainer sweep in file ``path`` built from the run store, without training anything (None if
     the file is absent, it is a chapter sweep, or none of its runs is stored)."""
-    from .store import RunStore, Status
+    from .store import FINISHED, RunStore
     path = Path(path)
     if not path.is_file():
         return None
@@ -216,7 +216,7 @@ def stored_results(path, store=None):
     rows = []
     for point, cfg in zip(spec["points"], sweep_configs(spec)):
         rec = store.record(cfg)
-        if rec and rec["status"] in (Status.COMPLETE, Status.DIVERGED):
+        if rec and rec["status"] in FINISHED:
             rows.append(point_row(point, rec))
         else:
             missing = dict(point, run=cfg.run_name, status="not stored")

@@ -8,7 +8,7 @@ from datetime import datetime, timezone
 from .config import TrainConfig
 from .errors import SPTError
 from .loop import Interrupted, Run
-from .store import RunLock, RunStore, Status
+from .store import FINISHED, RunLock, RunStore, Status
 
 
 def retrain_folder(store: RunStore, cfg: TrainConfig):
@@ -28,7 +28,7 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
     """
     store = store or RunStore()
     record = store.record(cfg)
-    finished = record and record["status"] in (Status.COMPLETE, Status.DIVERGED)
+    finished = record and record["status"] in FINISHED
     if finished and retrain_before and finished_before(record, parse_utc(retrain_before)):
         force = True
     if finished and not force:

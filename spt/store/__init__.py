@@ -13,7 +13,7 @@ back as typed records (``records.RunRecord``, ``records.Status``).
 """
 from ..fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, read_json,  # noqa: F401
                      remove_stale_temporaries, save_torch, write_json)
-from .records import RunRecord, Status  # noqa: F401
+from .records import FINISHED, RunRecord, Status  # noqa: F401
 from .results import (cached_json, eval_folder, load_bench, save_bench, sweep_folder,  # noqa: F401
                       write_if_changed)
 from .runs import RunLock, RunStore, code_version  # noqa: F401

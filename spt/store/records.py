@@ -23,6 +23,9 @@ class Status(str, Enum):
     INTERRUPTED = "interrupted"
 
 
+FINISHED = (Status.COMPLETE, Status.DIVERGED)  # a run in either state is done: training it again needs --force
+
+
 @dataclass(frozen=True)
 class RunRecord:
     name: str
