@@ -466,18 +466,19 @@ def lever_cores(runs, store=None, spread: float = 0.15) -> str:
     are only the same work on equally fast cores; points trained in other sittings may not be). Figures timed once
     on the wall clock (runs stored before the thread's CPU clock was used) are too coarse to judge."""
     from ..store import RunStore
+    from .matched import cores_differ
     store = store or RunStore()
     records = [r for r in map(store.run, runs) if r is not None]
-    timed = [r for r in records if "one_thread_matmul_gflops" in r.machine]
+    timed = [r for r in records if r.core_clock]
     if not timed:
         return " The runs do not record how fast their cores were, so their minutes compare only within one sitting."
-    speeds = [r.machine["one_thread_matmul_gflops"] for r in timed]
-    wall = sum(r.machine.get("clock", "wall") == "wall" for r in timed)
+    speeds = [r.core_gflops for r in timed]
+    wall = sum(r.core_clock == "wall" for r in timed)
     lo, hi = min(speeds), max(speeds)
     older = len(records) - len(timed)
     tail = f"; {older} run(s) do not record it" if older else ""
     tail += f"; {wall} timed once on the wall clock, a coarse figure" if wall else ""
-    if hi > lo * (1 + spread) and not wall:
+    if cores_differ(speeds, [r.core_clock for r in timed], spread):
         return (f" One core's matmul speed, as the runs recorded it, ranged {lo:.0f}–{hi:.0f} GFLOP/s{tail}: the "
                 f"minutes are not the same work, so compare them with care.")
     return f" One core's matmul speed, as the runs recorded it: {lo:.0f}–{hi:.0f} GFLOP/s{tail}."

@@ -59,8 +59,7 @@ def matched_runs(points: list) -> pd.DataFrame:
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS},
-                              core_gflops=rec.machine.get("one_thread_matmul_gflops", math.nan),
-                              core_clock=rec.machine.get("clock", "wall") if rec.machine else "",
+                              core_gflops=rec.core_gflops, core_clock=rec.core_clock,
                               finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
 
@@ -218,18 +217,26 @@ def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
     seen = runs.dropna(subset=["core_gflops"])
     parts = [f"{p} {g['core_gflops'].min():.0f}–{g['core_gflops'].max():.0f}" for p, g in seen.groupby("planner", sort=False)]
     lo, hi = seen["core_gflops"].min(), seen["core_gflops"].max()
-    wall = int((seen.get("core_clock", pd.Series("thread_cpu", index=seen.index)) == "wall").sum())
+    clocks = seen.get("core_clock", pd.Series("thread_cpu", index=seen.index))
+    wall = int((clocks == "wall").sum())
     how = ("per run, GFLOP/s" if not wall else
            f"per run, GFLOP/s ({'all' if wall == len(seen) else wall} timed once at the run's start on the wall clock, "
            "which falls whenever the run waited for a core: too coarse to judge matched work)")
     text = f"One core's fp32 matmul speed {how}: " + "; ".join(parts)
     missing = int(runs["core_gflops"].isna().sum())
     text += f" ({missing} run(s) stored before it was recorded)" if missing else ""
-    if hi > lo * (1 + spread) and not wall:
+    if cores_differ(seen["core_gflops"], clocks, spread):
         text += f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
     else:
         text += "."
     return text + sitting_span(runs)
+
+
+def cores_differ(speeds, clocks, spread: float = 0.15) -> bool:
+    """Whether recorded core speeds say the runs did not get the same work per CPU-second: every figure timed on
+    the thread's CPU clock (a wall-clock figure is too coarse to judge) and the fastest more than ``spread`` above
+    the slowest."""
+    return all(c == "thread_cpu" for c in clocks) and max(speeds) > min(speeds) * (1 + spread)
 
 
 def sitting_span(runs: pd.DataFrame) -> str:

@@ -67,6 +67,17 @@ class RunRecord:
     def complete(self) -> bool:
         return self.status is Status.COMPLETE
 
+    @property
+    def core_gflops(self) -> float:
+        """One core's matmul GFLOP/s as the run recorded it (NaN in records older than the figure)."""
+        return _number(self.machine.get("one_thread_matmul_gflops"))
+
+    @property
+    def core_clock(self) -> str:
+        """How that figure was timed: "thread_cpu" (the median over the run's validations), "wall" (once, at the
+        start, in records older than the clock field), "" where there is no figure."""
+        return self.machine.get("clock", "wall") if "one_thread_matmul_gflops" in self.machine else ""
+
     def metric(self, name: str) -> float:
         """A test metric of a completed run; NaN otherwise (or where the run has no such metric)."""
         return _number(self.metrics.get(name)) if self.complete else math.nan
