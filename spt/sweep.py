@@ -163,8 +163,7 @@ def lever_table(df: pd.DataFrame) -> pd.DataFrame:
 def _maps_seen(store, run: str) -> float:
     """How many training maps the stored run ``run`` has processed (NaN if it is not stored)."""
     rec = store.run(run) if isinstance(run, str) else None
-    samples = rec.history[-1].get("samples") if rec is not None and rec.history else None
-    return float(samples) if samples else float("nan")
+    return rec.maps_seen if rec is not None else float("nan")
 
 
 def seed_summary(df: pd.DataFrame, by: str = "label",

@@ -137,6 +137,19 @@ def test_budget_table_reports_each_cell_and_marks_unconverged(tmp_data):
     assert str(cell).endswith("†") == (trend_of(row["validation curve at the end"]) is Trend.RISING)
 
 
+def test_budget_table_counts_the_maps_a_cpu_time_budget_let_a_cell_see(tmp_data):
+    from spt.report.tables import budget_table
+    store = RunStore(tmp_data / "runs")
+    cfg = tiny(size=15, batch_size=8, epochs=50, budget_minutes=0.01, threads=1)
+    train(cfg, store, progress=False)
+    rec = store.run(cfg.run_name)
+    assert rec.complete and 0 < rec.maps_seen < 48 * 50  # the budget ended it before its 50 epochs
+    row = budget_table("smoke", store=store).query("planner == 'SPT' and setting == 'Nav M=15'").iloc[0]
+    assert row["run"] == cfg.run_name
+    assert row["training maps"] == min(rec.maps_seen, 48) and row["epochs"] == round(rec.maps_seen / 48, 2)
+    assert row["epochs"] != 50
+
+
 def test_curve_trend_names_a_stuck_run():
     import pandas as pd
     from spt.report.analysis import curve_trend

@@ -150,15 +150,19 @@ def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None
             rec = find_run(model, task, M, profile, store)
             # what the stored run was given, else what the profile would give it
             cfg = rec.config if rec else make_config(task, M, profile, model)
-            maps = effective_train_maps(cfg)
+            maps, epochs = effective_train_maps(cfg), cfg.epochs
             parent = store_config(cfg.init_from, store)
             width = {"spt": f"d_model {cfg.d_model}", "vin": f"{cfg.q_channels} Q channels",
                      "gppn": f"{cfg.hidden} hidden"}.get(model, "")
             done = rec is not None and rec.complete
+            presented = maps * epochs
+            if cfg.budget_minutes and done and not math.isnan(rec.maps_seen):  # a CPU-time budget ends it first
+                presented = rec.maps_seen
+                maps, epochs = int(min(presented, maps)), round(presented / maps, 2)
             rows.append({
                 "planner": MODEL_LABELS.get(model, model), "setting": SETTING_LABELS[(task, M)], "width": width,
-                "training maps": maps, "epochs": cfg.epochs,
-                "% of paper budget": round(100 * maps * cfg.epochs / _paper_samples(model, task, M), 2),
+                "training maps": maps, "epochs": epochs,
+                "% of paper budget": round(100 * presented / _paper_samples(model, task, M), 2),
                 "start": _start(cfg, parent, rec, store),
                 "status": rec.status.value if rec else "not run",
                 "train minutes": round(rec.minutes, 1) if done else math.nan,

@@ -87,6 +87,12 @@ class RunRecord:
         return self.train_seconds / 60
 
     @property
+    def maps_seen(self) -> float:
+        """Training maps the run processed, counting repeats (from its last history point; NaN without one)."""
+        samples = self.history[-1].get("samples") if self.history else None
+        return float(samples) if samples else math.nan
+
+    @property
     def signature(self) -> str:
         """Name, code commit and training clock: changes when a run is retrained under the same name (``--force``),
         so a result cached from the run can tell that it is stale."""
