@@ -162,7 +162,13 @@ def test_machine_speeds_say_when_cores_differed_between_matched_runs():
     from spt.report.matched import machine_speeds
     runs = pd.DataFrame(dict(planner=["SPT", "SPT", "VIN"], core_gflops=[40.0, 42.0, 80.0]))
     text = machine_speeds(runs)
-    assert "SPT 40–42; VIN 80–80" in text and "2.00× the slowest: the budgets are not matched in work" in text
+    assert "SPT 40–42; VIN 80–80" in text and "2.00× the slowest" in text
+    assert "not matched in work: VIN's cores 1.95× SPT's." in text and "on average" not in text
+    # speeds that differ from run to run but not between planners on average are matched on average
+    mixed = pd.DataFrame(dict(planner=["SPT", "SPT", "VIN", "VIN", "GPPN"], core_gflops=[40.0, 80.0, 42.0, 78.0, 90.0]))
+    text = machine_speeds(mixed)
+    assert "Mean per planner: SPT 60, VIN 60, GPPN 90 GFLOP/s" in text
+    assert "Against VIN, SPT's runs were matched in work on average" in text and "GPPN's cores 1.50× SPT's." in text
     assert "VIN 44–44. The runs do not record when they finished" in machine_speeds(runs.assign(core_gflops=[40.0, 41.0, 44.0]))
     older = runs.assign(core_gflops=[40.0, float("nan"), float("nan")])
     assert "(2 run(s) stored before it was recorded)" in machine_speeds(older)

@@ -226,10 +226,27 @@ def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:
     missing = int(runs["core_gflops"].isna().sum())
     text += f" ({missing} run(s) stored before it was recorded)" if missing else ""
     if cores_differ(seen["core_gflops"], clocks, spread):
-        text += f". The fastest core was {hi / lo:.2f}× the slowest: the budgets are not matched in work."
+        text += f". The fastest core was {hi / lo:.2f}× the slowest. " + planner_work(seen, spread)
     else:
         text += "."
     return text + sitting_span(runs)
+
+
+def planner_work(seen: pd.DataFrame, spread: float = 0.15) -> str:
+    """Whether core speeds that differed from run to run favoured one planner: each baseline's mean core speed
+    against SPT's. Within ``spread`` the budgets are matched in work on average, and the run-to-run differences
+    are part of the spread over seeds that the intervals include; beyond it they are not matched in work."""
+    means = seen.groupby("planner", sort=False)["core_gflops"].mean()
+    text = "Mean per planner: " + ", ".join(f"{p} {g:.0f}" for p, g in means.items()) + " GFLOP/s"
+    if "SPT" not in means or len(means) < 2:
+        return text + "; the budgets are not matched in work."
+    ok = [p for p in means.index if p != "SPT" and max(means[p], means["SPT"]) <= min(means[p], means["SPT"]) * (1 + spread)]
+    off = [f"{p}'s cores {means[p] / means['SPT']:.2f}× SPT's" for p in means.index if p != "SPT" and p not in ok]
+    if ok:
+        text += (f". Against {' and '.join(ok)}, SPT's runs were matched in work on average (means within "
+                 f"{100 * spread:.0f} %), so the run-to-run differences are part of the spread over seeds that the "
+                 "intervals include")
+    return text + (f"; not matched in work: {', '.join(off)}." if off else ".")
 
 
 def cores_differ(speeds, clocks, spread: float = 0.15) -> bool:
