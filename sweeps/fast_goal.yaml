@@ -5,9 +5,9 @@
 # sweeps/attn_bias_levers.yaml; the cpu profile's Table 1 run since). The third turns the benchmark's fastest model
 # lever (2 heads of dimension 32, about 1.26x per step: spt bench train, lever heads_2) into maps: the `local2`
 # recipe (the local one with 2 heads) on 80 000 maps x 2 epochs, 14 % more maps than the local point in about 10 %
-# fewer minutes if it is 1.26x faster. A budget in CPU-minutes would buy a different number of maps in each sitting:
-# the same run of the local recipe took 20 minutes in one sitting and about 40 in another, so each point here is
-# sized in maps, and its minutes (with the core speed the run recorded) say how fast the sitting was.
+# fewer minutes if it is 1.26x faster. A budget in CPU-minutes would buy a different number of maps in each sitting
+# (one core's matmul speed, as the runs of a single sitting recorded it, ranged 47-90 GFLOP/s), so each point here is
+# sized in maps, and its minutes, with the core speed the run recorded, say how fast its sitting was.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
