@@ -42,7 +42,12 @@ def test_a_baseline_below_the_heuristic_does_not_count():
 def test_overlapping_seeds_are_not_distinguishable():
     runs = _runs([98.0, 98.5, 97.5], [98.4, 97.6, 98.0], [98.1, 97.9, 98.3])
     diffs = differences(runs, matched_summary(runs, bar=90.0))
-    assert "not distinguishable from VIN" in verdict(diffs, "Nav M=15", 5)
+    text = verdict(diffs, "Nav M=15", 5)
+    assert "not distinguishable from VIN" in text and "%Opt +0.00 (" in text and "whole optimal paths" not in text
+    # %Opt can separate planners whose action accuracy does not
+    opt = runs.assign(pct_opt=runs["pct_opt"] + 5 * (runs["planner"] == "SPT"))
+    text = verdict(differences(opt, matched_summary(opt, bar=90.0)), "Nav M=15", 5)
+    assert "not distinguishable from VIN" in text and "so on whole optimal paths it is ahead of VIN" in text
 
 
 def test_curve_bands_line_up_seeds_by_evaluation():

@@ -138,9 +138,13 @@ def verdict(diffs: pd.DataFrame, setting: str, budget: float, subject: str = "SP
             word = ("ahead of" if r["action %"] > 0 else "behind") + f" {other} (one seed, no interval)"
         else:
             word = f"ahead of {other}" if lo > 0 else f"behind {other}" if hi < 0 else f"not distinguishable from {other}"
-        parts.append(f"{subject} is {word}: {r['action %']:+.2f} action points (95 % interval "
-                     f"{r['action % 95 % interval']}), hard cells {r['hard-cell %']:+.2f} "
-                     f"({r['hard-cell % 95 % interval']})")
+        text = (f"{subject} is {word}: {r['action %']:+.2f} action points (95 % interval "
+                f"{r['action % 95 % interval']}), hard cells {r['hard-cell %']:+.2f} "
+                f"({r['hard-cell % 95 % interval']}), %Opt {r['%Opt']:+.2f} ({r['%Opt 95 % interval']})")
+        opt_lo, opt_hi = r["_pct_opt_lo"], r["_pct_opt_hi"]
+        if word.startswith("not distinguishable") and (opt_lo > 0 or opt_hi < 0):
+            text += f", so on whole optimal paths it is {'ahead of' if opt_lo > 0 else 'behind'} {other}"
+        parts.append(text)
     lead = ""
     others_out = [r["counts?"].startswith(f"no: {r['comparison'].split('−')[1].strip()}") for _, r in diffs.iterrows()]
     if len(others_out) and all(others_out):
