@@ -57,6 +57,8 @@ def test_curve_bands_line_up_seeds_by_evaluation():
     assert list(b["mean"]) == [91.0, 92.0] and list(b["seeds"]) == [3, 3]
     assert (b["lo"] < b["mean"]).all() and (b["hi"] > b["mean"]).all()
     assert b["cpu_minutes"].iloc[0] == pytest.approx(1.1)
+    wide = curve_bands(curves.assign(action_accuracy=[99.0, 99.0, 10.0, 99.0, 99.5, 99.9]), "action_accuracy")
+    assert (wide["hi"] <= 100.0).all() and (wide["lo"] >= 0.0).all() and wide["hi"].iloc[0] == 100.0
 
 
 def test_the_matched_curves_and_table1_dots_draw():

@@ -163,15 +163,16 @@ def matched_curves(points: list) -> pd.DataFrame:
 
 def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
     """Per planner and evaluation index (the evaluations sit at the same fractions of the budget in every
-    seed): mean CPU-minutes, the metric's mean, and its 95 % t-interval over seeds."""
+    seed): mean CPU-minutes, the metric's mean, and its 95 % t-interval over seeds, kept within 0–100 (every
+    metric here is a percentage; with three seeds the interval can reach past either end)."""
     from ..metrics import t_half_width
     rows = []
     for (planner, i), g in curves.groupby(["planner", "index"], sort=False):
         h = t_half_width(g[metric])
         mean = g[metric].mean()
+        h = 0.0 if math.isnan(h) else h
         rows.append(dict(planner=planner, index=i, cpu_minutes=g["cpu_minutes"].mean(), mean=mean,
-                         lo=mean - h if not math.isnan(h) else mean, hi=mean + h if not math.isnan(h) else mean,
-                         seeds=len(g)))
+                         lo=max(0.0, mean - h), hi=min(100.0, mean + h), seeds=len(g)))
     return pd.DataFrame(rows)
 
 
