@@ -203,9 +203,11 @@ RECIPE_DEFAULTS = {
 # "local": the lean recipe with the fixed 2-D ALiBi attention bias (each head penalises attention by the distance
 # between two cells), which won on validation in sweeps/attn_bias_levers.yaml.
 RECIPE_DEFAULTS["local"] = dict(RECIPE_DEFAULTS["lean"], attn_bias="alibi_2d")
-# "local2": the local recipe with 2 heads of dimension 32 (ALiBi slopes 1 and 1/16), the training benchmark's fastest
-# model lever (about 1.26x per step, spt bench train: heads_2); sweeps/fast_goal.yaml and bias_shape_levers.yaml test it.
-RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], heads=2)
+# "local2": the local recipe with the two changes that beat it on validation hard-cell accuracy in
+# sweeps/bias_shape_levers.yaml (20 000 maps, 3 seeds): the unit-step distance in the bias, and 2 heads of dimension 32
+# (ALiBi slopes 1 and 1/16; the training benchmark's fastest model lever, about 1.26x per step). sweeps/fast_goal.yaml
+# tests the combination at the cpu profile's budget.
+RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1", heads=2)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {

@@ -2,12 +2,13 @@
 # of training on 2 cores. Every point is one run using both cores, chosen on the same 1 000 validation maps. The
 # first two train at the cpu profile's M=15 budget (70 000 maps x 2 epochs): the lean recipe (the cpu profile's
 # earlier Table 1 run, reused) and the `local` recipe (the lean one with the fixed 2-D ALiBi attention bias,
-# sweeps/attn_bias_levers.yaml; the cpu profile's Table 1 run since). The third turns the benchmark's fastest model
-# lever (2 heads of dimension 32, about 1.26x per step: spt bench train, lever heads_2) into maps: the `local2`
-# recipe (the local one with 2 heads) on 80 000 maps x 2 epochs, 14 % more maps than the local point in about 10 %
-# fewer minutes if it is 1.26x faster. A budget in CPU-minutes would buy a different number of maps in each sitting
-# (one core's matmul speed, as the runs of a single sitting recorded it, ranged 47-90 GFLOP/s), so each point here is
-# sized in maps, and its minutes, with the core speed the run recorded, say how fast its sitting was.
+# sweeps/attn_bias_levers.yaml; the cpu profile's Table 1 run since). The next two take the levers that beat the
+# local recipe on validation in sweeps/bias_shape_levers.yaml: the unit-step distance in the bias alone, on the same
+# maps; and the `local2` recipe, the unit-step distance with 2 heads of dimension 32 (about 1.26x per step: spt
+# bench train, lever heads_2), on 80 000 maps x 2 epochs, 14 % more maps in about 10 % fewer minutes.
+# A budget in CPU-minutes would buy a different number of maps in each sitting (one core's matmul speed, as the runs
+# of a single sitting recorded it, ranged 47-90 GFLOP/s), so each point is sized in maps, and its minutes, with the
+# core speed the run recorded, say how fast its sitting was.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
@@ -16,4 +17,5 @@ seeds: [0]
 points:
   - {label: "the lean recipe", recipe: lean}
   - {label: "the local recipe: the lean recipe + 2-D ALiBi attention bias", recipe: local}
-  - {label: "the local2 recipe (the local one with 2 heads of dimension 32), 80 000 maps x 2 epochs", recipe: local2, train_maps: 80000, epochs: 2}
+  - {label: "the local recipe with the unit-step distance in the bias", recipe: local, attn_bias: alibi_l1}
+  - {label: "the local2 recipe: unit-step distance and 2 heads of dimension 32, 80 000 maps x 2 epochs", recipe: local2, train_maps: 80000, epochs: 2}
