@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -141,8 +143,11 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     text = fast_goal_md(shown, dict(minutes=20.0, action=99.0, hard=90.0), store)
     total = (1000.0 + small["train_seconds"]) / 60  # 16.7 minutes and the small stage's few seconds
     assert text.startswith("Chosen on validation: curriculum") and f"after {total:.1f} minutes" in text
-    assert text.endswith("20 minutes: met.")
-    assert fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store).endswith("not met.")
+    assert "20 minutes: met." in text
+    assert "16 minutes: not met (minutes missed)." in fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store)
+    assert "not met (hard cells, minutes missed)" in fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=95.0), store)
+    core = store.run(child["name"]).core_gflops  # the sitting's core speed, where the run recorded it
+    assert (f"at {core:.0f} GFLOP/s" in text) == (not math.isnan(core))
     # several sweeps' points are one choice; a sweep not run yet is left out
     other = pd.DataFrame([dict(label="other sweep", run="y", train_seconds=60.0, action_accuracy=99.9,
                                hard_action_accuracy=95.0, val_action_accuracy=99.0, val_hard_action_accuracy=90.0)])
@@ -165,3 +170,17 @@ def test_the_grid_says_when_no_point_clears_the_heuristic(monkeypatch):
     rows[2]["action_accuracy"] = 99.5
     assert "No point clears it" not in ablations.grid_learned_md(pd.DataFrame(rows))
     assert ablations.grid_learned_md(pd.DataFrame(rows).assign(action_accuracy=float("nan"))) == "No point of the grid is stored yet."
+
+
+def test_the_size_goal_names_what_a_fine_tune_missed():
+    import pandas as pd
+
+    from spt.report.analysis import size_goal_md
+    sizes = pd.DataFrame({"fine-tuned action %": [99.19, 98.49, float("nan")], "fine-tuned hard %": [81.79, 67.54, 0.0],
+                          "fine-tune CPU-minutes": [28.7, 32.8, 0.0]}, index=["Nav M=30", "Nav M=50", "Manip M=36"])
+    text = size_goal_md(sizes.iloc[:2])
+    assert "Nav M=30: 99.19 % action, 81.79 % on hard cells after 28.7 CPU-minutes against 98.5 % and 60 % within 30: met;" in text
+    assert "Nav M=50: 98.49 % action" in text and "not met (action, minutes missed)" in text
+    nan_row = sizes.iloc[[0]].assign(**{"fine-tuned action %": float("nan")})
+    assert size_goal_md(nan_row) == "The goal for the fine-tunes — Nav M=30: not fine-tuned yet."
+    assert size_goal_md(sizes.iloc[[2]]) == ""  # a setting without a goal says nothing

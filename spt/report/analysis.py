@@ -1,6 +1,8 @@
 """Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
@@ -163,11 +165,37 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
             "fine-tuned action %": tuned.metric("action_accuracy") if done else float("nan"),
             "fine-tuned hard %": tuned.metric("hard_action_accuracy") if done else float("nan"),
             "fine-tune minutes": tuned.minutes if done else float("nan"),
+            "fine-tune CPU-minutes": tuned.cpu_seconds / 60 if done else float("nan"),  # what the 30-minute goal counts
             "Euclidean action %": euclid["action_accuracy"],
             "reproduction's checkpoint action %": peer["metrics"]["action_accuracy"] if peer else float("nan"),
             "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
         })
     return pd.DataFrame(rows).set_index("setting").round(2)
+
+
+# issue 10: after at most 30 CPU-minutes of further training per size, on the test split
+SIZE_GOAL = {"Nav M=30": dict(action=98.5, hard=60.0), "Nav M=50": dict(action=98.5, hard=50.0), "minutes": 30.0}
+
+
+def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL) -> str:
+    """Per larger size, the fine-tuned run against the goal: action and hard-cell accuracy after at most
+    ``goal["minutes"]`` CPU-minutes of further training (what is missed, named)."""
+    parts = []
+    for setting, row in sizes.iterrows():
+        want = goal.get(setting)
+        if want is None:
+            continue
+        if math.isnan(row["fine-tuned action %"]):
+            parts.append(f"{setting}: not fine-tuned yet")
+            continue
+        missed = [what for what, ok in (("action", row["fine-tuned action %"] >= want["action"]),
+                                        ("hard cells", row["fine-tuned hard %"] >= want["hard"]),
+                                        ("minutes", row["fine-tune CPU-minutes"] <= goal["minutes"])) if not ok]
+        parts.append(f"{setting}: {row['fine-tuned action %']:.2f} % action, {row['fine-tuned hard %']:.2f} % on hard "
+                     f"cells after {row['fine-tune CPU-minutes']:.1f} CPU-minutes against {want['action']:g} % and "
+                     f"{want['hard']:g} % within {goal['minutes']:g}: "
+                     + ("met" if not missed else f"not met ({', '.join(missed)} missed)"))
+    return ("The goal for the fine-tunes — " + "; ".join(parts) + ".") if parts else ""
 
 
 def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
@@ -426,12 +454,17 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
     rec = store.run(best["run"])  # a curriculum's earlier stages count
     minutes = best["train_seconds"] / 60 + sum(r.minutes if r is not None else float("nan")
                                                for r in (rec.ancestors(store) if rec is not None else []))
-    met = (best["action_accuracy"] >= goal["action"] and best["hard_action_accuracy"] >= goal["hard"]
-           and minutes <= goal["minutes"])
-    return (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "
+    missed = [what for what, ok in (("action", best["action_accuracy"] >= goal["action"]),
+                                    ("hard cells", best["hard_action_accuracy"] >= goal["hard"]),
+                                    ("minutes", minutes <= goal["minutes"])) if not ok]
+    text = (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "
             f"and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after {minutes:.1f} minutes of training in "
             f"all, against the goal of {goal['action']:g} % and {goal['hard']:g} % within {goal['minutes']:g} minutes: "
-            + ("met." if met else "not met."))
+            + ("met." if not missed else f"not met ({', '.join(missed)} missed)."))
+    core = rec.core_gflops if rec is not None else math.nan
+    if not math.isnan(core):  # minutes are the sitting's: one core's speed says how fast it was
+        text += f" One core of its sitting multiplied fp32 matrices at {core:.0f} GFLOP/s, as the run recorded."
+    return text
 
 
 def lever_clock(done: pd.DataFrame) -> str:

@@ -58,7 +58,7 @@ def matched_runs(points: list) -> pd.DataFrame:
     return pd.DataFrame([dict(planner=label, seed=cfg.seed, run=rec.name,
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
-                              maps_seen=rec.history[-1]["samples"], **{m: rec.metric(m) for m in METRICS},
+                              maps_seen=rec.maps_seen, **{m: rec.metric(m) for m in METRICS},
                               core_gflops=rec.core_gflops, core_clock=rec.core_clock,
                               finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
@@ -245,7 +245,7 @@ def planner_work(seen: pd.DataFrame, spread: float = 0.15) -> str:
     text = "Mean per planner: " + ", ".join(f"{p} {g:.0f}" for p, g in means.items()) + " GFLOP/s"
     if "SPT" not in means or len(means) < 2:
         return text + "; the budgets are not matched in work."
-    ok = [p for p in means.index if p != "SPT" and max(means[p], means["SPT"]) <= min(means[p], means["SPT"]) * (1 + spread)]
+    ok = [p for p in means.index if p != "SPT" and within(means[p], means["SPT"], spread)]
     off = [f"{p}'s cores {means[p] / means['SPT']:.2f}× SPT's" for p in means.index if p != "SPT" and p not in ok]
     if ok:
         text += (f". Against {' and '.join(ok)}, SPT's runs were matched in work on average (means within "
@@ -258,7 +258,12 @@ def cores_differ(speeds, clocks, spread: float = 0.15) -> bool:
     """Whether recorded core speeds say the runs did not get the same work per CPU-second: every figure timed on
     the thread's CPU clock (a wall-clock figure is too coarse to judge) and the fastest more than ``spread`` above
     the slowest."""
-    return all(c == "thread_cpu" for c in clocks) and max(speeds) > min(speeds) * (1 + spread)
+    return all(c == "thread_cpu" for c in clocks) and not within(max(speeds), min(speeds), spread)
+
+
+def within(a: float, b: float, spread: float) -> bool:
+    """Whether two speeds are within ``spread`` of each other (the larger at most ``1 + spread`` times the smaller)."""
+    return max(a, b) <= min(a, b) * (1 + spread)
 
 
 def sitting_span(runs: pd.DataFrame) -> str:
@@ -277,7 +282,7 @@ def sitting_span(runs: pd.DataFrame) -> str:
 def maps_per_cpu_second(runs, store: RunStore | None = None) -> float:
     """Mean training maps per CPU-second over stored runs (names): how fast the machine was for that model."""
     store = store or RunStore()
-    rates = [rec.history[-1]["samples"] / rec.history[-1]["cpu_seconds"] for rec in map(store.run, runs)
+    rates = [rec.maps_seen / rec.history[-1]["cpu_seconds"] for rec in map(store.run, runs)
              if rec is not None and rec.history and rec.history[-1].get("cpu_seconds")]
     return float(np.mean(rates)) if rates else math.nan
 
