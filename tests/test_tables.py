@@ -66,3 +66,15 @@ def test_sanity_table_scores_any_task(tmp_data):
     t = sanity_table("maze", 7, "smoke")
     assert list(t["predictor"])[0] == "Oracle (true distances)" and t["action %"].iloc[0] == 100.0
     assert (t["action %"] > 30).all() and t.loc[t.predictor.str.startswith("Euclidean"), "hard-cell %"].iloc[0] == 0.0
+
+
+def test_recipe_label_names_only_the_fields_a_run_changed_in_its_recipe():
+    from types import SimpleNamespace
+
+    from spt.config import make_config
+    from spt.report.tables import recipe_label
+    plain = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local")))
+    assert recipe_label(plain) == "local"
+    changed = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1")))
+    assert recipe_label(changed) == "local (attn_bias=alibi_l1)"
+    assert recipe_label(SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local2")))) == "local2"

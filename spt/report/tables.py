@@ -251,6 +251,14 @@ def history_frame(rec) -> pd.DataFrame:
     return df
 
 
+def recipe_label(rec) -> str:
+    """A run's recipe and the recipe fields it overrides, for a legend: ``local (attn_bias=alibi_l1)``."""
+    from ..config import recipe_fields
+    changed = {k: getattr(rec.config, k) for k, v in recipe_fields(rec.config.recipe).items()
+               if getattr(rec.config, k) != v}
+    return rec.config.recipe + (f" ({', '.join(f'{k}={v}' for k, v in changed.items())})" if changed else "")
+
+
 def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
     """Per setting: test maps drawn, test maps that duplicate a training map (removed), maps scored."""
     from ..evaluation import score
