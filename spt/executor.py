@@ -95,7 +95,8 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
         return out
     names = {c.run_name for c in configs}
     waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers)
+    try:
         futures = {}
         while waiting or futures:
             ready = [c for c in waiting if c.init_from not in names or c.init_from in out]
@@ -107,8 +108,31 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
             f = next(as_completed(futures))
             out[futures.pop(f)] = f.result()
             bar.update(1)
-    bar.close()
+    except BaseException:  # Ctrl-C, `kill`, a failed point: stop the workers too, not only this process
+        stop_pool(pool)
+        raise
+    else:
+        pool.shutdown()
+    finally:
+        bar.close()
     return out
+
+
+def stop_pool(pool: ProcessPoolExecutor, grace: float = 30.0) -> None:
+    """Cancel a pool's waiting points and stop its workers: each gets SIGTERM, so a training unwinds as on `kill`
+    (its run lock goes; it resumes from its last checkpoint), and SIGKILL if it has not ended after ``grace`` s.
+    Without this a stopped sweep's workers would go on training (a worker takes an interrupt for its task's
+    failure and moves on to the next one)."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in workers:
+        proc.join(grace)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(5)
 
 
 def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before=None) -> dict:

@@ -163,3 +163,32 @@ def test_a_half_run_sweep_shows_its_stored_runs_and_names_the_missing_ones(tmp_d
     done = stored_results(spec)
     assert list(done["action_accuracy"]) == list(whole["action_accuracy"]) and list(done["status"]) == ["complete"] * 2
     assert stored_results(tmp_path / "absent.yaml") is None
+
+
+def test_a_stopped_two_worker_sweep_stops_its_workers_and_leaves_resumable_runs(tmp_data, tmp_path):
+    """`kill` of `spt sweep --workers 2` ends the workers too (they used to go on training), with no run lock left."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+    long = POINT.replace("epochs: 1", "epochs: 5000")  # minutes of training: still running when it is stopped
+    path = tmp_path / "long.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
+                    f"  - {long}, label: a}}\n  - {long}, lr: 0.002, label: b}}\n")
+    env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
+    sweep = subprocess.Popen([sys.executable, "-m", "spt", "sweep", "--workers", "2", "--quiet", str(path)], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list((tmp_data / "runs").glob("*/state.pt"))) < 2:  # both have trained a while
+        assert sweep.poll() is None, sweep.stderr.read()
+        time.sleep(0.5)
+    workers = psutil.Process(sweep.pid).children(recursive=True)
+    assert len(workers) >= 2
+    sweep.send_signal(signal.SIGTERM)
+    assert sweep.wait(timeout=90) == 130
+    gone, alive = psutil.wait_procs(workers, timeout=30)
+    assert not alive, f"{len(alive)} worker(s) still running after the sweep was stopped"
+    assert not list((tmp_data / "runs").glob("*/lock"))  # nothing holds a run; both resume from their checkpoints
