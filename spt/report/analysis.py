@@ -173,6 +173,12 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     return pd.DataFrame(rows).set_index("setting").round(2)
 
 
+def goal_verdict(action: bool, hard: bool, minutes: bool) -> str:
+    """"met", or "not met (…)" naming the parts of an accuracy-within-minutes goal that were missed."""
+    missed = [what for what, ok in (("action", action), ("hard cells", hard), ("minutes", minutes)) if not ok]
+    return f"not met ({', '.join(missed)} missed)" if missed else "met"
+
+
 # issue 10: after at most 30 CPU-minutes of further training per size, on the test split
 SIZE_GOAL = {"Nav M=30": dict(action=98.5, hard=60.0), "Nav M=50": dict(action=98.5, hard=50.0), "minutes": 30.0}
 
@@ -188,13 +194,12 @@ def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL) -> str:
         if math.isnan(row["fine-tuned action %"]):
             parts.append(f"{setting}: not fine-tuned yet")
             continue
-        missed = [what for what, ok in (("action", row["fine-tuned action %"] >= want["action"]),
-                                        ("hard cells", row["fine-tuned hard %"] >= want["hard"]),
-                                        ("minutes", row["fine-tune CPU-minutes"] <= goal["minutes"])) if not ok]
+        verdict = goal_verdict(action=row["fine-tuned action %"] >= want["action"],
+                               hard=row["fine-tuned hard %"] >= want["hard"],
+                               minutes=row["fine-tune CPU-minutes"] <= goal["minutes"])
         parts.append(f"{setting}: {row['fine-tuned action %']:.2f} % action, {row['fine-tuned hard %']:.2f} % on hard "
                      f"cells after {row['fine-tune CPU-minutes']:.1f} CPU-minutes against {want['action']:g} % and "
-                     f"{want['hard']:g} % within {goal['minutes']:g}: "
-                     + ("met" if not missed else f"not met ({', '.join(missed)} missed)"))
+                     f"{want['hard']:g} % within {goal['minutes']:g}: {verdict}")
     return ("The goal for the fine-tunes — " + "; ".join(parts) + ".") if parts else ""
 
 
@@ -454,13 +459,12 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
     rec = store.run(best["run"])  # a curriculum's earlier stages count
     minutes = best["train_seconds"] / 60 + sum(r.minutes if r is not None else float("nan")
                                                for r in (rec.ancestors(store) if rec is not None else []))
-    missed = [what for what, ok in (("action", best["action_accuracy"] >= goal["action"]),
-                                    ("hard cells", best["hard_action_accuracy"] >= goal["hard"]),
-                                    ("minutes", minutes <= goal["minutes"])) if not ok]
+    verdict = goal_verdict(action=best["action_accuracy"] >= goal["action"],
+                           hard=best["hard_action_accuracy"] >= goal["hard"], minutes=minutes <= goal["minutes"])
     text = (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "
             f"and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after {minutes:.1f} minutes of training in "
             f"all, against the goal of {goal['action']:g} % and {goal['hard']:g} % within {goal['minutes']:g} minutes: "
-            + ("met." if not missed else f"not met ({', '.join(missed)} missed)."))
+            f"{verdict}.")
     core = rec.core_gflops if rec is not None else math.nan
     if not math.isnan(core):  # minutes are the sitting's: one core's speed says how fast it was
         text += f" One core of its sitting multiplied fp32 matrices at {core:.0f} GFLOP/s, as the run recorded."
