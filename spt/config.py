@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "lean", "local", "local2", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -208,11 +208,15 @@ RECIPE_DEFAULTS["local"] = dict(RECIPE_DEFAULTS["lean"], attn_bias="alibi_2d")
 # (ALiBi slopes 1 and 1/16; the training benchmark's fastest model lever, about 1.26x per step). sweeps/fast_goal.yaml
 # tests the combination at the cpu profile's budget.
 RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1", heads=2)
+# "local_l1": the local recipe with the unit-step (city-block) distance in its bias and nothing else changed; the
+# point sweeps/fast_goal.yaml chose on validation hard-cell accuracy at the cpu profile's budget (local2's 2 heads
+# fell behind there), and since then the smoke and cpu profiles' SPT recipe.
+RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1")
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="local", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
-    "cpu": dict(recipe="local", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "smoke": dict(recipe="local_l1", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="local_l1", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
 
@@ -325,14 +329,19 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, local recipe (as the lean one: ~140 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores): each run sized to the
-    # issue's budget, 20 minutes at nav M=15 and 30 minutes per fine-tune at M=30 and M=50.
+    # SPT, local_l1 recipe (~115 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores in a fast sitting). Nav M=15 is
+    # sized in maps, the fast-goal sweep's choice (70 000 maps x 2 epochs, about 20 minutes in a fast sitting). The
+    # fine-tunes at M=30 and M=50 are trained to the issue's 30 CPU-minutes per size instead (29, leaving the last
+    # validation's margin), so that the budget holds in a slow sitting too (sittings have differed 2x in maps per
+    # CPU-second); their map caps are not reached in 29 minutes.
     ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
-    ("cpu", "spt", "nav", 30): dict(train_maps=30_000, epochs=1, val_maps=200, batch_size=16, init_from=("nav", 15)),
-    ("cpu", "spt", "nav", 50): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("nav", 30)),
-    # Manipulation, local recipe (the lean recipe's sizing): M=18 from scratch (the lean recipe's goal-relative encoding leaves the mean-distance
-    # solution at once; the old fast recipe from scratch never did: run spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned
-    # from it. The fast-recipe cells they replace stay in the store as other runs.
+    ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
+                                    init_from=("nav", 15)),
+    ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,
+                                    init_from=("nav", 30)),
+    # Manipulation, local_l1 recipe, sized in maps: M=18 from scratch (the lean recipe's goal-relative encoding leaves
+    # the mean-distance solution at once; the old fast recipe from scratch never did: run
+    # spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned from it. The cells they replace stay in the store as other runs.
     ("cpu", "spt", "manip", 18): dict(train_maps=50_000, epochs=1, val_maps=500),
     ("cpu", "spt", "manip", 36): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)
