@@ -221,6 +221,13 @@ PROFILE_DEFAULTS = {
 }
 
 
+def profile_recipe(profile: str, model: str = "spt") -> str:
+    """The recipe a profile trains ``model`` with (a cell may keep the name of an older recipe with the same fields)."""
+    if profile not in PROFILE_DEFAULTS:
+        raise SPTError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+    return OWN_RECIPE.get(model, PROFILE_DEFAULTS[profile]["recipe"])
+
+
 def recipe_fields(recipe: str) -> dict:
     """The fields a recipe sets (what the models chapter prints)."""
     if recipe not in RECIPE_DEFAULTS:
@@ -330,11 +337,13 @@ _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
     # SPT, local_l1 recipe (~115 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores in a fast sitting). Nav M=15 is
-    # sized in maps, the fast-goal sweep's choice (70 000 maps x 2 epochs, about 20 minutes in a fast sitting). The
-    # fine-tunes at M=30 and M=50 are trained to the issue's 30 CPU-minutes per size instead (29, leaving the last
-    # validation's margin), so that the budget holds in a slow sitting too (sittings have differed 2x in maps per
-    # CPU-second); their map caps are not reached in 29 minutes.
-    ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
+    # sized in maps, the fast-goal sweep's choice (70 000 maps x 2 epochs, about 20 minutes in a fast sitting). That
+    # run is the cell: it keeps the recipe name it was trained under (local, with the unit-step bias set on its own:
+    # the same fields as local_l1), so its name does not change and it is not trained twice. The fine-tunes at M=30
+    # and M=50 are trained to the issue's 30 CPU-minutes per size instead (29, leaving the last validation's margin),
+    # so that the budget holds in a slow sitting too (sittings have differed 2x in maps per CPU-second); their map caps
+    # are not reached in 29 minutes.
+    ("cpu", "spt", "nav", 15): dict(recipe="local", train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
                                     init_from=("nav", 15)),
     ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,

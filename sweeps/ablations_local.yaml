@@ -1,5 +1,5 @@
 # The reproduction's ablation grids (navigation M=15) under the local recipe (the lean recipe with the 2-D ALiBi
-# attention bias, the cpu profile's SPT recipe): one field varied per point, every point on the first 20 000
+# attention bias, the cpu profile's SPT recipe when the grid started; since then local_l1): one field varied per point, every point on the first 20 000
 # training maps for one epoch, validated on the first 500 validation maps, three seeds each, scored on the test
 # split of its own data. Under the lean recipe the same budget leaves every point at the obstacle-blind heuristic
 # (sweeps/ablations.yaml); under this one the default point is past it (98.5 % validation action, 61 % hard cells,

@@ -3,7 +3,7 @@
 # cores) on the same cpu-profile training maps,
 # validated on the same first 500 validation maps 8 times at even fractions of the budget, the best of
 # those checkpoints scored on the test split; three seeds each. Each planner keeps its own recipe and the
-# cpu profile's model size (SPT local, the cpu profile's recipe: lean plus the 2-D attention bias; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
+# cpu profile's model size (SPT local, the cpu profile's recipe when the sweep ran: lean plus the 2-D attention bias; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
 # SPT trains from scratch with the local recipe; its fields are given in full here.
 # `epochs` only caps the data a run could reach: the budget ends every run first.
 # Run: spt sweep --workers 2 sweeps/matched_manip18.yaml   (about 30 minutes on 2 cores; writes data/sweeps/matched_manip18.csv)

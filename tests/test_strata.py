@@ -184,3 +184,30 @@ def test_the_size_goal_names_what_a_fine_tune_missed():
     nan_row = sizes.iloc[[0]].assign(**{"fine-tuned action %": float("nan")})
     assert size_goal_md(nan_row) == "The goal for the fine-tunes — Nav M=30: not fine-tuned yet."
     assert size_goal_md(sizes.iloc[[2]]) == ""  # a setting without a goal says nothing
+
+
+def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chosen_point(tmp_data, monkeypatch):
+    import spt.config as config
+    from spt.config import make_config
+    from spt.report.analysis import cell_goal_md
+    from spt.store import RunStore
+    from spt.train import train
+    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    monkeypatch.setitem(config.PROFILE_PER_SETTING, ("smoke", "spt", "nav", 15), tiny)
+    store = RunStore()
+    cell_cfg = make_config("nav", 15, "smoke")
+    assert cell_goal_md(None, "smoke", store=store) == (
+        f"The smoke profile's navigation M=15 cell, {cell_cfg.run_name}, is not trained yet.")
+    cell = train(cell_cfg, store, progress=False)
+    # the same fields under another recipe name: the same configuration, trained again
+    twin_fields = {k: v for k, v in cell_cfg.to_dict().items() if k not in ("recipe",)}
+    twin = train(config.TrainConfig(**dict(twin_fields, recipe="local", attn_bias=cell_cfg.attn_bias)), store, progress=False)
+    goal = dict(minutes=20.0, action=0.0, hard=0.0)
+    text = cell_goal_md(twin["name"], "smoke", goal, store)
+    assert text.startswith(f"The smoke profile's navigation M=15 cell, {cell['name']} (local_l1")
+    assert "is that configuration, trained again in its own sitting: " in text and "of training: met." in text
+    assert cell_goal_md(cell["name"], "smoke", goal, store).startswith(
+        f"The smoke profile's navigation M=15 cell is that run, {cell['name']} (local_l1")
+    other = train(make_config("nav", 15, "smoke", overrides=dict(tiny, lr=0.01)), store, progress=False)
+    assert "differs from it in lr:" in cell_goal_md(other["name"], "smoke", goal, store)
+    assert "not met (action missed)" in cell_goal_md(None, "smoke", dict(goal, action=101.0), store)

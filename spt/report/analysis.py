@@ -443,17 +443,24 @@ def at_size(levers: pd.DataFrame | None, map_size: int = 15) -> pd.DataFrame | N
     return levers[levers["map_size"].fillna(map_size) == map_size].reset_index(drop=True)
 
 
-def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> str:
-    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points,
-    scored on the test split against the goal: action and hard-cell accuracy within the minutes, where the
-    minutes of a curriculum count every stage."""
+def fast_goal_choice(levers: pd.DataFrame | list | None) -> pd.Series | None:
+    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points."""
     if isinstance(levers, list):
         frames = [f for f in levers if f is not None]
         levers = pd.concat(frames, ignore_index=True) if frames else None
     if levers is None or levers["val_action_accuracy"].isna().all():
-        return "The goal has not been tested yet."
+        return None
     done = levers.dropna(subset=["val_action_accuracy"])
-    best = done.loc[done["val_hard_action_accuracy"].idxmax()]
+    return done.loc[done["val_hard_action_accuracy"].idxmax()]
+
+
+def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> str:
+    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points,
+    scored on the test split against the goal: action and hard-cell accuracy within the minutes, where the
+    minutes of a curriculum count every stage."""
+    best = fast_goal_choice(levers)
+    if best is None:
+        return "The goal has not been tested yet."
     from ..store import RunStore
     store = store or RunStore()
     rec = store.run(best["run"])  # a curriculum's earlier stages count
@@ -468,6 +475,39 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
     core = rec.core_gflops if rec is not None else math.nan
     if not math.isnan(core):  # minutes are the sitting's: one core's speed says how fast it was
         text += f" One core of its sitting multiplied fp32 matrices at {core:.0f} GFLOP/s, as the run recorded."
+    return text
+
+
+def cell_goal_md(chosen: str | None, profile: str = "cpu", goal: dict = FAST_GOAL, store=None) -> str:
+    """The profile's navigation M=15 SPT cell against the goal: its test accuracy and minutes, and how its
+    configuration differs from the point the fast-goal choice took (run ``chosen``), the recipe's name aside."""
+    from ..config import make_config
+    from ..store import RunStore
+    store = store or RunStore()
+    cfg = make_config("nav", 15, profile, "spt")
+    cell = store.run(cfg.run_name)
+    if cell is None or not cell.complete:
+        return f"The {profile} profile's navigation M=15 cell, {cfg.run_name}, is not trained yet."
+    from .tables import recipe_label
+    where = f"The {profile} profile's navigation M=15 cell"
+    point = store.run(chosen) if chosen else None
+    if point is not None and point.name == cell.name:
+        text = f"{where} is that run, {cell.name} ({recipe_label(cell)}): "
+    elif point is not None:
+        theirs, ours = point.config.to_dict(), cfg.to_dict()
+        diff = sorted(k for k in ours if k not in ("recipe", "profile") and ours[k] != theirs.get(k))
+        text = (f"{where}, {cell.name} ({recipe_label(cell)}), " +
+                ("is that configuration, trained again in its own sitting: " if not diff else
+                 f"differs from it in {', '.join(diff)}: "))
+    else:
+        text = f"{where}, {cell.name} ({recipe_label(cell)}), scores "
+    minutes = cell.minutes
+    action, hard = cell.metric("action_accuracy"), cell.metric("hard_action_accuracy")
+    verdict = goal_verdict(action=action >= goal["action"], hard=hard >= goal["hard"], minutes=minutes <= goal["minutes"])
+    text += (f"{action:.2f} % action and {hard:.2f} % hard-cell accuracy on the test split after {minutes:.1f} minutes "
+             f"of training: {verdict}.")
+    if not math.isnan(cell.core_gflops):
+        text += f" One core of its sitting multiplied fp32 matrices at {cell.core_gflops:.0f} GFLOP/s."
     return text
 
 
