@@ -218,8 +218,12 @@ def test_signalling_the_whole_sweep_group_starts_no_queued_point(tmp_data, tmp_p
     group = [psutil.Process(sweep.pid), *psutil.Process(sweep.pid).children(recursive=True)]
     for proc in group:  # as pkill does: every process of the sweep, at once
         proc.send_signal(signal.SIGTERM)
-    sweep.wait(timeout=90)
+    started = set()  # every run folder seen until the sweep is gone (a point started and unwound leaves none)
+    deadline = time.time() + 90
+    while sweep.poll() is None and time.time() < deadline:
+        started |= {p.name for p in (tmp_data / "runs").iterdir()}
+        time.sleep(0.02)
     gone, alive = psutil.wait_procs(group, timeout=30)
     assert not alive
-    assert len(list((tmp_data / "runs").iterdir())) == 2  # the third point was never started
+    assert len(started) == 2, "a worker started the queued third point after it was told to stop"
     assert not list((tmp_data / "runs").glob("*/lock"))
