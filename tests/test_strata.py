@@ -190,6 +190,7 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     import spt.config as config
     from spt.config import make_config
     from spt.report.analysis import cell_goal_md
+    from spt.report.tables import recipe_label
     from spt.store import RunStore
     from spt.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
@@ -206,8 +207,9 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     text = cell_goal_md(twin["name"], "smoke", goal, store)
     assert text.startswith(f"The smoke profile's navigation M=15 cell, {cell['name']} (local_l1")
     assert "is that configuration, trained again in its own sitting: " in text and "of training: met." in text
-    assert cell_goal_md(cell["name"], "smoke", goal, store).startswith(
-        f"The smoke profile's navigation M=15 cell is that run, {cell['name']} (local_l1")
+    assert cell_goal_md(cell["name"], "smoke", goal, store) == (
+        f"The smoke profile's navigation M=15 cell is that run, {cell['name']}, under the recipe name it was trained "
+        f"with ({recipe_label(store.run(cell['name']))}).")
     other = train(make_config("nav", 15, "smoke", overrides=dict(tiny, lr=0.01)), store, progress=False)
     assert "differs from it in lr:" in cell_goal_md(other["name"], "smoke", goal, store)
     assert "not met (action missed)" in cell_goal_md(None, "smoke", dict(goal, action=101.0), store)

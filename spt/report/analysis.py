@@ -491,9 +491,9 @@ def cell_goal_md(chosen: str | None, profile: str = "cpu", goal: dict = FAST_GOA
     from .tables import recipe_label
     where = f"The {profile} profile's navigation M=15 cell"
     point = store.run(chosen) if chosen else None
-    if point is not None and point.name == cell.name:
-        text = f"{where} is that run, {cell.name} ({recipe_label(cell)}): "
-    elif point is not None:
+    if point is not None and point.name == cell.name:  # its scores are the sentence before
+        return f"{where} is that run, {cell.name}, under the recipe name it was trained with ({recipe_label(cell)})."
+    if point is not None:
         theirs, ours = point.config.to_dict(), cfg.to_dict()
         diff = sorted(k for k in ours if k not in ("recipe", "profile") and ours[k] != theirs.get(k))
         text = (f"{where}, {cell.name} ({recipe_label(cell)}), " +
