@@ -42,8 +42,8 @@ def _bench_rate(model: str, task: str, map_size: int, cfg) -> float | None:
 
 
 def estimate_training_hours(cfg) -> float | None:
-    """Hours ``cfg`` needs on this machine without a GPU, from the stored benchmark; None when unknown
-    (or when CUDA is present: the benchmark was measured on a CPU)."""
+    """Hours ``cfg`` needs on this machine without a GPU, from the stored benchmark (at most its CPU-minute budget,
+    which ends a run first); None when unknown (or when CUDA is present: the benchmark was measured on a CPU)."""
     import torch
     from .config import effective_train_maps
     if torch.cuda.is_available():
@@ -51,7 +51,8 @@ def estimate_training_hours(cfg) -> float | None:
     rate = _bench_rate(cfg.model, cfg.task, cfg.map_size, cfg)
     if not rate:
         return None
-    return effective_train_maps(cfg) * cfg.epochs / rate / 3600
+    hours = effective_train_maps(cfg) * cfg.epochs / rate / 3600
+    return min(hours, cfg.budget_minutes / 60) if cfg.budget_minutes else hours
 
 
 def missing_table1_note(profile: str, store=None) -> str:

@@ -179,3 +179,17 @@ def test_a_cell_at_or_below_the_euclidean_heuristic_counts_neither_way():
     assert "Nav M=30 (VIN and GPPN not learned at this budget)" in claim1_verdict(t, "cpu")
     t.loc["Euclidean (obstacle-blind)"] = [99.9] * 5
     assert "cannot be judged at this budget" in claim1_verdict(t, "cpu")
+
+
+def test_a_budgeted_runs_time_estimate_is_capped_by_its_budget():
+    """The cost warning before a run reads the stored benchmark; a CPU-minute budget ends a run before its map cap."""
+    import pytest
+
+    from spt.config import make_config
+    from spt.plan import estimate_training_hours
+    capped = make_config("nav", 50, "cpu", overrides=dict(budget_minutes=0.0))
+    hours = estimate_training_hours(capped)
+    if hours is None:
+        pytest.skip("no stored planner benchmark for nav M=50 here")
+    assert hours > 1  # 20 000 M=50 maps at the benchmark's few maps/s
+    assert estimate_training_hours(make_config("nav", 50, "cpu", overrides=dict(budget_minutes=29.0))) == 29.0 / 60
