@@ -206,7 +206,7 @@ def test_signalling_the_whole_sweep_group_starts_no_queued_point(tmp_data, tmp_p
     import psutil
     long = POINT.replace("epochs: 1", "epochs: 5000")
     path = tmp_path / "three.yaml"
-    path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
+    path.write_text("train: {task: nav, map_size: 7, profile: smoke}\npoints:\n"
                     + "".join(f"  - {long}, lr: {lr}, label: p{i}}}\n" for i, lr in enumerate((0.001, 0.002, 0.003))))
     env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
     sweep = subprocess.Popen([sys.executable, "-m", "spt", "sweep", "--workers", "2", "--quiet", str(path)], env=env,
