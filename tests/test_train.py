@@ -69,7 +69,9 @@ def test_overrides_are_type_checked():
 
 def test_config_hash_is_stable():
     # the committed cpu-profile SPT run is stored under this name; a changed default would orphan it
-    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-7d536767255b"
+    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-71b9e109c2c5"
+    # the earlier local-recipe cell keeps its name when a sweep names its recipe
+    assert make_config("nav", 15, "cpu", overrides={"recipe": "local"}).run_name == "spt-nav15-cpu-7d536767255b"
     # the earlier lean-recipe cell keeps its name when a sweep names its recipe
     assert make_config("nav", 15, "cpu", overrides={"recipe": "lean"}).run_name == "spt-nav15-cpu-3b6071e2f4b2"
     # and every committed run's stored config still hashes to its folder's name (new fields stay hash-exempt)
