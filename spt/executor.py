@@ -17,27 +17,9 @@ from .errors import SPTError
 EXECUTORS = ("local", "dask")
 
 
-_stopping = False  # set in a pool worker that was sent SIGTERM: it takes no further point
-
-
-def _on_sigterm(signum, frame):
-    global _stopping
-    _stopping = True
-    raise KeyboardInterrupt  # unwind the training: its run lock goes, it resumes from its checkpoint
-
-
-def _pool_worker_init() -> None:
-    """A local pool worker's SIGTERM unwinds the point it trains and ends the worker, so that signalling the whole
-    process group (``pkill -f "spt sweep"``) stops the sweep as cleanly as signalling its parent."""
-    import signal
-    signal.signal(signal.SIGTERM, _on_sigterm)
-
-
 def train_point(config: dict, data_root: str | None = None, threads: int = 0, retrain_before: str | None = None) -> dict:
     """Train one point in this process (a pool or Dask worker) and return its run record (a stored run that
     finished before ``retrain_before`` is retrained)."""
-    if _stopping:  # this worker was told to stop while its last point trained: start nothing new
-        os._exit(130)
     import torch
     from .config import TrainConfig
     from .train import train
@@ -113,7 +95,7 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
         return out
     names = {c.run_name for c in configs}
     waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_init)
+    pool = ProcessPoolExecutor(max_workers=workers)
     try:
         futures = {}
         while waiting or futures:

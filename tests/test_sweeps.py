@@ -193,37 +193,3 @@ def test_a_stopped_two_worker_sweep_stops_its_workers_and_leaves_resumable_runs(
     assert not alive, f"{len(alive)} worker(s) still running after the sweep was stopped"
     assert not list((tmp_data / "runs").glob("*/lock"))  # nothing holds a run; both resume from their checkpoints
 
-
-def test_signalling_the_whole_sweep_group_starts_no_queued_point(tmp_data, tmp_path):
-    """`pkill -f "spt sweep"` reaches the parent and both workers at once: a worker whose point was interrupted
-    used to take the next queued point and start training it before the parent stopped the pool."""
-    import os
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    import psutil
-    long = POINT.replace("epochs: 1", "epochs: 5000")
-    path = tmp_path / "three.yaml"
-    path.write_text("train: {task: nav, map_size: 7, profile: smoke}\npoints:\n"
-                    + "".join(f"  - {long}, lr: {lr}, label: p{i}}}\n" for i, lr in enumerate((0.001, 0.002, 0.003))))
-    env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
-    sweep = subprocess.Popen([sys.executable, "-m", "spt", "sweep", "--workers", "2", "--quiet", str(path)], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 240
-    while time.time() < deadline and len(list((tmp_data / "runs").glob("*/state.pt"))) < 2:
-        assert sweep.poll() is None, sweep.stderr.read()
-        time.sleep(0.5)
-    group = [psutil.Process(sweep.pid), *psutil.Process(sweep.pid).children(recursive=True)]
-    for proc in group:  # as pkill does: every process of the sweep, at once
-        proc.send_signal(signal.SIGTERM)
-    started = set()  # every run folder seen until the sweep is gone (a point started and unwound leaves none)
-    deadline = time.time() + 90
-    while sweep.poll() is None and time.time() < deadline:
-        started |= {p.name for p in (tmp_data / "runs").iterdir()}
-        time.sleep(0.02)
-    gone, alive = psutil.wait_procs(group, timeout=30)
-    assert not alive
-    assert len(started) == 2, "a worker started the queued third point after it was told to stop"
-    assert not list((tmp_data / "runs").glob("*/lock"))
