@@ -278,7 +278,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     for key, value in overrides.items():
         coerce(key, str(value))  # unknown keys fail here too
     values = dict(PROFILE_DEFAULTS[profile])
-    recipe = overrides.get("recipe", OWN_RECIPE.get(model, values["recipe"]))
+    recipe = overrides.get("recipe", profile_recipe(profile, model))
     if recipe not in RECIPE_DEFAULTS:
         raise SPTError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
     values.update(RECIPE_DEFAULTS[recipe], recipe=recipe)

@@ -9,12 +9,34 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
 from .errors import SPTError
 
 EXECUTORS = ("local", "dask")
+
+_in_local_pool = False  # set in a local pool worker by its initializer
+
+
+def _stop_worker(signum, frame):
+    """A pool worker's first SIGTERM or SIGINT: ignore any further one (the parent's stop or a second Ctrl-C must not
+    cut the unwinding short, or the run lock would stay) and unwind the point it trains."""
+    import signal
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
+def _pool_worker_init() -> None:
+    """Signals sent to the sweep's whole process group (Ctrl-C in a terminal, ``kill -- -PGID``, a scheduler) stop a
+    worker as cleanly as its parent's stop does: the point unwinds, and the worker ends instead of taking the next."""
+    import signal
+    global _in_local_pool
+    _in_local_pool = True
+    signal.signal(signal.SIGTERM, _stop_worker)
+    signal.signal(signal.SIGINT, _stop_worker)
 
 
 def train_point(config: dict, data_root: str | None = None, threads: int = 0, retrain_before: str | None = None) -> dict:
@@ -27,8 +49,13 @@ def train_point(config: dict, data_root: str | None = None, threads: int = 0, re
         os.environ["SPT_DATA"] = data_root
     if threads:
         torch.set_num_threads(threads)
-    return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"),
-                 retrain_before=retrain_before)
+    try:
+        return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"),
+                     retrain_before=retrain_before)
+    except KeyboardInterrupt:
+        if _in_local_pool:  # stopped: the run has unwound (lock gone, checkpoint kept); take no further point
+            os._exit(130)
+        raise
 
 
 def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
@@ -95,7 +122,7 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
         return out
     names = {c.run_name for c in configs}
     waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
-    pool = ProcessPoolExecutor(max_workers=workers)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_init)
     try:
         futures = {}
         while waiting or futures:
@@ -106,7 +133,11 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
             if not futures:
                 raise SPTError(f"the sweep's init_from references form a loop through {waiting[0].run_name}")
             f = next(as_completed(futures))
-            out[futures.pop(f)] = f.result()
+            try:
+                out[futures.pop(f)] = f.result()
+            except BrokenProcessPool:  # the handler below stops the other workers
+                raise SPTError("a sweep worker ended before its point did (a signal to the worker, or out of memory); "
+                               "its run resumes from its last checkpoint when the sweep is run again") from None
             bar.update(1)
     except BaseException:  # Ctrl-C, `kill`, a failed point: stop the workers too, not only this process
         stop_pool(pool)

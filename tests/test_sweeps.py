@@ -177,7 +177,7 @@ def test_a_stopped_two_worker_sweep_stops_its_workers_and_leaves_resumable_runs(
     long = POINT.replace("epochs: 1", "epochs: 5000")  # minutes of training: still running when it is stopped
     path = tmp_path / "long.yaml"
     path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
-                    f"  - {long}, label: a}}\n  - {long}, lr: 0.002, label: b}}\n")
+                    f"  - {long}, label: a}}\n  - {long}, lr: 0.0037, label: b}}\n")  # two runs (no default lr)
     env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
     sweep = subprocess.Popen([sys.executable, "-m", "spt", "sweep", "--workers", "2", "--quiet", str(path)], env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -185,6 +185,7 @@ def test_a_stopped_two_worker_sweep_stops_its_workers_and_leaves_resumable_runs(
     while time.time() < deadline and len(list((tmp_data / "runs").glob("*/state.pt"))) < 2:  # both have trained a while
         assert sweep.poll() is None, sweep.stderr.read()
         time.sleep(0.5)
+    assert len(list((tmp_data / "runs").glob("*/state.pt"))) == 2, "both points should be training"
     workers = psutil.Process(sweep.pid).children(recursive=True)
     assert len(workers) >= 2
     sweep.send_signal(signal.SIGTERM)
@@ -193,3 +194,49 @@ def test_a_stopped_two_worker_sweep_stops_its_workers_and_leaves_resumable_runs(
     assert not alive, f"{len(alive)} worker(s) still running after the sweep was stopped"
     assert not list((tmp_data / "runs").glob("*/lock"))  # nothing holds a run; both resume from their checkpoints
 
+
+
+def test_a_sweep_signalled_as_a_process_group_takes_no_further_point_and_leaves_no_lock(tmp_data, tmp_path):
+    """SIGTERM to the whole group (parent and workers at once, as Ctrl-C or a scheduler sends it): each worker unwinds
+    its point and ends, instead of taking the queued third point, and no run lock is left behind."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+    long = POINT.replace("epochs: 1", "epochs: 5000")
+    path = tmp_path / "three.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
+                    f"  - {long}, label: a}}\n  - {long}, lr: 0.0037, label: b}}\n  - {long}, lr: 0.0041, label: c}}\n")
+    env = dict(os.environ, SPT_DATA=str(tmp_data), WANDB_MODE="disabled")
+    sweep = subprocess.Popen([sys.executable, "-m", "spt", "sweep", "--workers", "2", "--quiet", str(path)], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list((tmp_data / "runs").glob("*/state.pt"))) < 2:
+        assert sweep.poll() is None, sweep.stderr.read()
+        time.sleep(0.5)
+    assert len(list((tmp_data / "runs").glob("*/state.pt"))) == 2, "two points should be training"
+    workers = psutil.Process(sweep.pid).children(recursive=True)
+    assert len(workers) >= 2
+    os.killpg(sweep.pid, signal.SIGTERM)
+    assert sweep.wait(timeout=90) != 0
+    gone, alive = psutil.wait_procs(workers, timeout=30)
+    assert not alive, f"{len(alive)} worker(s) still running after the sweep was stopped"
+    folders = sorted(p.parent.name for p in (tmp_data / "runs").glob("*/run.json"))
+    assert len(folders) == 2 and len(list((tmp_data / "runs").iterdir())) == 2  # the third point never started
+    assert not list((tmp_data / "runs").glob("*/lock"))
+
+
+def test_a_pool_worker_ignores_further_signals_once_its_first_one_has_it_unwinding():
+    """The parent's own SIGTERM (``stop_pool``) or a second Ctrl-C must not interrupt a worker's unwinding, which is
+    what releases its run lock: the first signal unwinds, the later ones are ignored."""
+    import subprocess
+    import sys
+    code = ("import os, signal\nfrom spt.executor import _pool_worker_init\n_pool_worker_init()\n"
+            "try:\n    os.kill(os.getpid(), signal.SIGTERM)\n    signal.pause()\nexcept KeyboardInterrupt:\n"
+            "    os.kill(os.getpid(), signal.SIGTERM); os.kill(os.getpid(), signal.SIGINT)\n"
+            "    print('unwound', signal.getsignal(signal.SIGTERM) is signal.SIG_IGN)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and out.stdout.split() == ["unwound", "True"], out.stderr
