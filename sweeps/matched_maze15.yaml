@@ -1,4 +1,5 @@
-# SPT here still trains with the lean recipe: the maze sweeps are re-run with the local recipe (the cpu profile's) next.
+# SPT here trains with the lean recipe, the cpu profile's when this sweep ran; the 15-minute sweep
+# (sweeps/matched_maze15_long.yaml) trains it with local_l1, the profile's recipe since.
 # Claim 2's harder family: GPPN-style mazes M=15, where the obstacle-blind heuristic fails. As in the
 # matched-compute sweeps of Claim 1, SPT, VIN and GPPN each trained for the same 5 CPU-minutes
 # of one core (one thread per run, process CPU time, validation included; two runs at a time on two

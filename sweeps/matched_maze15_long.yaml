@@ -6,12 +6,12 @@
 # cores) on the same cpu-profile training maps,
 # validated on the same first 500 validation maps 8 times at even fractions of the budget, the best of
 # those checkpoints scored on the test split; three seeds each. Each planner keeps its own recipe and the
-# cpu profile's model size (SPT lean; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
+# cpu profile's model size (SPT local_l1, the cpu profile's SPT recipe when this sweep first ran; VIN 10 Q channels, GPPN 64 hidden, both with the GPPN code's recipe).
 # `epochs` only caps the data a run could reach: the budget ends every run first.
 # Run: spt sweep --workers 2 sweeps/matched_maze15_long.yaml   (about 75 minutes on 2 cores; writes data/sweeps/matched_maze15_long.csv)
 train: {task: maze, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, recipe: lean, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: local_l1, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, q_channels: 10, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 12, val_maps: 500}
   - {label: GPPN, model: gppn, hidden: 64, budget_minutes: 15, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
