@@ -267,3 +267,14 @@ def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
     assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32; "
                               "autocast trained at 0.39× the maps/s")
     assert bf16_md(None) == "not measured yet"
+
+
+def test_a_sweeps_recipes_are_named_per_planner_from_its_configs():
+    from spt.config import make_config
+    from spt.report.matched import recipes_md
+    points = [dict(label="SPT"), dict(label="SPT"), dict(label="VIN")]
+    configs = [make_config("maze", 15, "cpu", "spt", seed=s, overrides=dict(recipe="lean")) for s in (0, 1)]
+    configs.append(make_config("maze", 15, "cpu", "vin"))
+    assert recipes_md(dict(points=points), configs) == "SPT `lean`, VIN `native`"
+    spec, sweep = {"points": [{"label": "SPT"}] * 2}, [configs[0], make_config("maze", 15, "cpu", "spt")]
+    assert recipes_md(spec, sweep) == "SPT `lean` / `local_l1`"  # a planner trained under two recipes says both

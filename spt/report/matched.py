@@ -70,6 +70,14 @@ def planned(spec: dict, configs: list) -> tuple[list, int, str]:
     return labels, len(spec["points"]) // max(1, len(labels)), configs[0].profile
 
 
+def recipes_md(spec: dict, configs: list) -> str:
+    """Each planner's training recipe in the sweep, as the chapter states it ("SPT `local_l1`, VIN `native`")."""
+    recipes = {}
+    for point, cfg in zip(spec["points"], configs):
+        recipes.setdefault(point.get("label", cfg.model), set()).add(cfg.recipe)
+    return ", ".join(f"{label} " + " / ".join(f"`{r}`" for r in sorted(rs)) for label, rs in recipes.items())
+
+
 def heuristic(task: str, map_size: int, profile: str, metric: str = "action_accuracy") -> float:
     """The Euclidean heuristic's test score for the setting: the bar a planner must clear to have learned."""
     from ..evaluation import score
@@ -190,7 +198,7 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     spec, configs = dict(spec, points=[p for p, _ in kept]), [c for _, c in kept]
     labels, seeds, sweep_profile = planned(spec, configs)
     out = dict(name=name, setting=SETTING_LABELS.get((task, map_size), f"{task.capitalize()} M={map_size}"), planners=labels, seeds_planned=seeds,
-               profile=sweep_profile, available=False)
+               profile=sweep_profile, available=False, recipes=recipes_md(spec, configs))
     if sweep_profile != profile:
         out["verdict"] = (f"{out['setting']}: the matched-compute sweep is a {sweep_profile}-profile experiment; "
                           f"this page was built at the {profile} profile.")
