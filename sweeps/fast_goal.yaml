@@ -9,6 +9,9 @@
 # A budget in CPU-minutes would buy a different number of maps in each sitting (one core's matmul speed, as the runs
 # of a single sitting recorded it, ranged 47-90 GFLOP/s), so each point is sized in maps, and its minutes, with the
 # core speed the run recorded, say how fast its sitting was.
+# The fifth point sizes the run in minutes instead: local_l1 (the third point's fields) trained to a budget of 19
+# CPU-minutes of the 2 cores, so that its cosine schedule ends within the goal's 20 minutes (the third point, at 20
+# minutes, was half-way through its schedule); the maps it sees depend on its sitting, and it records them.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
@@ -19,3 +22,4 @@ points:
   - {label: "the local recipe: the lean recipe + 2-D ALiBi attention bias", recipe: local}
   - {label: "the local recipe with the unit-step distance in the bias", recipe: local, attn_bias: alibi_l1}
   - {label: "the local2 recipe: unit-step distance and 2 heads of dimension 32, 80 000 maps x 2 epochs", recipe: local2, train_maps: 80000, epochs: 2}
+  - {label: "the local_l1 recipe to a 19-minute budget (its cosine schedule ends within the goal)", recipe: local_l1, budget_minutes: 19}
