@@ -8,6 +8,7 @@ point ran: a run's result is a function of its config alone.
 from __future__ import annotations
 
 import os
+import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
@@ -23,7 +24,6 @@ _in_local_pool = False  # set in a local pool worker by its initializer
 def _stop_worker(signum, frame):
     """A pool worker's first SIGTERM or SIGINT: ignore any further one (the parent's stop or a second Ctrl-C must not
     cut the unwinding short, or the run lock would stay) and unwind the point it trains."""
-    import signal
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     raise KeyboardInterrupt
@@ -32,7 +32,6 @@ def _stop_worker(signum, frame):
 def _pool_worker_init() -> None:
     """Signals sent to the sweep's whole process group (Ctrl-C in a terminal, ``kill -- -PGID``, a scheduler) stop a
     worker as cleanly as its parent's stop does: the point unwinds, and the worker ends instead of taking the next."""
-    import signal
     global _in_local_pool
     _in_local_pool = True
     signal.signal(signal.SIGTERM, _stop_worker)

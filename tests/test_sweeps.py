@@ -221,11 +221,16 @@ def test_a_sweep_signalled_as_a_process_group_takes_no_further_point_and_leaves_
     workers = psutil.Process(sweep.pid).children(recursive=True)
     assert len(workers) >= 2
     os.killpg(sweep.pid, signal.SIGTERM)
-    assert sweep.wait(timeout=90) != 0
+    started = set()  # every run folder seen until the sweep is gone (a point started and unwound leaves none)
+    deadline = time.time() + 90
+    while sweep.poll() is None and time.time() < deadline:
+        started |= {p.name for p in (tmp_data / "runs").iterdir()}
+        time.sleep(0.02)
+    assert sweep.wait(timeout=5) != 0
     gone, alive = psutil.wait_procs(workers, timeout=30)
     assert not alive, f"{len(alive)} worker(s) still running after the sweep was stopped"
-    folders = sorted(p.parent.name for p in (tmp_data / "runs").glob("*/run.json"))
-    assert len(folders) == 2 and len(list((tmp_data / "runs").iterdir())) == 2  # the third point never started
+    started |= {p.name for p in (tmp_data / "runs").iterdir()}
+    assert len(started) == 2, "a worker started the queued third point after it was told to stop"
     assert not list((tmp_data / "runs").glob("*/lock"))
 
 
