@@ -57,6 +57,8 @@ class TrainConfig:
     lr_schedule: str = "step"   # step: x lr_decay per epoch; cosine: warmup then cosine to 0
     lr_decay: float = 0.9
     warmup_steps: int = 0
+    warmup_frac: float = 0.0    # cosine only: the warmup as a share of the run (of its budget, under budget_minutes),
+                                # instead of warmup_steps steps; a budget with fewer steps than warmup_steps ends in it
     weight_decay: float = 0.0
     batch_size: int = 20
     epochs: int = 40
@@ -147,6 +149,10 @@ class TrainConfig:
                      "depth_noise", "label_noise", "test_maps", "budget_minutes", "threads"):
             if getattr(self, name) < 0:
                 raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.warmup_frac < 1.0:
+            raise SPTError(f"warmup_frac must be in [0, 1), got {self.warmup_frac}")
+        if self.warmup_frac and self.lr_schedule != "cosine":
+            raise SPTError(f"warmup_frac needs lr_schedule=cosine, got {self.lr_schedule}")
         if (self.hard_weight or self.diff_weight) and self.loss != "mse_free":
             raise SPTError("hard_weight and diff_weight need loss=mse_free")
 
@@ -177,7 +183,8 @@ HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init
                         "diff_weight": 0.0, "precision": "fp32", "mapper_loss": "planning", "planner_run": "",
                         "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
                         "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0,
-                        "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none"}
+                        "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none",
+                        "warmup_frac": 0.0}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -346,8 +353,11 @@ PROFILE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 15): dict(recipe="local", train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
                                     init_from=("nav", 15)),
+    # M=50 trains about 1 map/s, so 29 minutes hold about 200 steps of 8 maps: its warmup is a tenth of the budget
+    # (a 300-step warmup never ended: run spt-nav50-cpu-690c48fe6833 spent its whole budget inside it), and it is
+    # validated 4 times instead of 8 (100 maps at M=50 cost about half a CPU-minute each).
     ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,
-                                    init_from=("nav", 30)),
+                                    init_from=("nav", 30), warmup_frac=0.1, budget_evals=4),
     # Manipulation, local_l1 recipe, sized in maps: M=18 from scratch (the lean recipe's goal-relative encoding leaves
     # the mean-distance solution at once; the old fast recipe from scratch never did: run
     # spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned from it. The cells they replace stay in the store as other runs.

@@ -102,6 +102,11 @@ def lr_at(cfg: TrainConfig, step: int, steps_per_epoch: int, budget_used: float 
     if cfg.lr_schedule == "constant":
         return cfg.lr
     total = cfg.epochs * steps_per_epoch
+    if cfg.warmup_frac:  # the warmup as a share of the run: of its steps, or of its budget's clock
+        used = (step + 1) / total if budget_used is None else budget_used
+        if used < cfg.warmup_frac:
+            return cfg.lr * used / cfg.warmup_frac
+        return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(1.0, (used - cfg.warmup_frac) / (1 - cfg.warmup_frac))))
     warmup = min(cfg.warmup_steps, total // 10)  # short runs (smoke) keep most of their steps
     if step < warmup:
         return cfg.lr * (step + 1) / warmup
@@ -421,6 +426,11 @@ class Run:
         return self.finish(p, run)
 
     def finish(self, p: _Progress, run) -> dict:
+        cfg = self.cfg
+        warmup = min(cfg.warmup_steps, self.total_steps // 10)
+        if cfg.budget_minutes and cfg.lr_schedule == "cosine" and not cfg.warmup_frac and p.step < warmup:
+            print(f"spt: warning: {cfg.run_name} spent its budget inside its warmup ({p.step} of {warmup} steps); "
+                  "set warmup_frac to size the warmup by the budget", file=sys.stderr)
         self.model.load_state_dict(load_torch(self.folder / "best.pt")["state_dict"])
         test_loss, metrics = self.evaluate(self.test_set, intervals=True)
         rec = self.write_record(Status.COMPLETE, p, train_seconds=round(p.train_seconds, 2),

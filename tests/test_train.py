@@ -127,6 +127,32 @@ def test_lr_under_a_budget_follows_the_budget_used():
     assert lr_at(cfg, 10, 5, budget_used=1.5) == pytest.approx(0.0)
 
 
+def test_warmup_frac_sizes_the_warmup_by_the_run_or_its_budget():
+    cfg = tiny(lr_schedule="cosine", warmup_steps=300, warmup_frac=0.1, epochs=10)  # 10 x 5 = 50 steps
+    assert lr_at(cfg, 0, 5, budget_used=0.05) == pytest.approx(cfg.lr / 2)  # half-way through its warmup
+    assert lr_at(cfg, 0, 5, budget_used=0.1) == pytest.approx(cfg.lr)  # the warmup ends at a tenth of the budget
+    assert lr_at(cfg, 0, 5, budget_used=0.55) == pytest.approx(cfg.lr / 2)  # the cosine runs on what is left
+    assert lr_at(cfg, 0, 5, budget_used=2.0) == pytest.approx(0.0)
+    assert lr_at(cfg, 4, 5) == pytest.approx(cfg.lr)  # by steps: 5 of 50 steps warm up, not 300
+    assert lr_at(cfg, 49, 5) == pytest.approx(0.0)
+    old = tiny(lr_schedule="cosine", warmup_steps=300, epochs=1000)  # 5000 steps: a 300-step warmup
+    assert lr_at(old, 99, 5, budget_used=0.5) == pytest.approx(old.lr / 3)  # by steps, whatever the budget
+
+
+def test_warmup_frac_is_checked():
+    with pytest.raises(SPTError, match="warmup_frac must be in"):
+        tiny(lr_schedule="cosine", warmup_frac=1.0)
+    with pytest.raises(SPTError, match="warmup_frac needs lr_schedule=cosine"):
+        tiny(lr_schedule="step", warmup_frac=0.1)
+
+
+def test_a_budget_spent_inside_the_warmup_is_reported(tmp_data, capsys):
+    from spt.train import train
+    cfg = tiny(lr_schedule="cosine", epochs=5000, warmup_steps=10_000, budget_minutes=0.005, budget_evals=1, threads=1)
+    train(cfg, progress=False)
+    assert "spent its budget inside its warmup" in capsys.readouterr().err
+
+
 def test_a_cpu_run_records_its_cores_speed_at_every_validation_and_keeps_the_median(tmp_data):
     import numpy as np
     from spt.config import make_config
