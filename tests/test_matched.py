@@ -278,3 +278,13 @@ def test_a_sweeps_recipes_are_named_per_planner_from_its_configs():
     assert recipes_md(dict(points=points), configs) == "SPT `lean`, VIN `native`"
     spec, sweep = {"points": [{"label": "SPT"}] * 2}, [configs[0], make_config("maze", 15, "cpu", "spt")]
     assert recipes_md(spec, sweep) == "SPT `lean` / `local_l1`"  # a planner trained under two recipes says both
+
+
+def test_a_matched_sweep_says_when_a_planner_ended_inside_its_warmup():
+    from spt.report.matched import warmup_caveat, warmup_md
+    runs = _runs([97.0, 97.2, 97.4], [95.0, 95.2, 95.1], [40.0, 41.0, 42.0])
+    runs["warmup_share"] = [1.0, 1.0, 1.0] + [float("nan")] * 6
+    assert warmup_md(runs).startswith("Learning-rate warm-up, share of each run's training: SPT 100 % (VIN, GPPN:")
+    assert "still rising" in warmup_md(runs) and "under-trains SPT" in warmup_caveat(runs)
+    runs["warmup_share"] = [0.25, 0.3, 0.2] + [float("nan")] * 6
+    assert "SPT 25 %" in warmup_md(runs) and "still rising" not in warmup_md(runs) and warmup_caveat(runs) == ""

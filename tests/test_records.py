@@ -41,3 +41,35 @@ def test_bad_records_name_the_problem():
         RunRecord.from_dict({k: v for k, v in good.items() if k != "config"})
     with pytest.raises(SPTError, match="cannot read"):
         RunRecord.from_dict(dict(good, config=dict(good["config"], colour="red")))
+
+
+def _record(steps_taken, **overrides):
+    cfg = make_config("nav", 15, "cpu", overrides=dict(dict(train_maps=3200, epochs=1, batch_size=32), **overrides))
+    return RunRecord(name=cfg.run_name, status=Status.COMPLETE, config=cfg, history=({"step": steps_taken},))
+
+
+def test_warmup_share_counts_the_steps_a_run_spent_warming_up():
+    assert _record(100, warmup_steps=300).warmup_share == pytest.approx(0.1)  # 100 steps: capped at a tenth
+    long = dict(train_maps=64_000, warmup_steps=300)  # 2000 steps in its schedule: a 200-step warm-up
+    assert _record(2000, **long).warmup_share == pytest.approx(0.1)
+    assert _record(150, **long, budget_minutes=5.0).warmup_share == 1.0  # the budget ran out inside the warm-up
+    assert _record(150, **long, budget_minutes=5.0, warmup_frac=0.05).warmup_share == 0.05
+    assert math.isnan(_record(10, lr_schedule="constant").warmup_share)
+
+
+def test_the_models_chapter_names_the_budgeted_runs_that_never_left_their_warmup():
+    from spt.report.analysis import warmup_trap_md
+
+    class Store:
+        def __init__(self, runs):
+            self._runs = runs
+
+        def runs(self, **match):
+            return self._runs
+
+    trapped = _record(150, train_maps=64_000, warmup_steps=300, budget_minutes=5.0)
+    fine = _record(150, train_maps=64_000, warmup_steps=300, budget_minutes=5.0, warmup_frac=0.1)
+    text = warmup_trap_md(store=Store([trapped, fine]))
+    assert f"`{trapped.name}` (nav M=15: 150 steps taken, a warm-up of 200) spent its whole budget" in text
+    assert fine.name not in text
+    assert warmup_trap_md(store=Store([fine])).startswith("No stored budgeted run")

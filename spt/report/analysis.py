@@ -166,11 +166,27 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
             "fine-tuned hard %": tuned.metric("hard_action_accuracy") if done else float("nan"),
             "fine-tune minutes": tuned.minutes if done else float("nan"),
             "fine-tune CPU-minutes": tuned.cpu_seconds / 60 if done else float("nan"),  # what the 30-minute goal counts
+            "fine-tune warm-up %": 100 * tuned.warmup_share if done else float("nan"),
             "Euclidean action %": euclid["action_accuracy"],
             "reproduction's checkpoint action %": peer["metrics"]["action_accuracy"] if peer else float("nan"),
             "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
         })
     return pd.DataFrame(rows).set_index("setting").round(2)
+
+
+def warmup_trap_md(profile: str = "cpu", model: str = "spt", store=None) -> str:
+    """The profile's stored budgeted runs that spent their whole budget inside a warm-up sized in steps."""
+    from ..store import RunStore
+    trapped = [r for r in (store or RunStore()).runs(profile=profile, model=model)
+               if r.complete and r.config.budget_minutes and r.warmup_share >= 1.0]
+    if not trapped:
+        return "No stored budgeted run of this profile spent its whole budget inside its warm-up."
+    items = [f"`{r.name}` ({r.config.task} M={r.config.map_size}: {r.history[-1]['step']:,} steps taken, "
+             f"a warm-up of {r.warmup_steps:,})" for r in trapped]
+    return ("A warm-up sized in steps can outlast a budget sized in minutes: "
+            f"{'; '.join(items)} spent {'its' if len(items) == 1 else 'their'} whole budget inside it, at a learning "
+            "rate still rising. A budgeted run now says so when it ends, and `warmup_frac` sizes the warm-up as a "
+            "share of the budget instead.")
 
 
 def goal_verdict(action: bool, hard: bool, minutes: bool) -> str:

@@ -59,7 +59,7 @@ def matched_runs(points: list) -> pd.DataFrame:
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.maps_seen, **{m: rec.metric(m) for m in METRICS},
-                              core_gflops=rec.core_gflops, core_clock=rec.core_clock,
+                              warmup_share=rec.warmup_share, core_gflops=rec.core_gflops, core_clock=rec.core_clock,
                               finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
 
@@ -215,8 +215,32 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     out.update(available=True, runs=runs, summary=summary, differences=diffs, budget=budget, bar=bar,
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,
-               verdict=verdict(diffs, out["setting"], budget), machine=machine_speeds(runs))
+               verdict=verdict(diffs, out["setting"], budget) + warmup_caveat(runs), machine=machine_speeds(runs),
+               warmup=warmup_md(runs))
     return out
+
+
+def warmup_caveat(runs: pd.DataFrame) -> str:
+    """A sentence for the verdict where a planner's runs ended inside their learning-rate warm-up."""
+    share = runs.groupby("planner", sort=False)["warmup_share"].mean()
+    trapped = [p for p, s in share.items() if s >= 1.0]
+    who = " and ".join(trapped)
+    return (f" {who}'s runs ended inside their learning-rate warm-up (the rate still rising), so this comparison "
+            f"under-trains {who}." if trapped else "")
+
+
+def warmup_md(runs: pd.DataFrame) -> str:
+    """What share of each planner's runs went to a learning-rate warm-up (a budget it fills is not a fair test)."""
+    share = runs.groupby("planner", sort=False)["warmup_share"].mean()
+    parts = [f"{p} {100 * s:.0f} %" for p, s in share.items() if s == s]
+    none = [p for p, s in share.items() if s != s]
+    if not parts:
+        return ""
+    text = "Learning-rate warm-up, share of each run's training: " + ", ".join(parts)
+    text += f" ({', '.join(none)}: a constant rate, no warm-up)." if none else "."
+    if (share >= 1.0).any():
+        text += " 100 %: the budget ended while the learning rate was still rising."
+    return text
 
 
 def machine_speeds(runs: pd.DataFrame, spread: float = 0.15) -> str:

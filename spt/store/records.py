@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..config import TrainConfig
+from ..config import TrainConfig, effective_train_maps
 from ..errors import SPTError
 
 
@@ -91,6 +91,23 @@ class RunRecord:
         """Training maps the run processed, counting repeats (from its last history point; NaN without one)."""
         samples = self.history[-1].get("samples") if self.history else None
         return float(samples) if samples else math.nan
+
+    @property
+    def warmup_share(self) -> float:
+        """The share of the run's training spent in its learning-rate warm-up: ``warmup_frac`` where it is set,
+        else the warm-up's steps over the steps taken (1.0: the run never left it); NaN without a warm-up."""
+        cfg = self.config
+        if cfg.lr_schedule != "cosine" or not self.history:
+            return math.nan
+        if cfg.warmup_frac:
+            return cfg.warmup_frac
+        return min(1.0, self.warmup_steps / max(1, self.history[-1]["step"]))
+
+    @property
+    def warmup_steps(self) -> int:
+        """The steps of a warm-up sized in steps: ``warmup_steps``, at most a tenth of the configured steps."""
+        cfg = self.config
+        return min(cfg.warmup_steps, cfg.epochs * max(1, math.ceil(effective_train_maps(cfg) / cfg.batch_size)) // 10)
 
     @property
     def signature(self) -> str:
