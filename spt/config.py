@@ -343,7 +343,8 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, local_l1 recipe (~115 maps/s at M=15, ~19 at M=30, ~3.2 at M=50 on 2 cores in a fast sitting). Nav M=15 is
+    # SPT, local_l1 recipe (~115 maps/s at M=15 and ~19 at M=30 on 2 cores in a fast sitting; ~1 at M=50, where the
+    # attention bias, 4 x 2500 x 2500 per layer, makes a step about 1.5x slower than without it). Nav M=15 is
     # sized in maps, the fast-goal sweep's choice (70 000 maps x 2 epochs, about 20 minutes in a fast sitting). That
     # run is the cell: it keeps the recipe name it was trained under (local, with the unit-step bias set on its own:
     # the same fields as local_l1), so its name does not change and it is not trained twice. The fine-tunes at M=30
