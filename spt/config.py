@@ -228,6 +228,12 @@ PROFILE_DEFAULTS = {
 }
 
 
+def warmup_steps(cfg: TrainConfig, total_steps: int) -> int:
+    """The steps of a cosine warm-up sized in steps: ``warmup_steps``, at most a tenth of the run's ``total_steps``
+    (short runs, like smoke's, keep most of their steps)."""
+    return min(cfg.warmup_steps, total_steps // 10)
+
+
 def profile_recipe(profile: str, model: str = "spt") -> str:
     """The recipe a profile trains ``model`` with (a cell may keep the name of an older recipe with the same fields)."""
     if profile not in PROFILE_DEFAULTS:

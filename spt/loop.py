@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
-from .config import TrainConfig
+from .config import TrainConfig, warmup_steps
 from .datasets import load_or_make_splits
 from .errors import SPTError
 from .fileio import file_sha256
@@ -107,7 +107,7 @@ def lr_at(cfg: TrainConfig, step: int, steps_per_epoch: int, budget_used: float 
         if used < cfg.warmup_frac:
             return cfg.lr * used / cfg.warmup_frac
         return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(1.0, (used - cfg.warmup_frac) / (1 - cfg.warmup_frac))))
-    warmup = min(cfg.warmup_steps, total // 10)  # short runs (smoke) keep most of their steps
+    warmup = warmup_steps(cfg, total)
     if step < warmup:
         return cfg.lr * (step + 1) / warmup
     frac = (step - warmup) / max(1, total - warmup) if budget_used is None else budget_used
@@ -427,7 +427,7 @@ class Run:
 
     def finish(self, p: _Progress, run) -> dict:
         cfg = self.cfg
-        warmup = min(cfg.warmup_steps, self.total_steps // 10)
+        warmup = warmup_steps(cfg, self.total_steps)
         if cfg.budget_minutes and cfg.lr_schedule == "cosine" and not cfg.warmup_frac and p.step < warmup:
             print(f"spt: warning: {cfg.run_name} spent its budget inside its warmup ({p.step} of {warmup} steps); "
                   "set warmup_frac to size the warmup by the budget", file=sys.stderr)

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..config import TrainConfig, effective_train_maps
+from ..config import TrainConfig, effective_train_maps, warmup_steps
 from ..errors import SPTError
 
 
@@ -107,7 +107,7 @@ class RunRecord:
     def warmup_steps(self) -> int:
         """The steps of a warm-up sized in steps: ``warmup_steps``, at most a tenth of the configured steps."""
         cfg = self.config
-        return min(cfg.warmup_steps, cfg.epochs * max(1, math.ceil(effective_train_maps(cfg) / cfg.batch_size)) // 10)
+        return warmup_steps(cfg, cfg.epochs * max(1, math.ceil(effective_train_maps(cfg) / cfg.batch_size)))
 
     @property
     def signature(self) -> str:
