@@ -7,9 +7,11 @@
 # SPT trains from scratch with the local recipe; its fields are given in full here.
 # `epochs` only caps the data a run could reach: the budget ends every run first.
 # Run: spt sweep --workers 2 sweeps/matched_manip18.yaml   (about 30 minutes on 2 cores; writes data/sweeps/matched_manip18.csv)
+# SPT warms its learning rate up over the first tenth of its budget (warmup_frac 0.1): its recipe's 300-step
+# warm-up took between a third and all of a budget of minutes in the first sitting (the results chapter shows the share).
 train: {task: manip, map_size: 18, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, recipe: local, heads: 4, ff: 256, norm: pre, pos_encoding: goal_2d, lr: 0.002, hard_weight: 5.0, init_from: "", budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: local, heads: 4, ff: 256, norm: pre, pos_encoding: goal_2d, lr: 0.002, hard_weight: 5.0, init_from: "", warmup_frac: 0.1, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 2, val_maps: 500}
   - {label: GPPN, model: gppn, budget_minutes: 5, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
