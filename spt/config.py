@@ -45,7 +45,7 @@ class TrainConfig:
     pos_encoding: str = "repro_1d"
     attn_bias: str = "none"     # none | alibi_2d | alibi_l1 | alibi_2d_steep: a fixed per-head penalty on the distance between two cells
     norm: str = "post"          # post: the paper's post-norm layers; pre: pre-norm (LayerNorm before each block)
-    output_scale: str = "steps" # steps: the model outputs steps; map_size: it outputs steps / M (targets scaled by M)
+    output_scale: str = "steps" # steps: the model outputs steps; map_size: steps / M; goal_l1: the detour beyond the L1 distance
     hidden: int = 150           # VIN/GPPN hidden channels
     iterations: int = 0         # VIN/GPPN K; 0 = the authors' choice for the map size
     kernel: int = 0             # VIN/GPPN F; 0 = the authors' choice for the map size

@@ -79,6 +79,10 @@ def load_weights(model, ckpt: dict, source: str) -> None:
     positional encodings are rebuilt for the model's size; anything else that does not fit is an error."""
     if ckpt.get("model_name") != type(model).__name__.lower():
         raise SPTError(f"{source} holds a {ckpt.get('model_name')} model, not a {type(model).__name__}")
+    theirs = ckpt.get("model_kwargs", {}).get("output_scale", "steps")
+    if theirs != getattr(model, "output_scale", theirs):
+        raise SPTError(f"{source} outputs distances as {theirs!r}, this model as {model.output_scale!r}: "
+                       "its decoder would mean something else here")
     state, own, learned = ckpt["state_dict"], model.state_dict(), dict(model.named_parameters())
     fixed = {k for k, v in state.items() if k.endswith("pos_encoder.pe") and k in own and own[k].shape != v.shape
              and k not in learned}

@@ -8,7 +8,10 @@ from spt.config import make_config
 from spt.datasets import generate
 from spt.labels import distance_labels
 from spt.models import build_model
-from spt.models.spt import SPT, alibi_2d_bias, alibi_slopes, goal_offset_encoding
+from spt.errors import SPTError
+from spt.inference import load_weights
+from spt.metrics import evaluate
+from spt.models.spt import SPT, alibi_2d_bias, alibi_slopes, goal_l1_distance, goal_offset_encoding
 from spt.store import RunStore
 from spt.loop import init_weights
 from spt.train import train
@@ -110,6 +113,47 @@ def test_pre_norm_and_scaled_output_build_and_differ():
     scaled = SPT(7, d_model=16, heads=4, layers=2, ff=32, dropout=0.0, output_scale="map_size")
     scaled.load_state_dict(post.state_dict())
     torch.testing.assert_close(scaled(x), 7 * post(x))
+
+
+@pytest.mark.parametrize("wrap", [False, True])
+def test_goal_l1_output_adds_the_empty_map_distance_to_the_decoder(wrap):
+    torch.manual_seed(0)
+    M = 8
+    x = (torch.rand(3, 2, M, M) > 0.8).float()
+    x[:, 1] = 0
+    goals = torch.tensor([0, 27, 63])
+    x[:, 1].view(3, -1)[torch.arange(3), goals] = 1
+    plain = SPT(M, d_model=16, heads=4, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d", wrap=wrap)
+    detour = SPT(M, d_model=16, heads=4, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d", wrap=wrap,
+                 output_scale="goal_l1")
+    detour.load_state_dict(plain.state_dict())
+    l1 = goal_l1_distance(goals, M, wrap)
+    torch.testing.assert_close(detour(x), plain(x) + l1)
+    labels = distance_labels(np.zeros((3, M, M), bool), goals.numpy(), wrap=wrap)  # an empty map: L1 is exact
+    assert np.array_equal(l1.numpy(), labels)
+
+
+def test_goal_l1_output_is_optimal_on_empty_maps_of_any_size_before_training():
+    for M in (15, 50):
+        goals = np.array([0, M * M // 2 + 3, M * M - 1])
+        obs = np.zeros((3, M, M), np.uint8)
+        labels = distance_labels(obs.astype(bool), goals, wrap=False)
+        model = SPT(M, d_model=16, heads=4, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d",
+                    output_scale="goal_l1")
+        torch.nn.init.zeros_(model.decoder.weight), torch.nn.init.zeros_(model.decoder.bias)
+        x = torch.zeros(3, 2, M, M)
+        x[:, 1].view(3, -1)[torch.arange(3), torch.from_numpy(goals)] = 1
+        pred = model(x).detach().numpy()
+        assert evaluate(pred, labels, goals, False, intervals=False)["action_accuracy"] == pytest.approx(100.0)
+
+
+def test_a_checkpoint_with_another_output_scale_does_not_load():
+    steps = SPT(7, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d")
+    detour = SPT(7, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d", output_scale="goal_l1")
+    ckpt = dict(model_name="spt", state_dict=steps.state_dict(), model_kwargs=dict(output_scale="steps"))
+    with pytest.raises(SPTError, match="outputs distances as 'steps'"):
+        load_weights(detour, ckpt, "run parent")
+    load_weights(steps, ckpt, "run parent")  # the same scale loads
 
 
 def test_fine_tune_across_sizes_loads_every_learned_weight(tmp_data):

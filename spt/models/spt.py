@@ -18,7 +18,10 @@ POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
 BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0), "alibi_l1": ("manhattan", 8.0), "alibi_2d_steep": ("euclidean", 4.0)}
 ATTN_BIASES = ("none", *BIAS_SHAPES)
 NORMS = ("post", "pre")
-OUTPUT_SCALES = ("steps", "map_size")
+# How the decoder's output becomes a distance: "steps" as it is; "map_size" times M (targets scaled by M);
+# "goal_l1" added to each cell's unit-step distance to the goal (the shortest path on an empty map, the shorter
+# way round on a torus), so the network predicts only the detour obstacles add, at any map size.
+OUTPUT_SCALES = ("steps", "map_size", "goal_l1")
 
 
 def repro_1d_encoding(d_model: int, length: int) -> torch.Tensor:
@@ -48,6 +51,23 @@ def sincos_2d_encoding(d_model: int, map_size: int) -> torch.Tensor:
     return torch.cat(parts, dim=0)[None]
 
 
+def goal_offsets(goals: torch.Tensor, map_size: int, wrap: bool) -> tuple[torch.Tensor, torch.Tensor]:
+    """Each row's and each column's offset from the goal, ``(B, M)`` each (on a torus the shorter way round)."""
+    idx = torch.arange(map_size, device=goals.device)
+    gr, gc = torch.div(goals, map_size, rounding_mode="floor"), goals % map_size
+    dr, dc = idx[None, :] - gr[:, None], idx[None, :] - gc[:, None]
+    if wrap:
+        dr = (dr + map_size // 2) % map_size - map_size // 2
+        dc = (dc + map_size // 2) % map_size - map_size // 2
+    return dr, dc
+
+
+def goal_l1_distance(goals: torch.Tensor, map_size: int, wrap: bool) -> torch.Tensor:
+    """Every cell's unit-step (city-block) distance to the goal, ``(B, M, M)``."""
+    dr, dc = goal_offsets(goals, map_size, wrap)
+    return (dr.abs()[:, :, None] + dc.abs()[:, None, :]).float()
+
+
 def goal_offset_encoding(d_model: int, goals: torch.Tensor, map_size: int, wrap: bool) -> torch.Tensor:
     """Sinusoids of every cell's (row, column) offset from the goal, ``(B, M*M, d_model)``.
 
@@ -59,13 +79,7 @@ def goal_offset_encoding(d_model: int, goals: torch.Tensor, map_size: int, wrap:
         raise ValueError("goal_2d needs d_model divisible by 4")
     quarter = d_model // 4
     freq = torch.exp(torch.arange(quarter, device=goals.device).float() * (-math.log(100.0) / max(1, quarter - 1)))
-    idx = torch.arange(map_size, device=goals.device)
-    gr, gc = torch.div(goals, map_size, rounding_mode="floor"), goals % map_size
-    dr = idx[None, :] - gr[:, None]
-    dc = idx[None, :] - gc[:, None]
-    if wrap:
-        dr = (dr + map_size // 2) % map_size - map_size // 2
-        dc = (dc + map_size // 2) % map_size - map_size // 2
+    dr, dc = goal_offsets(goals, map_size, wrap)
     ar, ac = dr.float()[..., None] * freq, dc.float()[..., None] * freq   # (B, M, quarter)
     rows = torch.cat([ar.sin(), ar.cos()], -1)[:, :, None, :].expand(-1, -1, map_size, -1)
     cols = torch.cat([ac.sin(), ac.cos()], -1)[:, None, :, :].expand(-1, map_size, -1, -1)
@@ -217,8 +231,8 @@ class SPT(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         B, C, M, _ = x.shape
         h = self.encoder(x.flatten(2).transpose(1, 2))  # (B, L, d)
+        goals = x[:, 1].flatten(1).argmax(1)
         if self.pos_encoding == "goal_2d":
-            goals = x[:, 1].flatten(1).argmax(1)
             h = h + goal_offset_encoding(self.d_model, goals, M, self.wrap)
             if self.edges is not None:
                 h = h + self.edges(M)
@@ -231,7 +245,11 @@ class SPT(nn.Module):
             h = self.final_norm(h)
         with torch.autocast(h.device.type, enabled=False):  # distances keep fp32 resolution under bf16 autocast
             out = self.decoder(h.float()).view(B, M, M)
-        return out * M if self.output_scale == "map_size" else out
+            if self.output_scale == "map_size":
+                return out * M
+            if self.output_scale == "goal_l1":
+                return out + goal_l1_distance(goals, M, self.wrap)
+        return out
 
     def attention_bias(self, map_size: int, device) -> torch.Tensor | None:
         """The fixed attention bias for this map size (``None`` without one), built once per size and device."""
