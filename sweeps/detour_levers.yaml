@@ -1,6 +1,6 @@
-# The detour output, for issue 10's size goals: the cpu profile's SPT at navigation M=15 fails zero-shot at M=30
-# mostly far from the goal (beyond the offsets it saw at M=15: 99.9 % of cells within 8 steps of the goal are right,
-# 81 % of those 30-45 steps away, on 40 validation maps). With `output_scale: goal_l1` the decoder's output is added
+# The detour output, for issue 10's size goals: the cpu profile's SPT trained at navigation M=15 goes wrong zero-shot
+# at M=30 mostly far from the goal, beyond the distances it saw at M=15 (the models chapter shows accuracy by distance
+# to the goal). With `output_scale: goal_l1` the decoder's output is added
 # to each cell's unit-step distance to the goal, so the network predicts only the detour obstacles add; on an empty
 # map the untrained model is already exact, at any size. Both points train as the bias-shape sweep's "unit-step
 # distance" point does (the local recipe with the unit-step bias, i.e. local_l1: the first 20 000 navigation M=15

@@ -175,7 +175,7 @@ def test_the_grid_says_when_no_point_clears_the_heuristic(monkeypatch):
 def test_the_size_goal_names_what_a_fine_tune_missed():
     import pandas as pd
 
-    from spt.report.analysis import size_goal_md
+    from spt.report.transfer import size_goal_md
     sizes = pd.DataFrame({"fine-tuned action %": [99.19, 98.49, float("nan")], "fine-tuned hard %": [81.79, 67.54, 0.0],
                           "fine-tune CPU-minutes": [28.7, 32.8, 0.0]}, index=["Nav M=30", "Nav M=50", "Manip M=36"])
     text = size_goal_md(sizes.iloc[:2])
@@ -213,3 +213,29 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     other = train(make_config("nav", 15, "smoke", overrides=dict(tiny, lr=0.01)), store, progress=False)
     assert "differs from it in lr:" in cell_goal_md(other["name"], "smoke", goal, store)
     assert "not met (action missed)" in cell_goal_md(None, "smoke", dict(goal, action=101.0), store)
+
+
+def test_accuracy_by_distance_bands_count_every_counted_cell_once():
+    from spt.metrics import heuristic_distance
+    from spt.report.transfer import accuracy_by_distance
+    d = generate("nav", 15, 8, seed=3, progress=False)
+    bands = ((1, 5), (6, 12), (13, 28))
+    exact = accuracy_by_distance(d.labels.astype(float), d, bands)
+    assert all(b["accuracy"] == 100.0 for b in exact.values() if b["cells"])
+    assert sum(b["cells"] for b in exact.values()) == int((d.labels >= 1).sum())
+    away = accuracy_by_distance(-heuristic_distance(d.goals, 15, False, "manhattan"), d, bands)  # walks off
+    assert all(b["accuracy"] < 50.0 for b in away.values() if b["cells"])
+    empty = accuracy_by_distance(d.labels.astype(float), d, ((90, 99),))
+    assert empty["90-99"]["cells"] == 0 and math.isnan(empty["90-99"]["accuracy"])
+
+
+def test_zero_shot_findings_compare_each_point_with_the_first_per_column():
+    import pandas as pd
+
+    from spt.report.transfer import zero_shot_findings, zero_shot_table
+    runs = pd.DataFrame({"label": ["steps", "steps", "detour", "detour"], "seed": [0, 1, 0, 1],
+                         "M=30 action %": [90.0, 92.0, 98.0, 98.4]})
+    text = zero_shot_findings(runs, "the output")
+    assert text.startswith("Against steps, in points of validation accuracy: detour: M=30 action +7.20 (")
+    assert list(zero_shot_table(runs)["seeds"]) == [2, 2]
+    assert zero_shot_findings(None, "the output") == "The sweep on the output has not run yet."

@@ -140,40 +140,6 @@ def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_har
     return f"{head} ({', '.join(parts)} over the last evaluation interval)"
 
 
-def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30), ("nav", 50)),
-                  model: str = "spt") -> pd.DataFrame:
-    """The source setting's run at larger sizes: unchanged (zero-shot, its weights rebuilt for the size),
-    and the profile's run there (fine-tuned from it), beside the Euclidean heuristic and the reproduction's
-    checkpoint where one exists. Every number is a score on the target setting's test split."""
-    from ..config import make_config
-    from ..evaluation import peer_score, score
-    from ..store import RunStore
-    src = make_config(*source, profile, model)
-    store = RunStore()
-    if store.run(src) is None:
-        return pd.DataFrame()
-    rows = []
-    for task, M in targets:
-        zero = score(f"transfer:{src.run_name}", task, M, profile)["metrics"]
-        tuned = store.run(make_config(task, M, profile, model))
-        euclid = score("euclidean", task, M, profile)["metrics"]
-        peer = peer_score(task, M, profile)
-        done = tuned is not None and tuned.complete
-        rows.append({
-            "setting": SETTING_LABELS[(task, M)],
-            "zero-shot action %": zero["action_accuracy"], "zero-shot hard %": zero["hard_action_accuracy"],
-            "fine-tuned action %": tuned.metric("action_accuracy") if done else float("nan"),
-            "fine-tuned hard %": tuned.metric("hard_action_accuracy") if done else float("nan"),
-            "fine-tune minutes": tuned.minutes if done else float("nan"),
-            "fine-tune CPU-minutes": tuned.cpu_seconds / 60 if done else float("nan"),  # what the 30-minute goal counts
-            "fine-tune warm-up %": 100 * tuned.warmup_share if done else float("nan"),
-            "Euclidean action %": euclid["action_accuracy"],
-            "reproduction's checkpoint action %": peer["metrics"]["action_accuracy"] if peer else float("nan"),
-            "reproduction's checkpoint hard %": peer["metrics"]["hard_action_accuracy"] if peer else float("nan"),
-        })
-    return pd.DataFrame(rows).set_index("setting").round(2)
-
-
 def warmup_trap_md(profile: str = "cpu", model: str = "spt", store=None) -> str:
     """The profile's stored budgeted runs that spent their whole budget inside a warm-up sized in steps."""
     from ..store import RunStore
@@ -193,30 +159,6 @@ def goal_verdict(action: bool, hard: bool, minutes: bool) -> str:
     """"met", or "not met (…)" naming the parts of an accuracy-within-minutes goal that were missed."""
     missed = [what for what, ok in (("action", action), ("hard cells", hard), ("minutes", minutes)) if not ok]
     return f"not met ({', '.join(missed)} missed)" if missed else "met"
-
-
-# issue 10: after at most 30 CPU-minutes of further training per size, on the test split
-SIZE_GOAL = {"Nav M=30": dict(action=98.5, hard=60.0), "Nav M=50": dict(action=98.5, hard=50.0), "minutes": 30.0}
-
-
-def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL) -> str:
-    """Per larger size, the fine-tuned run against the goal: action and hard-cell accuracy after at most
-    ``goal["minutes"]`` CPU-minutes of further training (what is missed, named)."""
-    parts = []
-    for setting, row in sizes.iterrows():
-        want = goal.get(setting)
-        if want is None:
-            continue
-        if math.isnan(row["fine-tuned action %"]):
-            parts.append(f"{setting}: not fine-tuned yet")
-            continue
-        verdict = goal_verdict(action=row["fine-tuned action %"] >= want["action"],
-                               hard=row["fine-tuned hard %"] >= want["hard"],
-                               minutes=row["fine-tune CPU-minutes"] <= goal["minutes"])
-        parts.append(f"{setting}: {row['fine-tuned action %']:.2f} % action, {row['fine-tuned hard %']:.2f} % on hard "
-                     f"cells after {row['fine-tune CPU-minutes']:.1f} CPU-minutes against {want['action']:g} % and "
-                     f"{want['hard']:g} % within {goal['minutes']:g}: {verdict}")
-    return ("The goal for the fine-tunes — " + "; ".join(parts) + ".") if parts else ""
 
 
 def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
