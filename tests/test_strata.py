@@ -239,3 +239,13 @@ def test_zero_shot_findings_compare_each_point_with_the_first_per_column():
     assert text.startswith("Against steps, in points of validation accuracy: detour: M=30 action +7.20 (")
     assert list(zero_shot_table(runs)["seeds"]) == [2, 2]
     assert zero_shot_findings(None, "the output") == "The sweep on the output has not run yet."
+
+
+def test_zero_shot_levers_skip_a_run_with_neither_a_cached_score_nor_a_checkpoint(tmp_data):
+    import pandas as pd
+
+    from spt.report.transfer import zero_shot_by_distance, zero_shot_levers
+    levers = pd.DataFrame({"label": ["steps"], "seed": [0], "run": ["spt-nav15-cpu-000000000000"],
+                           "val_action_accuracy": [98.0], "val_hard_action_accuracy": [60.0]})
+    assert zero_shot_levers(levers).empty
+    assert list(zero_shot_by_distance(levers)) == ["point"]

@@ -6,6 +6,7 @@ import math
 
 import pandas as pd
 
+from ..errors import SPTError
 from ..paper import SETTING_LABELS
 from .analysis import goal_verdict
 
@@ -101,9 +102,9 @@ def zero_shot_validation(run: str, task: str, map_size: int, maps: int = ZERO_SH
     dcfg = make_config(task, map_size, profile).data
 
     def compute():
-        val = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["val"]
-        val = val.subset(slice(0, maps))
-        pred = predict(load_run_model(RunStore().resolve(run), map_size=map_size), val)
+        model = load_run_model(RunStore().resolve(run), map_size=map_size)  # no checkpoint: fails before the data
+        val = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["val"].subset(slice(0, maps))
+        pred = predict(model, val)
         return dict(run=run, task=task, map_size=map_size, maps=len(val), data_config=dcfg.__dict__,
                     data_sha256=val.sha256, metrics=evaluate_predictions(pred, val, intervals=False),
                     by_distance=accuracy_by_distance(pred, val))
@@ -122,8 +123,11 @@ def zero_shot_levers(levers: pd.DataFrame | None, sizes=ZERO_SHOT_SIZES, maps: i
     for _, r in done.iterrows():
         row = {"label": r["label"], "seed": r["seed"], "run": r["run"],
                "M=15 action %": r["val_action_accuracy"], "M=15 hard %": r["val_hard_action_accuracy"]}
-        for task, M in sizes:
-            m = zero_shot_validation(r["run"], task, M, maps, profile)["metrics"]
+        try:
+            scores = [zero_shot_validation(r["run"], task, M, maps, profile)["metrics"] for task, M in sizes]
+        except SPTError:  # neither a cached score nor the checkpoint to compute one (checkpoints are not committed)
+            continue
+        for (task, M), m in zip(sizes, scores):
             row[f"M={M} action %"], row[f"M={M} hard %"] = m["action_accuracy"], m["hard_action_accuracy"]
         rows.append(row)
     return pd.DataFrame(rows)
@@ -139,7 +143,12 @@ def zero_shot_by_distance(levers: pd.DataFrame | None, task: str = "nav", map_si
     done = levers.dropna(subset=["val_action_accuracy"])
     rows = []
     for label, g in done.groupby("label", sort=False):
-        bands = [zero_shot_validation(r, task, map_size, maps, profile)["by_distance"] for r in g["run"]]
+        bands = []
+        for run in g["run"]:
+            try:
+                bands.append(zero_shot_validation(run, task, map_size, maps, profile)["by_distance"])
+            except SPTError:
+                continue
         row = {"point": label}
         for band in bands[0] if bands else ():
             row[f"{band} steps from the goal"] = seeds_cell([b[band]["accuracy"] for b in bands])
