@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -219,6 +219,9 @@ RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1",
 # point sweeps/fast_goal.yaml chose on validation hard-cell accuracy at the cpu profile's budget (local2's 2 heads
 # fell behind there), and since then the smoke and cpu profiles' SPT recipe.
 RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1")
+# "detour": the local_l1 recipe whose decoder predicts only the detour beyond each cell's unit-step distance to the
+# goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml.
+RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {

@@ -12,6 +12,8 @@
 # The fifth point sizes the run in minutes instead: local_l1 (the third point's fields) trained to a budget of 19
 # CPU-minutes of the 2 cores, so that its cosine schedule ends within the goal's 20 minutes (the third point, at 20
 # minutes, was half-way through its schedule); the maps it sees depend on its sitting, and it records them.
+# The sixth point is the fifth with the detour output (output_scale goal_l1, sweeps/detour_levers.yaml): the
+# network predicts only what obstacles add to each cell's unit-step distance to the goal.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
@@ -23,3 +25,4 @@ points:
   - {label: "the local recipe with the unit-step distance in the bias", recipe: local, attn_bias: alibi_l1}
   - {label: "the local2 recipe: unit-step distance and 2 heads of dimension 32, 80 000 maps x 2 epochs", recipe: local2, train_maps: 80000, epochs: 2}
   - {label: "the local_l1 recipe to a 19-minute budget (its cosine schedule ends within the goal)", recipe: local_l1, budget_minutes: 19}
+  - {label: "the detour recipe (local_l1 predicting the detour beyond the unit-step distance) to a 19-minute budget", recipe: detour, budget_minutes: 19}
