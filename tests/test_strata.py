@@ -249,3 +249,8 @@ def test_zero_shot_levers_skip_a_run_with_neither_a_cached_score_nor_a_checkpoin
                            "val_action_accuracy": [98.0], "val_hard_action_accuracy": [60.0]})
     assert zero_shot_levers(levers).empty
     assert list(zero_shot_by_distance(levers)) == ["point"]
+
+
+def test_a_size_chain_sweep_is_empty_until_its_first_run_is_stored(tmp_data):
+    from spt.report.transfer import sweep_transfer
+    assert sweep_transfer("detour_sizes").empty
