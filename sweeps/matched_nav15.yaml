@@ -7,11 +7,9 @@
 # `epochs` only caps the data a run could reach: the budget ends every run first. Why 10 minutes: at 5
 # minutes of one core, SPT under the lean recipe scored its first two seeds at the obstacle-blind heuristic (about 97.7 %).
 # Run: spt sweep --workers 2 sweeps/matched_nav15.yaml   (about 50 minutes on 2 cores; writes data/sweeps/matched_nav15.csv)
-# SPT warms its learning rate up over the first tenth of its budget (warmup_frac 0.1): its recipe's 300-step
-# warm-up took between a third and all of a budget of minutes in the first sitting (the results chapter shows the share).
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT, model: spt, recipe: local, warmup_frac: 0.1, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT, model: spt, recipe: local, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN, model: vin, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 6, val_maps: 500}
   - {label: GPPN, model: gppn, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}

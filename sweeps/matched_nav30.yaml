@@ -6,14 +6,12 @@
 # checkpoints scored on the test split; three seeds each. Each planner keeps its recipe and cpu-profile size.
 # Run: spt sweep --workers 2 sweeps/matched_nav30.yaml   (about 35 minutes on 2 cores once matched_nav15 is stored;
 # writes data/sweeps/matched_nav30.csv)
-# SPT warms its learning rate up over the first tenth of its budget (warmup_frac 0.1): its recipe's 300-step
-# warm-up took between a third and all of a budget of minutes in the first sitting (the results chapter shows the share).
 train: {task: nav, map_size: 30, profile: cpu}
 seeds: [0, 1, 2]
 points:
-  - {label: SPT M=15, model: spt, recipe: local, map_size: 15, warmup_frac: 0.1, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
+  - {label: SPT M=15, model: spt, recipe: local, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
   - {label: VIN M=15, model: vin, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 6, val_maps: 500}
   - {label: GPPN M=15, model: gppn, map_size: 15, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 500}
-  - {label: SPT, model: spt, recipe: local, init_from: {point: SPT M=15}, warmup_frac: 0.1, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
+  - {label: SPT, model: spt, recipe: local, init_from: {point: SPT M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
   - {label: VIN, model: vin, init_from: {point: VIN M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 3, val_maps: 200}
   - {label: GPPN, model: gppn, init_from: {point: GPPN M=15}, budget_minutes: 10, threads: 1, train_maps: 0, epochs: 1, val_maps: 200}
