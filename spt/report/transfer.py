@@ -64,7 +64,7 @@ def transfer_frame(src, tuned_cfgs) -> pd.DataFrame:
 SIZE_GOAL = {"Nav M=30": dict(action=98.5, hard=60.0), "Nav M=50": dict(action=98.5, hard=50.0), "minutes": 30.0}
 
 
-def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL) -> str:
+def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL, lead: str = "The goal for the fine-tunes — ") -> str:
     """Per larger size, the fine-tuned run against the goal: action and hard-cell accuracy after at most
     ``goal["minutes"]`` CPU-minutes of further training (what is missed, named)."""
     parts = []
@@ -81,7 +81,7 @@ def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL) -> str:
         parts.append(f"{setting}: {row['fine-tuned action %']:.2f} % action, {row['fine-tuned hard %']:.2f} % on hard "
                      f"cells after {row['fine-tune CPU-minutes']:.1f} CPU-minutes against {want['action']:g} % and "
                      f"{want['hard']:g} % within {goal['minutes']:g}: {verdict}")
-    return ("The goal for the fine-tunes — " + "; ".join(parts) + ".") if parts else ""
+    return (lead + "; ".join(parts) + ".") if parts else ""
 
 
 # Zero-shot on validation maps: the sizes a lever sweep's M=15 runs are scored at, and how many maps of each.
