@@ -95,6 +95,11 @@ def heuristic_distance(goals: np.ndarray, map_size: int, wrap: bool, kind: str =
     raise SPTError(f"unknown heuristic {kind!r}")
 
 
+def right_cells(pred: np.ndarray, labels: np.ndarray, wrap: bool) -> np.ndarray:
+    """``(N, M, M)``: the counted cells (free, reachable, not the goal) where ``pred``'s greedy action is optimal."""
+    return _pick(optimal_actions(labels, wrap), greedy_actions(pred, labels == -1, wrap)) & (labels >= 1)
+
+
 def hard_cells(labels, goals, wrap, optimal=None) -> np.ndarray:
     """Counted cells where the greedy Euclidean heuristic picks a non-optimal action.
 

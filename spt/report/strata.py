@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy import ndimage
 
-from ..metrics import _pick, greedy_actions, heuristic_distance, optimal_actions
+from ..metrics import heuristic_distance, right_cells
 from .glue import seeds_cell
 
 COUNT_BINS = (0, 1, 2, 3, 4, 5)          # the last bin is "5 or more"
@@ -53,7 +53,7 @@ def strata_rows(name: str, pred: np.ndarray, data) -> list[dict]:
     """Action accuracy of one predictor per obstacle-count bin (maps) and per detour-ratio bin (cells)."""
     lab = data.labels
     counted = lab >= 1
-    good = _pick(optimal_actions(lab, data.wrap), greedy_actions(pred, lab == -1, data.wrap)) & counted
+    good = right_cells(pred, lab, data.wrap)
     rows = []
     counts = np.minimum(obstacle_counts(data.obstacles, data.wrap), COUNT_BINS[-1])
     for k in COUNT_BINS:

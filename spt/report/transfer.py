@@ -94,9 +94,9 @@ DISTANCE_BANDS = ((1, 14), (15, 28), (29, 42), (43, 98))
 def accuracy_by_distance(pred, data, bands=DISTANCE_BANDS) -> dict:
     """Action accuracy (%) of a prediction over the counted cells in each band of unit-step distance to the goal,
     with each band's number of cells: ``{"1-14": {"accuracy": …, "cells": …}, …}``."""
-    from ..metrics import _pick, greedy_actions, heuristic_distance, optimal_actions
+    from ..metrics import heuristic_distance, right_cells
     labels = data.labels
-    right = _pick(optimal_actions(labels, data.wrap), greedy_actions(pred, labels == -1, data.wrap))
+    right = right_cells(pred, labels, data.wrap)
     steps = heuristic_distance(data.goals, data.map_size, data.wrap, "manhattan")
     out = {}
     for lo, hi in bands:
