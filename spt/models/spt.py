@@ -231,7 +231,7 @@ class SPT(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         B, C, M, _ = x.shape
         h = self.encoder(x.flatten(2).transpose(1, 2))  # (B, L, d)
-        goals = x[:, 1].flatten(1).argmax(1)
+        goals = x[:, 1].flatten(1).argmax(1) if self.pos_encoding == "goal_2d" or self.output_scale == "goal_l1" else None
         if self.pos_encoding == "goal_2d":
             h = h + goal_offset_encoding(self.d_model, goals, M, self.wrap)
             if self.edges is not None:
