@@ -217,16 +217,17 @@ RECIPE_DEFAULTS["local"] = dict(RECIPE_DEFAULTS["lean"], attn_bias="alibi_2d")
 RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1", heads=2)
 # "local_l1": the local recipe with the unit-step (city-block) distance in its bias and nothing else changed; the
 # point sweeps/fast_goal.yaml chose on validation hard-cell accuracy at the cpu profile's budget (local2's 2 heads
-# fell behind there), and since then the smoke and cpu profiles' SPT recipe.
+# fell behind there), and the smoke and cpu profiles' SPT recipe until the detour recipe.
 RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1")
 # "detour": the local_l1 recipe whose decoder predicts only the detour beyond each cell's unit-step distance to the
-# goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml.
+# goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml;
+# the smoke and cpu profiles' SPT recipe since.
 RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="local_l1", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
-    "cpu": dict(recipe="local_l1", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "smoke": dict(recipe="detour", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="detour", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
 
@@ -302,6 +303,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         values["epochs"] = 30  # the GPPN code's schedule
     values.update(DATA_PER_SETTING.get((profile, task, map_size), {}))
     values.update(PROFILE_PER_SETTING.get((profile, model, task, map_size), {}))
+    values.update(RECIPE_PER_SETTING.get((profile, model, task, map_size, recipe), {}))
     values.update(dict(task=task, map_size=map_size, profile=profile, model=model, seed=seed))
     if model == "mapper":
         values.update(MAPPER_PER_PROFILE[profile])
@@ -352,15 +354,17 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, local_l1 recipe (~115 maps/s at M=15 and ~19 at M=30 on 2 cores in a fast sitting; ~1 at M=50, where the
-    # attention bias, 4 x 2500 x 2500 per layer, makes a step about 1.5x slower than without it). Nav M=15 is
-    # sized in maps, the fast-goal sweep's choice (70 000 maps x 2 epochs, about 20 minutes in a fast sitting). That
-    # run is the cell: it keeps the recipe name it was trained under (local, with the unit-step bias set on its own:
-    # the same fields as local_l1), so its name does not change and it is not trained twice. The fine-tunes at M=30
-    # and M=50 are trained to the issue's 30 CPU-minutes per size instead (29, leaving the last validation's margin),
-    # so that the budget holds in a slow sitting too (sittings have differed 2x in maps per CPU-second); their map caps
-    # are not reached in 29 minutes.
-    ("cpu", "spt", "nav", 15): dict(recipe="local", train_maps=70_000, epochs=2, val_maps=1_000),
+    # SPT, detour recipe (~115 maps/s at M=15 and ~19 at M=30 on 2 cores in a fast sitting; ~1 at M=50, where the
+    # attention bias, 4 x 2500 x 2500 per layer, makes a step about 1.5x slower than without it). The recipe was chosen
+    # on validation in sweeps/detour_levers.yaml (three seeds, at M=15 and unchanged at M=30 and M=50); every cell is
+    # trained to the budget issue 10 sets for it: nav M=15 from scratch to 19 minutes (the 20-minute goal, leaving the
+    # last validation's margin; its map cap is not reached), the fine-tunes at M=30 and M=50 to 29 of the 30
+    # CPU-minutes per size, so that the budget holds in a slow sitting too (sittings have differed 2x in maps per
+    # CPU-second). These are the runs of sweeps/detour_sizes.yaml, which trained them first. The local_l1 cells they
+    # replace (nav M=15 on 70 000 maps x 2 epochs, 40 minutes) stay in the store as other runs
+    # (sweeps/local_l1_sizes.yaml names them).
+    # The detour recipe's own sizing is in RECIPE_PER_SETTING below, so that sweeps naming another recipe keep theirs.
+    ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
                                     init_from=("nav", 15)),
     # M=50 trains about 1 map/s, so 29 minutes hold about 200 steps of 8 maps: its warmup is a tenth of the budget
@@ -368,7 +372,7 @@ PROFILE_PER_SETTING: dict = {
     # validated 4 times instead of 8 (100 maps at M=50 cost about half a CPU-minute each).
     ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,
                                     init_from=("nav", 30), warmup_frac=0.1, budget_evals=4),
-    # Manipulation, local_l1 recipe, sized in maps: M=18 from scratch (the lean recipe's goal-relative encoding leaves
+    # Manipulation, the profile's recipe (its unit-step distance the shorter way round the torus), sized in maps: M=18 from scratch (the lean recipe's goal-relative encoding leaves
     # the mean-distance solution at once; the old fast recipe from scratch never did: run
     # spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned from it. The cells they replace stay in the store as other runs.
     ("cpu", "spt", "manip", 18): dict(train_maps=50_000, epochs=1, val_maps=500),
@@ -387,4 +391,13 @@ PROFILE_PER_SETTING: dict = {
     ("cpu", "gppn", "manip", 18): dict(_GPPN, train_maps=6_000, epochs=1, val_maps=500),
     ("cpu", "gppn", "manip", 36): dict(_GPPN, train_maps=800, epochs=1, val_maps=100, batch_size=16,
                                        init_from=("manip", 18)),
+}
+
+# Sizing of one recipe at one setting, over PROFILE_PER_SETTING's; key: (profile, model, task, map_size, recipe).
+# The cpu profile's detour cells: nav M=15 from scratch to 19 minutes of the 20-minute goal, and the M=30 fine-tune's
+# warm-up a tenth of its budget, as sweeps/detour_sizes.yaml trained them (budget_minutes 19 is an int, as the sweep
+# file gave it: the hash reads 19 and 19.0 as different runs).
+RECIPE_PER_SETTING: dict = {
+    ("cpu", "spt", "nav", 15, "detour"): dict(budget_minutes=19),
+    ("cpu", "spt", "nav", 30, "detour"): dict(warmup_frac=0.1),
 }

@@ -163,7 +163,8 @@ def test_fine_tune_across_sizes_loads_every_learned_weight(tmp_data):
     parent = make_config("nav", 7, "smoke", overrides=over)
     train(parent, store, progress=False)
     child_cfg = make_config("nav", 11, "smoke", overrides=dict(over, init_from=parent.run_name))
-    child = build_model("spt", 11, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d", norm="pre")
+    child = build_model("spt", 11, d_model=16, heads=4, layers=1, ff=32, pos_encoding="goal_2d", norm="pre",
+                        output_scale=parent.output_scale)
     init_weights(child, store, child_cfg.init_from)
     saved = torch.load(store.folder(parent) / "best.pt", weights_only=False)["state_dict"]
     for k, v in child.state_dict().items():

@@ -205,7 +205,7 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     twin = train(config.TrainConfig(**dict(twin_fields, recipe="local", attn_bias=cell_cfg.attn_bias)), store, progress=False)
     goal = dict(minutes=20.0, action=0.0, hard=0.0)
     text = cell_goal_md(twin["name"], "smoke", goal, store)
-    assert text.startswith(f"The smoke profile's navigation M=15 cell, {cell['name']} (local_l1")
+    assert text.startswith(f"The smoke profile's navigation M=15 cell, {cell['name']} (detour")
     assert "is that configuration, trained again in its own sitting: " in text and "of training: met." in text
     assert cell_goal_md(cell["name"], "smoke", goal, store) == (
         f"The smoke profile's navigation M=15 cell is that run, {cell['name']}, under the recipe name it was trained "

@@ -68,8 +68,12 @@ def test_overrides_are_type_checked():
 
 
 def test_config_hash_is_stable():
-    # the committed cpu-profile SPT run is stored under this name; a changed default would orphan it
-    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-71b9e109c2c5"
+    # the committed cpu-profile SPT cells are stored under these names; a changed default would orphan them
+    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-0dc0a3def12c"
+    assert make_config("nav", 50, "cpu").run_name == "spt-nav50-cpu-3da1d6f72a4d"
+    # the earlier local_l1 cell keeps its name when a sweep names its fields (the detour recipe's budget is its own)
+    assert make_config("nav", 15, "cpu", overrides={"recipe": "local", "attn_bias": "alibi_l1"}).run_name == \
+        "spt-nav15-cpu-71b9e109c2c5"
     # the earlier local-recipe cell keeps its name when a sweep names its recipe
     assert make_config("nav", 15, "cpu", overrides={"recipe": "local"}).run_name == "spt-nav15-cpu-7d536767255b"
     # the earlier lean-recipe cell keeps its name when a sweep names its recipe
