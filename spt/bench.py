@@ -166,7 +166,7 @@ def step_breakdown(model, M: int, batch: int, optimizer, bf16: bool = False) -> 
 
 # The fields of the cpu profile's configuration a stored training benchmark records.
 PROFILE_FIELDS = ("map_size", "d_model", "heads", "layers", "ff", "attn_bias", "norm", "pos_encoding", "batch_size",
-                  "optimizer", "precision")
+                  "optimizer", "precision", "output_scale")
 
 
 def profile_config():
