@@ -13,7 +13,9 @@
 # CPU-minutes of the 2 cores, so that its cosine schedule ends within the goal's 20 minutes (the third point, at 20
 # minutes, was half-way through its schedule); the maps it sees depend on its sitting, and it records them.
 # The sixth point is the fifth with the detour output (output_scale goal_l1, sweeps/detour_levers.yaml): the
-# network predicts only what obstacles add to each cell's unit-step distance to the goal.
+# network predicts only what obstacles add to each cell's unit-step distance to the goal (the cpu profile's cell).
+# The seventh is the sixth with learning rate 3e-3 instead of 2e-3: an untrained detour model already starts at the
+# obstacle-blind solution, and a 19-minute cosine schedule spends most of its steps below its peak rate.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
@@ -26,3 +28,4 @@ points:
   - {label: "the local2 recipe: unit-step distance and 2 heads of dimension 32, 80 000 maps x 2 epochs", recipe: local2, train_maps: 80000, epochs: 2}
   - {label: "the local_l1 recipe to a 19-minute budget (its cosine schedule ends within the goal)", recipe: local_l1, budget_minutes: 19}
   - {label: "the detour recipe (local_l1 predicting the detour beyond the unit-step distance) to a 19-minute budget", recipe: detour, budget_minutes: 19}
+  - {label: "the detour recipe with learning rate 3e-3 to a 19-minute budget", recipe: detour, lr: 0.003, budget_minutes: 19}
