@@ -124,7 +124,7 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     import pandas as pd
 
     from spt.config import make_config
-    from spt.report.analysis import at_size, fast_goal_md
+    from spt.report.analysis import at_size, fast_goal_choice, fast_goal_md
     from spt.store import RunStore
     from spt.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
@@ -142,17 +142,29 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     assert list(shown["label"]) == ["scratch", "curriculum"]  # the small-map stage is not compared
     text = fast_goal_md(shown, dict(minutes=20.0, action=99.0, hard=90.0), store)
     total = (1000.0 + small["train_seconds"]) / 60  # 16.7 minutes and the small stage's few seconds
-    assert text.startswith("Chosen on validation: curriculum") and f"after {total:.1f} minutes" in text
-    assert "20 minutes: met." in text
-    assert "16 minutes: not met (minutes missed)." in fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store)
-    assert "not met (hard cells, minutes missed)" in fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=95.0), store)
+    assert text.startswith("Chosen on validation (among the points trained within 20 minutes): curriculum")
+    assert f"after {total:.1f} minutes" in text and "20 minutes: met." in text
+    # minutes are part of the goal: a point over them is not chosen while one within them is stored
+    tight = fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=90.0), store)
+    assert tight.startswith("Chosen on validation (among the points trained within 16 minutes): scratch")
+    assert "after 10.0 minutes" in tight and tight.endswith("16 minutes: met.")
+    assert "not met (hard cells missed)" in fast_goal_md(shown, dict(minutes=16.0, action=99.0, hard=95.0), store)
+    # where none fits, the choice is made among all, and the verdict says the minutes were missed
+    late = fast_goal_md(shown, dict(minutes=5.0, action=99.0, hard=90.0), store)
+    assert late.startswith("Chosen on validation (no point trained within 5 minutes, so among all): curriculum")
+    assert "not met (minutes missed)" in late
+    # a tie on validation hard cells goes to the higher validation action accuracy
+    tie = pd.concat([shown, pd.DataFrame([dict(label="tie", run="z", train_seconds=60.0, action_accuracy=90.0,
+                                              hard_action_accuracy=90.0, val_action_accuracy=99.5,
+                                              val_hard_action_accuracy=85.0)])], ignore_index=True)
+    assert fast_goal_choice(tie, dict(minutes=20.0, action=99.0, hard=90.0), store)["label"] == "tie"
     core = store.run(child["name"]).core_gflops  # the sitting's core speed, where the run recorded it
     assert (f"at {core:.0f} GFLOP/s" in text) == (not math.isnan(core))
     # several sweeps' points are one choice; a sweep not run yet is left out
     other = pd.DataFrame([dict(label="other sweep", run="y", train_seconds=60.0, action_accuracy=99.9,
                                hard_action_accuracy=95.0, val_action_accuracy=99.0, val_hard_action_accuracy=90.0)])
     assert fast_goal_md([shown, None, other], dict(minutes=20.0, action=99.0, hard=90.0), store).startswith(
-        "Chosen on validation: other sweep")
+        "Chosen on validation (among the points trained within 20 minutes): other sweep")
     assert fast_goal_md([None, None]) == "The goal has not been tested yet."
 
 

@@ -401,35 +401,56 @@ def at_size(levers: pd.DataFrame | None, map_size: int = 15) -> pd.DataFrame | N
     return levers[levers["map_size"].fillna(map_size) == map_size].reset_index(drop=True)
 
 
-def fast_goal_choice(levers: pd.DataFrame | list | None) -> pd.Series | None:
-    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points."""
+def _goal_minutes(row: pd.Series, store) -> float:
+    """A point's training minutes with every earlier stage of a curriculum counted (NaN for a stage not stored)."""
+    rec = store.run(row["run"])
+    return row["train_seconds"] / 60 + sum(r.minutes if r is not None else float("nan")
+                                           for r in (rec.ancestors(store) if rec is not None else []))
+
+
+def _goal_points(levers: pd.DataFrame | list | None, goal: dict, store) -> pd.DataFrame | None:
+    """The stored points of one or several lever sweeps with their minutes, and whether each fits the goal's."""
     if isinstance(levers, list):
         frames = [f for f in levers if f is not None]
         levers = pd.concat(frames, ignore_index=True) if frames else None
     if levers is None or levers["val_action_accuracy"].isna().all():
         return None
-    done = levers.dropna(subset=["val_action_accuracy"])
-    return done.loc[done["val_hard_action_accuracy"].idxmax()]
+    done = levers.dropna(subset=["val_action_accuracy"]).copy()
+    done["goal_minutes"] = [_goal_minutes(row, store) for _, row in done.iterrows()]
+    done["in_time"] = done["goal_minutes"] <= goal["minutes"]
+    return done
+
+
+def fast_goal_choice(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> pd.Series | None:
+    """The point a validation-based choice takes among one or several lever sweeps' points: the best on validation
+    hard cells (then action) among those trained within the goal's minutes, or among all where none is. Minutes are
+    part of the goal, not a score, so a point over them cannot be the one that meets it."""
+    from ..store import RunStore
+    done = _goal_points(levers, goal, store or RunStore())
+    if done is None:
+        return None
+    pool = done[done["in_time"]] if done["in_time"].any() else done
+    return pool.sort_values(["val_hard_action_accuracy", "val_action_accuracy"], ascending=False, kind="stable").iloc[0]
 
 
 def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> str:
-    """The point a validation-based choice takes (hard cells first) among one or several lever sweeps' points,
-    scored on the test split against the goal: action and hard-cell accuracy within the minutes, where the
-    minutes of a curriculum count every stage."""
-    best = fast_goal_choice(levers)
-    if best is None:
-        return "The goal has not been tested yet."
+    """The point a validation-based choice takes (``fast_goal_choice``), scored on the test split against the goal:
+    action and hard-cell accuracy within the minutes, where the minutes of a curriculum count every stage."""
     from ..store import RunStore
     store = store or RunStore()
-    rec = store.run(best["run"])  # a curriculum's earlier stages count
-    minutes = best["train_seconds"] / 60 + sum(r.minutes if r is not None else float("nan")
-                                               for r in (rec.ancestors(store) if rec is not None else []))
+    best = fast_goal_choice(levers, goal, store)
+    if best is None:
+        return "The goal has not been tested yet."
+    rec = store.run(best["run"])
+    minutes = best["goal_minutes"]
     verdict = goal_verdict(action=best["action_accuracy"] >= goal["action"],
                            hard=best["hard_action_accuracy"] >= goal["hard"], minutes=minutes <= goal["minutes"])
-    text = (f"Chosen on validation: {best['label']}; on the test split it scores {best['action_accuracy']:.2f} % action "
-            f"and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after {minutes:.1f} minutes of training in "
-            f"all, against the goal of {goal['action']:g} % and {goal['hard']:g} % within {goal['minutes']:g} minutes: "
-            f"{verdict}.")
+    within = (f"among the points trained within {goal['minutes']:g} minutes" if best["in_time"] else
+              f"no point trained within {goal['minutes']:g} minutes, so among all")
+    text = (f"Chosen on validation ({within}): {best['label']}; on the test split it scores "
+            f"{best['action_accuracy']:.2f} % action and {best['hard_action_accuracy']:.2f} % hard-cell accuracy after "
+            f"{minutes:.1f} minutes of training in all, against the goal of {goal['action']:g} % and {goal['hard']:g} % "
+            f"within {goal['minutes']:g} minutes: {verdict}.")
     core = rec.core_gflops if rec is not None else math.nan
     if not math.isnan(core):  # minutes are the sitting's: one core's speed says how fast it was
         text += f" One core of its sitting multiplied fp32 matrices at {core:.0f} GFLOP/s, as the run recorded."
