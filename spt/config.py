@@ -372,9 +372,9 @@ PROFILE_PER_SETTING: dict = {
     # validated 4 times instead of 8 (100 maps at M=50 cost about half a CPU-minute each).
     ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,
                                     init_from=("nav", 30), warmup_frac=0.1, budget_evals=4),
-    # Manipulation, the profile's recipe (its unit-step distance the shorter way round the torus), sized in maps: M=18 from scratch (the lean recipe's goal-relative encoding leaves
-    # the mean-distance solution at once; the old fast recipe from scratch never did: run
-    # spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned from it. The cells they replace stay in the store as other runs.
+    # Manipulation, the profile's recipe (its unit-step distance the shorter way round the torus), sized in maps:
+    # M=18 from scratch (the lean recipe's goal-relative encoding leaves the mean-distance solution at once; the old
+    # fast recipe from scratch never did: run spt-manip18-cpu-e63b7325cf65), M=36 fine-tuned from it. The cells they replace stay in the store as other runs.
     ("cpu", "spt", "manip", 18): dict(train_maps=50_000, epochs=1, val_maps=500),
     ("cpu", "spt", "manip", 36): dict(train_maps=5_000, epochs=1, val_maps=100, batch_size=8, init_from=("manip", 18)),
     # VIN, native recipe, 10 Q channels (~1060 maps/s at M=15, ~120 at M=30, ~30 at M=50, ~430 at M=18, ~46 at M=36)

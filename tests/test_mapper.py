@@ -136,6 +136,20 @@ def test_mapper_cost_of_an_empty_store_says_so(tmp_data):
     assert text.startswith("No mapper run is stored") and "nan" not in text.lower()
 
 
+def test_the_mapper_chapter_names_its_planner_and_the_table_1_cell(tmp_data):
+    from spt.config import make_config
+    from spt.report.mapping import planner_md
+    from spt.store import RunStore
+    store = RunStore(tmp_data / "runs")
+    own = make_config("nav", 15, "smoke", "mapper")  # the smoke profile's mapper plans with its own cell
+    assert planner_md(own, store) == "the Table 1 navigation M=15 model"
+    other = make_config("nav", 15, "cpu", "mapper")  # the cpu profile's plans with its lean-recipe run
+    cell = make_config("nav", 15, "cpu").run_name
+    assert other.planner_run != cell
+    assert planner_md(other, store) == ("the profile's navigation M=15 model under the `?` recipe, which the mappers "
+                                        f"were trained against; the Table 1 cell is `{cell}`")  # not stored here
+
+
 def test_classical_mapping_recovers_a_known_map_exactly_from_noise_free_depth():
     from spt.datasets import generate
     data = generate("nav", 15, 1, seed=0)

@@ -276,7 +276,8 @@ def test_a_sweeps_recipes_are_named_per_planner_from_its_configs():
     configs = [make_config("maze", 15, "cpu", "spt", seed=s, overrides=dict(recipe="lean")) for s in (0, 1)]
     configs.append(make_config("maze", 15, "cpu", "vin"))
     assert recipes_md(dict(points=points), configs) == "SPT `lean`, VIN `native`"
-    spec, sweep = {"points": [{"label": "SPT"}] * 2}, [configs[0], make_config("maze", 15, "cpu", "spt", overrides=dict(recipe="local_l1"))]
+    spec = {"points": [{"label": "SPT"}] * 2}
+    sweep = [configs[0], make_config("maze", 15, "cpu", "spt", overrides=dict(recipe="local_l1"))]
     assert recipes_md(spec, sweep) == "SPT `lean` / `local_l1`"  # a planner trained under two recipes says both
 
 

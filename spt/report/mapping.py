@@ -347,6 +347,18 @@ def mapper_cost_md(profile: str = "cpu", store=None) -> str:
             "`habitat_sim` is installed.")
 
 
+def planner_md(cfg, store=None) -> str:
+    """Which frozen SPT a mapper config plans with: the profile's Table 1 navigation cell at its size, or another
+    stored run of the profile, named by its recipe beside the cell."""
+    from ..store import RunStore
+    cell = make_config("nav", cfg.map_size, cfg.profile).run_name
+    if cfg.planner_run == cell:
+        return f"the Table 1 navigation M={cfg.map_size} model"
+    planner = (store or RunStore()).run(cfg.planner_run)
+    return (f"the profile's navigation M={cfg.map_size} model under the `{planner.config.recipe if planner else '?'}` "
+            f"recipe, which the mappers were trained against; the Table 1 cell is `{cell}`")
+
+
 def planner_bound_md(profile: str = "cpu", store=None) -> str:
     """The discussion's paragraph on Claim 3, from the stored numbers: how well classical mapping recovers the maps,
     where the frozen SPT caps any mapper, and how each reacts to depth noise."""
