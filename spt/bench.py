@@ -179,9 +179,32 @@ def profile_config():
     return cfg, model, make_optimizer(cfg, model)
 
 
+def paired_fraction(model, cfg, opt, flops_per_map: float, steps: int, repeats: int) -> dict:
+    """The configuration's training GFLOP/s over the fp32 matmul peak, ``repeats`` times, each rate measured between
+    two peak measurements so that both halves of a ratio see the machine at the same moment (on a shared machine
+    either moves by a third within minutes). The figure is the median ratio; the spread is stored beside it."""
+    bf16 = cfg.precision == "bf16"
+    rates, peaks, fractions = [], [], []
+    for _ in range(repeats):
+        before = matmul_gflops()
+        rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt, bf16=bf16)
+        peak = (before + matmul_gflops()) / 2
+        rates.append(rate)
+        peaks.append(peak)
+        fractions.append(rate * flops_per_map / 1e9 / peak)
+    return dict(maps_per_s=float(np.median(rates)), matmul_gflops=float(np.median(peaks)),
+                fraction_of_peak=float(np.median(fractions)), fractions=fractions,
+                gflops=float(np.median(rates)) * flops_per_map / 1e9)
+
+
+def training_flops_per_map(cfg) -> float:
+    """Training FLOPs of one map under ``cfg`` (about three forward passes)."""
+    return 3 * spt_flops_per_map(cfg.map_size, cfg.d_model, cfg.layers, cfg.ff)
+
+
 def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     """Training throughput of our SPT against the reference, and of the cpu profile's configuration
-    against the machine's measured fp32 matmul peak (``fraction_of_peak``)."""
+    against the machine's measured fp32 matmul peak (``fraction_of_peak``: the median of paired measurements)."""
     from .models import ReproSPT, SPT
     steps = 5 if quick else 20
     ref = train_throughput(ReproSPT(M, dropout=0.1), M, batch, steps)
@@ -190,15 +213,14 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     ref_nodrop = train_throughput(ReproSPT(M, dropout=0.0), M, batch, steps)
     flops = 3 * spt_flops_per_map(M)  # training ~ 3x forward
     cfg, model, opt = profile_config()
-    prof_flops = 3 * spt_flops_per_map(cfg.map_size, cfg.d_model, cfg.layers, cfg.ff)
+    prof_flops = training_flops_per_map(cfg)
     bf16 = cfg.precision == "bf16"
-    prof_rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt, bf16=bf16)
+    prof = paired_fraction(model, cfg, opt, prof_flops, steps, 2 if quick else 7)
     breakdown = step_breakdown(model, cfg.map_size, cfg.batch_size, opt, bf16)
-    peak = matmul_gflops()
     peak_bf16 = matmul_gflops(dtype=torch.bfloat16)
-    single = single_thread_fraction(model, cfg, opt, prof_flops, steps)
+    single = single_thread_fraction(model, cfg, opt, prof_flops, steps, 1 if quick else 3)
     levers = throughput_levers(cfg, steps) if not quick else {}
-    return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=peak,
+    return dict(map_size=M, batch=batch, threads=torch.get_num_threads(), matmul_gflops=prof["matmul_gflops"],
                 reference_maps_per_s=ref, spt_maps_per_s=ours, ratio=ours / ref,
                 reference_nodropout_maps_per_s=ref_nodrop, spt_nodropout_maps_per_s=ours_nodrop,
                 ratio_nodropout_vs_reference=ours_nodrop / ref,
@@ -207,18 +229,19 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 reference_gflops=ref * flops / 1e9,
                 profile_config={k: getattr(cfg, k) for k in PROFILE_FIELDS},
                 bf16_matmul_gflops=peak_bf16,
-                profile_maps_per_s=prof_rate, profile_gflops=prof_rate * prof_flops / 1e9,
-                fraction_of_peak=prof_rate * prof_flops / 1e9 / peak, step_breakdown=breakdown,
-                single_thread=single, levers=levers)
+                profile_maps_per_s=prof["maps_per_s"], profile_gflops=prof["gflops"],
+                fraction_of_peak=prof["fraction_of_peak"], fraction_of_peak_repeats=prof["fractions"],
+                step_breakdown=breakdown, single_thread=single, levers=levers)
 
 
 def throughput_levers(cfg, steps: int) -> dict:
     """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
     compile time reported apart), bfloat16 autocast, fewer heads of a larger dimension (the same FLOPs in
-    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/heads_levers.yaml``'s), and
+    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/detour_heads.yaml``'s), and
     the profile without its attention bias (what the bias costs), and twice the batch (larger products; fewer
-    optimiser steps per map, so it too must learn as well per map)."""
+    optimiser steps per map, so it too must learn as well per map). The levers that change the model also record
+    their own ``fraction_of_peak`` (one paired measurement each)."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
     from .loop import make_optimizer
@@ -254,26 +277,26 @@ def throughput_levers(cfg, steps: int) -> dict:
         base = rate(model, opt)
         other = dataclasses.replace(cfg, **change)
         m = build_model("spt", cfg.map_size, **model_kwargs(other))
-        out[name] = dict(baseline_maps_per_s=base, maps_per_s=rate(m, make_optimizer(other, m), batch_size=other.batch_size))
+        paired = paired_fraction(m, other, make_optimizer(other, m), training_flops_per_map(other), steps, 1)
+        out[name] = dict(baseline_maps_per_s=base, maps_per_s=paired["maps_per_s"],
+                         fraction_of_peak=paired["fraction_of_peak"])
     for v in out.values():
         if "maps_per_s" in v:
             v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]
     return out
 
 
-def single_thread_fraction(model, cfg, opt, flops_per_map: float, steps: int) -> dict:
-    """The same measurement on one thread (how the matched-compute sweeps train: one thread per run, two runs
-    on two cores): maps/s, GFLOP/s, the one-thread fp32 matmul peak and their ratio."""
+def single_thread_fraction(model, cfg, opt, flops_per_map: float, steps: int, repeats: int = 3) -> dict:
+    """The same paired measurement on one thread (how the matched-compute sweeps train: one thread per run, two
+    runs on two cores): maps/s, GFLOP/s, the one-thread fp32 matmul peak and their ratio."""
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        rate = train_throughput(model, cfg.map_size, cfg.batch_size, steps, optimizer=opt,
-                                bf16=cfg.precision == "bf16")
-        peak = matmul_gflops()
+        paired = paired_fraction(model, cfg, opt, flops_per_map, steps, repeats)
     finally:
         torch.set_num_threads(before)
-    gflops = rate * flops_per_map / 1e9
-    return dict(maps_per_s=rate, gflops=gflops, matmul_gflops=peak, fraction_of_peak=gflops / peak)
+    return dict(maps_per_s=paired["maps_per_s"], gflops=paired["gflops"], matmul_gflops=paired["matmul_gflops"],
+                fraction_of_peak=paired["fraction_of_peak"])
 
 
 # The variants the cpu profile chooses between (see config.PROFILE_PER_SETTING).
@@ -354,11 +377,20 @@ def profile_lines(o: dict) -> list[str]:
     parts = ", ".join(f"{k} {v:.0%}" for k, v in o["step_breakdown"].items())
     return [f"  cpu profile (d {c['d_model']}, {c['heads']} heads, ff {c['ff']}, {c['norm']}-norm, batch "
             f"{c['batch_size']}, {c['optimizer']}, {c.get('precision', 'fp32')}): {o['profile_maps_per_s']:7.1f} maps/s "
-            f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of the fp32 matmul peak "
-            f"(bf16 matmul peak: {o.get('bf16_matmul_gflops', float('nan')):.0f} GFLOP/s)",
+            f"({o['profile_gflops']:.1f} GFLOP/s) = {o['fraction_of_peak']:.2f} of the fp32 matmul peak"
+            f"{_spread(o.get('fraction_of_peak_repeats'))} (bf16 matmul peak: "
+            f"{o.get('bf16_matmul_gflops', float('nan')):.0f} GFLOP/s)",
             f"    step time: {parts}",
             *([f"    one thread: {o['single_thread']['maps_per_s']:.1f} maps/s ({o['single_thread']['gflops']:.1f} "
                f"GFLOP/s) = {o['single_thread']['fraction_of_peak']:.2f} of the one-thread matmul peak "
                f"({o['single_thread']['matmul_gflops']:.0f} GFLOP/s)"] if "single_thread" in o else []),
             *[f"    lever {k}: {v['speedup']:.2f}x ({v['maps_per_s']:.1f} against {v['baseline_maps_per_s']:.1f} maps/s)"
+              + (f", {v['fraction_of_peak']:.2f} of the peak" if "fraction_of_peak" in v else "")
               for k, v in (o.get("levers") or {}).items() if "speedup" in v]]
+
+
+def _spread(fractions) -> str:
+    """`` (median of n paired measurements, a to b)`` for a list of fractions; empty for none or one."""
+    if not fractions or len(fractions) < 2:
+        return ""
+    return f" (median of {len(fractions)} paired measurements, {min(fractions):.2f} to {max(fractions):.2f})"

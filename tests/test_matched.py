@@ -113,9 +113,17 @@ def test_throughput_sentences_say_only_what_the_benchmark_stored():
     bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
     text = throughput_levers_md(bench)
     assert "0.60×" in text and "after 50 s of compiling" in text and "`torch.compile` — a candidate" in text
-    bench["levers"] = {"math_attention": {"speedup": 0.6}, "heads_1": {"speedup": 1.4}}
+    bench["levers"] = {"math_attention": {"speedup": 0.6}, "heads_1": {"speedup": 1.4, "fraction_of_peak": 0.56}}
     text = throughput_levers_md(bench)
     assert "No lever that keeps the model is faster" in text and "different model: 1 head of dimension 64" in text
+    assert "1.40× (0.56 of the peak)" in text
+
+
+def test_the_fraction_of_peak_says_how_far_its_paired_measurements_spread():
+    from spt.report.analysis import fraction_spread_md
+    assert fraction_spread_md(None) == "" and fraction_spread_md({"fraction_of_peak_repeats": [0.4]}) == ""
+    text = fraction_spread_md({"fraction_of_peak_repeats": [0.41, 0.38, 0.47]})
+    assert "median of 3 measurements" in text and "from 0.38 to 0.47" in text
 
 
 def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):

@@ -342,6 +342,16 @@ def throughput_single_thread(bench: dict | None) -> str:
             f"{one['fraction_of_peak']:.2f} of the one-thread matmul peak ({one['matmul_gflops']:.0f} GFLOP/s).")
 
 
+def fraction_spread_md(bench: dict | None) -> str:
+    """How repeatable the stored ``fraction_of_peak`` is: its paired measurements' count and range (empty for a
+    benchmark that measured it once)."""
+    repeats = (bench or {}).get("fraction_of_peak_repeats") or []
+    if len(repeats) < 2:
+        return ""
+    return (f" (the median of {len(repeats)} measurements, each the training rate between two peak measurements; "
+            f"they ranged from {min(repeats):.2f} to {max(repeats):.2f})")
+
+
 def bf16_md(bench: dict | None) -> str:
     """What the benchmark measured of bfloat16: its matmul peak against fp32's, and autocast's training speed."""
     bench = bench or {}
@@ -358,6 +368,7 @@ def throughput_levers_md(bench: dict | None) -> str:
     levers = (bench or {}).get("levers") or {}
     parts = [f"{LEVER_LABELS.get(k, k)} {v['speedup']:.2f}×" + (f" (after {v['compile_seconds']:.0f} s of compiling)"
                                                               if "compile_seconds" in v else "")
+             + (f" ({v['fraction_of_peak']:.2f} of the peak)" if "fraction_of_peak" in v else "")
              for k, v in levers.items() if "speedup" in v]
     if not parts:
         return ""

@@ -1,0 +1,36 @@
+"""The training benchmark's fraction of peak: paired measurements, their median, and what it stores."""
+import dataclasses
+
+import torch
+
+from spt.bench import paired_fraction, training_flops_per_map
+
+
+def test_the_fraction_of_peak_is_the_median_of_its_paired_measurements(monkeypatch):
+    import spt.bench as bench
+    from spt.config import make_config
+    from spt.loop import make_optimizer
+    from spt.models import build_model, model_kwargs
+    cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
+    model = build_model("spt", 5, **model_kwargs(cfg))
+    peaks = iter([100.0, 100.0, 50.0, 50.0, 200.0, 200.0])  # the machine's peak moves between measurements
+    monkeypatch.setattr(bench, "matmul_gflops", lambda *a, **k: next(peaks))
+    rates = iter([10.0, 10.0, 10.0])
+    monkeypatch.setattr(bench, "train_throughput", lambda *a, **k: next(rates))
+    flops = training_flops_per_map(cfg)
+    out = paired_fraction(model, cfg, make_optimizer(cfg, model), flops, steps=1, repeats=3)
+    each = [10.0 * flops / 1e9 / p for p in (100.0, 50.0, 200.0)]
+    assert out["fractions"] == each  # each rate over the peak measured around it, not over one global peak
+    assert out["fraction_of_peak"] == sorted(each)[1] and out["matmul_gflops"] == 100.0
+
+
+def test_a_real_paired_measurement_runs_and_stays_inside_its_range():
+    from spt.config import make_config
+    from spt.loop import make_optimizer
+    from spt.models import build_model, model_kwargs
+    cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
+    torch.manual_seed(0)
+    model = build_model("spt", 5, **model_kwargs(cfg))
+    out = paired_fraction(model, cfg, make_optimizer(cfg, model), training_flops_per_map(cfg), steps=1, repeats=2)
+    assert len(out["fractions"]) == 2 and min(out["fractions"]) <= out["fraction_of_peak"] <= max(out["fractions"])
+    assert out["maps_per_s"] > 0
