@@ -16,6 +16,9 @@
 # network predicts only what obstacles add to each cell's unit-step distance to the goal (the cpu profile's cell).
 # The seventh is the sixth with learning rate 3e-3 instead of 2e-3: an untrained detour model already starts at the
 # obstacle-blind solution, and a 19-minute cosine schedule spends most of its steps below its peak rate.
+# The eighth is the sixth with 1 head of dimension 64 instead of 4 of dimension 16: about 1.5x the maps per
+# CPU-second (spt bench train, lever heads_1), and as accurate per map as 4 heads at M=15 and unchanged at M=30 and
+# M=50 in sweeps/detour_heads.yaml; to the same 19-minute budget it sees about half as many maps again.
 # The models chapter takes the point a validation choice takes, together with the curriculum sweep's, and scores it
 # on the test split.
 # Run alone (its minutes are the goal): spt sweep sweeps/fast_goal.yaml   (about 20 minutes a point on 2 cores)
@@ -29,3 +32,4 @@ points:
   - {label: "the local_l1 recipe to a 19-minute budget (its cosine schedule ends within the goal)", recipe: local_l1, budget_minutes: 19}
   - {label: "the detour recipe (local_l1 predicting the detour beyond the unit-step distance) to a 19-minute budget", recipe: detour, budget_minutes: 19}
   - {label: "the detour recipe with learning rate 3e-3 to a 19-minute budget", recipe: detour, lr: 0.003, budget_minutes: 19}
+  - {label: "the detour recipe with 1 head of dimension 64 to a 19-minute budget", recipe: detour, heads: 1, budget_minutes: 19}
