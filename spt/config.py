@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -223,6 +223,11 @@ RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1
 # goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml;
 # the smoke and cpu profiles' SPT recipe since.
 RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
+# "detour_1head": the detour recipe with 1 head of dimension 64 instead of 4 of dimension 16 (its unit-step bias then
+# has the one slope 1). As accurate per map at M=15 and unchanged at M=30 and M=50 in sweeps/detour_heads.yaml (three
+# seeds), about 1.5x the maps per CPU-second, and the only head count at which the training benchmark measures half
+# the fp32 matmul peak or more (the fused CPU attention kernel is slowest at small head dimensions).
+RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
@@ -400,4 +405,6 @@ PROFILE_PER_SETTING: dict = {
 RECIPE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 15, "detour"): dict(budget_minutes=19),
     ("cpu", "spt", "nav", 30, "detour"): dict(warmup_frac=0.1),
+    ("cpu", "spt", "nav", 15, "detour_1head"): dict(budget_minutes=19),
+    ("cpu", "spt", "nav", 30, "detour_1head"): dict(warmup_frac=0.1),
 }
