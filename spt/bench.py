@@ -234,14 +234,15 @@ def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
                 step_breakdown=breakdown, single_thread=single, levers=levers)
 
 
-def throughput_levers(cfg, steps: int) -> dict:
+def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
     """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
     compile time reported apart), bfloat16 autocast, fewer heads of a larger dimension (the same FLOPs in
     fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/detour_heads.yaml``'s), and
     the profile without its attention bias (what the bias costs), and twice the batch (larger products; fewer
-    optimiser steps per map, so it too must learn as well per map). The levers that change the model also record
-    their own ``fraction_of_peak`` (one paired measurement each)."""
+    optimiser steps per map, so it too must learn as well per map). The levers that change the model are measured
+    ``lever_repeats`` times, in turn with the baseline: their speed-up is the median ratio, and they record their own
+    ``fraction_of_peak``."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
     from .loop import make_optimizer
@@ -269,21 +270,34 @@ def throughput_levers(cfg, steps: int) -> dict:
         out["torch_compile"] = dict(baseline_maps_per_s=base, maps_per_s=rate(compiled, opt), compile_seconds=compile_s)
     except Exception as e:  # no C++ compiler, unsupported op: the lever is unavailable here
         out["torch_compile"] = dict(error=f"{type(e).__name__}: {str(e).splitlines()[0][:120]}")
-    for name, change in (("heads_2", dict(heads=2)), ("heads_1", dict(heads=1)),
+    for name, change in (("heads_4", dict(heads=4)), ("heads_2", dict(heads=2)), ("heads_1", dict(heads=1)),
                          ("no_attn_bias", dict(attn_bias="none")), ("batch_64", dict(batch_size=64)),
                          ("heads_2_batch_64", dict(heads=2, batch_size=64))):
         if all(getattr(cfg, k) == v for k, v in change.items()):
             continue  # the profile already has it
-        base = rate(model, opt)
         other = dataclasses.replace(cfg, **change)
         m = build_model("spt", cfg.map_size, **model_kwargs(other))
-        paired = paired_fraction(m, other, make_optimizer(other, m), training_flops_per_map(other), steps, 1)
-        out[name] = dict(baseline_maps_per_s=base, maps_per_s=paired["maps_per_s"],
-                         fraction_of_peak=paired["fraction_of_peak"])
+        m_opt, flops = make_optimizer(other, m), training_flops_per_map(other)
+        out[name] = lever_turns(lambda: rate(model, opt),
+                                lambda: paired_fraction(m, other, m_opt, flops, steps, 1), lever_repeats)
     for v in out.values():
-        if "maps_per_s" in v:
+        if "maps_per_s" in v and "speedup" not in v:
             v["speedup"] = v["maps_per_s"] / v["baseline_maps_per_s"]
     return out
+
+
+def lever_turns(baseline, lever, repeats: int) -> dict:
+    """A lever measured ``repeats`` times in turn with the baseline (``baseline()`` gives maps/s, ``lever()`` a
+    ``paired_fraction``), so that both see each phase of the machine: medians of the rates, of the per-turn speed-ups
+    and of the lever's fractions of the peak."""
+    bases, paired = [], []
+    for _ in range(repeats):
+        bases.append(baseline())
+        paired.append(lever())
+    return dict(baseline_maps_per_s=float(np.median(bases)),
+                maps_per_s=float(np.median([p["maps_per_s"] for p in paired])),
+                speedup=float(np.median([p["maps_per_s"] / b for p, b in zip(paired, bases)])),
+                fraction_of_peak=float(np.median([p["fraction_of_peak"] for p in paired])), repeats=repeats)
 
 
 def single_thread_fraction(model, cfg, opt, flops_per_map: float, steps: int, repeats: int = 3) -> dict:

@@ -225,8 +225,8 @@ RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1
 RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
 # "detour_1head": the detour recipe with 1 head of dimension 64 instead of 4 of dimension 16 (its unit-step bias then
 # has the one slope 1). As accurate per map at M=15 and unchanged at M=30 and M=50 in sweeps/detour_heads.yaml (three
-# seeds), about 1.5x the maps per CPU-second, and the only head count at which the training benchmark measures half
-# the fp32 matmul peak or more (the fused CPU attention kernel is slowest at small head dimensions).
+# seeds), with about 1.5x the maps per CPU-second there; the head count the training benchmark measures closest to
+# the fp32 matmul peak (the fused CPU attention kernel is slowest at small head dimensions).
 RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).

@@ -1,7 +1,6 @@
 # Fewer heads of a larger dimension under the detour recipe, for issue 10's throughput goal: the training benchmark
-# (spt bench train, levers heads_2 and heads_1) measures one head of dimension 64 as the only head count at which the
-# cpu profile's step reaches half the fp32 matmul peak on this CPU, because the fused CPU attention kernel is slowest
-# at small head dimensions. With the unit-step ALiBi bias the head count also sets the heads' reach: the slopes run
+# (spt bench train, levers heads_2 and heads_1) measures fewer heads closer to the fp32 matmul peak on this CPU, one
+# head of dimension 64 closest, because the fused CPU attention kernel is slowest at small head dimensions. With the unit-step ALiBi bias the head count also sets the heads' reach: the slopes run
 # 2^(-8h/H), so 4 heads penalise a step by 1, 1/4, 1/16 and 1/64, 2 heads by 1 and 1/16, and 1 head by 1 only.
 # Faster per step is worth having only if the model learns as well per map. Every point trains as detour_levers.yaml's
 # detour point does (the first 20 000 navigation M=15 training maps for one epoch, chosen on the first 500 validation

@@ -34,3 +34,14 @@ def test_a_real_paired_measurement_runs_and_stays_inside_its_range():
     out = paired_fraction(model, cfg, make_optimizer(cfg, model), training_flops_per_map(cfg), steps=1, repeats=2)
     assert len(out["fractions"]) == 2 and min(out["fractions"]) <= out["fraction_of_peak"] <= max(out["fractions"])
     assert out["maps_per_s"] > 0
+
+
+def test_a_lever_is_timed_in_turns_with_its_baseline_and_its_speedup_is_the_median_ratio():
+    from spt.bench import lever_turns
+    bases = iter([100.0, 50.0, 100.0])  # the machine halves its speed during the second turn
+    levers = iter([dict(maps_per_s=150.0, fraction_of_peak=0.6), dict(maps_per_s=75.0, fraction_of_peak=0.5),
+                   dict(maps_per_s=120.0, fraction_of_peak=0.55)])
+    out = lever_turns(lambda: next(bases), lambda: next(levers), 3)
+    assert out["speedup"] == 1.5  # per-turn ratios 1.5, 1.5, 1.2: a slow phase seen by both does not count
+    assert out["maps_per_s"] == 120.0 and out["baseline_maps_per_s"] == 100.0 and out["fraction_of_peak"] == 0.55
+    assert out["repeats"] == 3

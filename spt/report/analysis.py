@@ -309,11 +309,11 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
-                "torch_compile": "`torch.compile`", "heads_2": "2 heads of dimension 32",
+                "torch_compile": "`torch.compile`", "heads_4": "4 heads of dimension 16", "heads_2": "2 heads of dimension 32",
                 "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias",
                 "batch_64": "a batch of 64 maps", "heads_2_batch_64": "2 heads and a batch of 64 maps"}
 # these change the model or its training: faster is not enough, it must learn as well per map
-MODEL_LEVERS = ("heads_2", "heads_1", "no_attn_bias", "batch_64", "heads_2_batch_64")
+MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "no_attn_bias", "batch_64", "heads_2_batch_64")
 
 
 def bench_config_md(bench: dict | None, cfg) -> str:
@@ -374,8 +374,9 @@ def throughput_levers_md(bench: dict | None) -> str:
         return ""
     faster = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05 and k not in MODEL_LEVERS]
     model = [LEVER_LABELS.get(k, k) for k, v in levers.items() if v.get("speedup", 0) > 1.05 and k in MODEL_LEVERS]
+    turns = max((v.get("repeats", 1) for v in levers.values()), default=1)
     return ("Levers the benchmark measures against the plain configuration (maps/s relative to a baseline measured "
-            "just before each): " + "; ".join(parts) + ". "
+            "just before each" + (f"; the model levers the median of {turns} turns with it" if turns > 1 else "") + "): " + "; ".join(parts) + ". "
             + (f"Faster by more than 5 %: {', '.join(faster)} — a candidate for the recipe." if faster else
                "No lever that keeps the model is faster, so none is the recipe.")
             + (f" Faster, but a different model: {', '.join(model)} — a candidate only if it learns as well per "
