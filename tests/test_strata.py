@@ -266,3 +266,22 @@ def test_zero_shot_levers_skip_a_run_with_neither_a_cached_score_nor_a_checkpoin
 def test_a_size_chain_sweep_is_empty_until_its_first_run_is_stored(tmp_data):
     from spt.report.transfer import sweep_transfer
     assert sweep_transfer("detour_sizes").empty
+
+
+def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_data):
+    import pandas as pd
+
+    from spt.config import make_config
+    from spt.report.analysis import repeated_sittings, repeated_sittings_md
+    from spt.store import RunStore
+    from spt.train import train
+    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=1, layers=1, ff=32, batch_size=16, epochs=1)
+    store = RunStore()
+    a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour")), store, progress=False)
+    b = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour_1head")), store, progress=False)
+    c = train(make_config("nav", 7, "smoke", seed=1, overrides=dict(tiny, recipe="detour")), store, progress=False)
+    assert len({a["name"], b["name"], c["name"]}) == 3
+    rows = repeated_sittings([a["name"], b["name"], c["name"], "not-a-run"], store)
+    assert sorted(rows["run"]) == sorted([a["name"], b["name"]]) and set(rows["configuration"]) == {1}
+    assert repeated_sittings_md(rows).startswith("2 sittings of one configuration took")
+    assert repeated_sittings([a["name"], c["name"]], store).empty and repeated_sittings_md(pd.DataFrame()) == ""

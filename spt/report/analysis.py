@@ -1,6 +1,7 @@
 """Summaries the chapters state in words: dataset statistics, the metric comparison, the claims."""
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -500,6 +501,35 @@ def cell_goal_md(chosen: str | None, profile: str = "cpu", goal: dict = FAST_GOA
     if not math.isnan(cell.core_gflops):
         text += f" One core of its sitting multiplied fp32 matrices at {cell.core_gflops:.0f} GFLOP/s."
     return text
+
+
+def repeated_sittings(runs, store=None) -> pd.DataFrame:
+    """The complete runs among ``runs`` whose configurations agree on every field but the recipe's name (the same
+    fields and seed trained again, in another sitting), one row each, grouped: for a budgeted run its maps and
+    accuracy depend on how fast its sitting was, and these rows show by how much."""
+    from ..store import RunStore
+    store = store or RunStore()
+    recs = [r for r in (store.run(n) for n in dict.fromkeys(runs) if isinstance(n, str)) if r is not None and r.complete]
+    key = lambda r: json.dumps({k: v for k, v in r.config.to_dict().items() if k != "recipe"}, sort_keys=True)
+    groups: dict = {}
+    for r in recs:
+        groups.setdefault(key(r), []).append(r)
+    rows = [dict(configuration=i, run=r.name, recipe=r.config.recipe, steps=int(r.history[-1].get("step", 0)),
+                 **{"train minutes": round(r.minutes, 1), "maps/s": round(r.maps_seen / r.train_seconds, 0),
+                    "core GFLOP/s": r.core_gflops, "test action %": r.metric("action_accuracy"),
+                    "test hard-cell %": r.metric("hard_action_accuracy")})
+            for i, g in enumerate((g for g in groups.values() if len(g) > 1), 1) for r in g]
+    return pd.DataFrame(rows)
+
+
+def repeated_sittings_md(rows: pd.DataFrame) -> str:
+    """Each repeated configuration's spread across its sittings, as a sentence (empty when there is none)."""
+    parts = []
+    for _, g in rows.groupby("configuration") if len(rows) else ():
+        parts.append(f"{len(g)} sittings of one configuration took {g['steps'].min():,} to {g['steps'].max():,} steps "
+                     f"and scored {g['test action %'].min():.2f} to {g['test action %'].max():.2f} % action, "
+                     f"{g['test hard-cell %'].min():.2f} to {g['test hard-cell %'].max():.2f} % on hard cells")
+    return ("; ".join(parts) + ".") if parts else ""
 
 
 def lever_clock(done: pd.DataFrame) -> str:
