@@ -83,6 +83,10 @@ def test_bias_shapes_count_unit_steps_or_halve_their_slopes():
     steep = alibi_2d_bias(heads, M, wrap=False, shape="alibi_2d_steep")[0]
     torch.testing.assert_close(steep[:, a, b], -5.0 * torch.tensor([1.0, 0.5, 0.25, 0.125]))
     torch.testing.assert_close(alibi_slopes(heads), torch.tensor([1.0, 0.25, 0.0625, 0.015625]))
+    far = alibi_2d_bias(1, M, wrap=False, shape="alibi_l1_far")[0]  # one head, slope 1/8 per unit step
+    torch.testing.assert_close(far[:, a, b], torch.tensor([-7.0 / 8]))
+    far4 = alibi_2d_bias(heads, M, wrap=False, shape="alibi_l1_far")[0]
+    torch.testing.assert_close(far4[:, a, b], -7.0 / 8 * torch.tensor([1.0, 0.25, 0.0625, 0.015625]))
     model = SPT(M, d_model=16, heads=heads, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre",
                 attn_bias="alibi_l1")
     torch.testing.assert_close(model.attention_bias(M, "cpu")[0], l1)

@@ -15,7 +15,10 @@ POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
 # The fixed attention biases: (distance between two cells, ALiBi slope base). "alibi_2d" is Euclidean with ALiBi's
 # slopes (1, 1/4, 1/16, 1/64 with 4 heads); "alibi_l1" counts unit steps (the 4-connected moves' distance on an
 # empty map); "alibi_2d_steep" halves the slope per head instead (1, 1/2, 1/4, 1/8), so more heads stay local.
-BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0), "alibi_l1": ("manhattan", 8.0), "alibi_2d_steep": ("euclidean", 4.0)}
+# "alibi_l1_far" is alibi_l1 with every slope 8x gentler (1/8 with one head; 1/8 ... 1/512 with 4), so that a single
+# head still reaches across a large map. Each entry: (distance, slope base, the first head's slope exponent).
+BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0, 0.0), "alibi_l1": ("manhattan", 8.0, 0.0),
+               "alibi_2d_steep": ("euclidean", 4.0, 0.0), "alibi_l1_far": ("manhattan", 8.0, 3.0)}
 ATTN_BIASES = ("none", *BIAS_SHAPES)
 NORMS = ("post", "pre")
 # How the decoder's output becomes a distance: "steps" as it is; "map_size" times M (targets scaled by M);
@@ -106,9 +109,9 @@ class EdgeEmbedding(nn.Module):
         return ((top + bottom)[:, None, :] + (left + right)[None, :, :]).reshape(map_size * map_size, -1)
 
 
-def alibi_slopes(heads: int, base: float = 8.0) -> torch.Tensor:
-    """ALiBi's geometric head slopes, from 1 down: head h penalises distance by 2^(-base*h/H) per cell."""
-    return torch.tensor([2.0 ** (-base * h / heads) for h in range(heads)])
+def alibi_slopes(heads: int, base: float = 8.0, first: float = 0.0) -> torch.Tensor:
+    """ALiBi's geometric head slopes, from 2^-first down: head h penalises distance by 2^(-first-base*h/H) per cell."""
+    return torch.tensor([2.0 ** (-first - base * h / heads) for h in range(heads)])
 
 
 def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d") -> torch.Tensor:
@@ -124,9 +127,9 @@ def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d"
     dr, dc = (r[:, None] - r[None, :]).abs(), (c[:, None] - c[None, :]).abs()
     if wrap:
         dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
-    metric, base = BIAS_SHAPES[shape]
+    metric, base, first = BIAS_SHAPES[shape]
     dist = (dr + dc).float() if metric == "manhattan" else torch.sqrt((dr ** 2 + dc ** 2).float())
-    return (-alibi_slopes(heads, base)[:, None, None] * dist)[None]
+    return (-alibi_slopes(heads, base, first)[:, None, None] * dist)[None]
 
 
 class SelfAttention(nn.Module):
