@@ -198,6 +198,25 @@ def test_the_size_goal_names_what_a_fine_tune_missed():
     assert size_goal_md(sizes.iloc[[2]]) == ""  # a setting without a goal says nothing
 
 
+def test_a_fine_tune_lever_is_chosen_on_validation_and_judged_on_test():
+    import pandas as pd
+
+    from spt.report.transfer import fine_tune_choice
+    points = pd.DataFrame({"label": ["M=30", "lr 2e-3", "lr 1e-3", "lr 5e-4"], "map_size": [30, 50, 50, 50],
+                           "status": ["complete", "complete", "complete", "running"], "run": ["a", "b", "c", "d"],
+                           "val_action_accuracy": [99.4, 98.76, 98.93, 99.9], "val_hard_action_accuracy": [82, 66.8, 68.1, 90],
+                           "val_loss": [1.7, 7.4, 6.4, 1.0], "action_accuracy": [99.0, 98.6, 98.497, 99.9],
+                           "hard_action_accuracy": [79, 64.2, 65.4, 90], "cpu_seconds": [1750, 1758, 1750, 10]})
+    table, text = fine_tune_choice(points, "Nav M=50")
+    assert list(table["run"]) == ["b", "c"]  # the other size and the unfinished point are left out
+    # the validation choice is c, whose test score misses the goal by a hair, though b's test score would meet it
+    assert text.startswith("Validation chooses lr 1e-3 (98.93 % action, 68.10 % on hard cells, of 2 points)")
+    assert "98.497 % and 65.40 % after 29.2 CPU-minutes, against 98.5 % and 50 %: not met (action missed)." in text
+    assert fine_tune_choice(None, "Nav M=50")[1] == "No fine-tune at Nav M=50 is stored yet."
+    empty, none_yet = fine_tune_choice(points.iloc[:1], "Nav M=50")
+    assert empty.empty and none_yet == "No fine-tune at Nav M=50 is stored yet."
+
+
 def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chosen_point(tmp_data, monkeypatch):
     import spt.config as config
     from spt.config import make_config

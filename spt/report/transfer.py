@@ -198,3 +198,32 @@ def zero_shot_findings(per_run: pd.DataFrame | None, what: str) -> str:
             bits.append(f"{c[:-2]} {d:+.2f}" + (f" ({lo:+.2f} to {hi:+.2f})" if not math.isnan(lo) else ""))
         parts.append(f"{label}: " + ", ".join(bits))
     return f"Against {ref_label}, in points of validation accuracy: " + ("; ".join(parts) or "no other point stored") + "."
+
+
+def fine_tune_choice(points: pd.DataFrame | None, setting: str, goal: dict = SIZE_GOAL,
+                     store=None) -> tuple[pd.DataFrame, str]:
+    """Fine-tunes at one setting that differ in a lever (a sweep's rows for that size): the table of their validation
+    and test scores and the maps each saw, and a sentence naming the point the validation split chooses (its action
+    accuracy, then its hard-cell accuracy) with that point's test scores against the size goal. Points not stored
+    yet are left out."""
+    from ..store import RunStore
+    store = store or RunStore()
+    M = int(setting.split("=")[1])
+    done = points[(points["map_size"] == M) & (points["status"] == "complete")] if points is not None else None
+    if done is None or not len(done):
+        return pd.DataFrame(), f"No fine-tune at {setting} is stored yet."
+    table = pd.DataFrame({
+        "point": done["label"], "run": done["run"],
+        "val action %": done["val_action_accuracy"], "val hard %": done["val_hard_action_accuracy"],
+        "val loss": done["val_loss"], "test action %": done["action_accuracy"],
+        "test hard %": done["hard_action_accuracy"], "CPU-minutes": done["cpu_seconds"] / 60,
+        "maps seen": [rec.maps_seen if (rec := store.run(name)) else math.nan for name in done["run"]],
+    }).reset_index(drop=True)
+    best = table.sort_values(["val action %", "val hard %"], ascending=False).iloc[0]
+    want = goal[setting]
+    verdict = goal_verdict(action=best["test action %"] >= want["action"], hard=best["test hard %"] >= want["hard"],
+                           minutes=best["CPU-minutes"] <= goal["minutes"])
+    return table, (f"Validation chooses {best['point']} ({best['val action %']:.2f} % action, {best['val hard %']:.2f} % "
+                   f"on hard cells, of {len(table)} point{'s' if len(table) > 1 else ''}); on the test split it scores "
+                   f"{best['test action %']:.3f} % and {best['test hard %']:.2f} % after {best['CPU-minutes']:.1f} "
+                   f"CPU-minutes, against {want['action']:g} % and {want['hard']:g} %: {verdict}.")

@@ -1,0 +1,11 @@
+# The one-head recipe on manipulation, as the cpu profile's manipulation cells train: M=18 from scratch on 50 000 maps,
+# then M=36 fine-tuned from it on 5 000 maps (the profile's sizing; the 4-head detour cells are
+# spt-manip18-cpu-0a3c7f47f179 and spt-manip36-cpu-883c4a2630a6). One head was not tried on the torus before; these are
+# the cells the profile would train if the one-head recipe became its recipe. Sized in maps, so the machine's load
+# changes how long they take, not what they learn.
+# Run: spt sweep sweeps/detour_1head_manip.yaml   (about 15 + 15 minutes on 2 cores)
+train: {task: manip, profile: cpu}
+seeds: [0]
+points:
+  - {label: "M=18", map_size: 18, recipe: detour_1head}
+  - {label: "M=36", map_size: 36, recipe: detour_1head, init_from: {point: "M=18"}}
