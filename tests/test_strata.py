@@ -304,3 +304,8 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     assert sorted(rows["run"]) == sorted([a["name"], b["name"]]) and set(rows["configuration"]) == {1}
     assert repeated_sittings_md(rows).startswith("2 sittings of one configuration took")
     assert repeated_sittings([a["name"], c["name"]], store).empty and repeated_sittings_md(pd.DataFrame()) == ""
+    from spt.report.tables import runs_side_by_side
+    side = runs_side_by_side([b["name"], "not-a-run", a["name"]], store)
+    assert list(side["run"]) == [b["name"], a["name"]] and list(side["heads"]) == [1, 1]
+    assert list(side["recipe"]) == ["detour_1head", "detour"] and set(side["setting"]) == {"nav M=7"}
+    assert side["action %"].between(0, 100).all()

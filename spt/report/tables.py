@@ -251,6 +251,18 @@ def history_frame(rec) -> pd.DataFrame:
     return df
 
 
+def runs_side_by_side(names, store=None) -> pd.DataFrame:
+    """Complete runs among ``names``, one row each: recipe, heads, setting, test action and hard-cell accuracy, and
+    training minutes (runs not stored, or not finished, are left out)."""
+    store = store or RunStore()
+    recs = [r for r in map(store.run, names) if r is not None and r.complete]
+    return pd.DataFrame([{"recipe": r.config.recipe, "heads": r.config.heads,
+                          "setting": SETTING_LABELS.get((r.config.task, r.config.map_size), f"{r.config.task} M={r.config.map_size}"),
+                          "run": r.name,
+                          "action %": r.metric("action_accuracy"), "hard %": r.metric("hard_action_accuracy"),
+                          "minutes": r.minutes} for r in recs])
+
+
 def recipe_label(rec) -> str:
     """A run's recipe and the recipe fields it overrides, for a legend: ``local (attn_bias=alibi_l1)``."""
     from ..config import recipe_fields
