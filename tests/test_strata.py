@@ -211,7 +211,9 @@ def test_a_fine_tune_lever_is_chosen_on_validation_and_judged_on_test():
     assert list(table["run"]) == ["b", "c"]  # the other size and the unfinished point are left out
     # the validation choice is c, whose test score misses the goal by a hair, though b's test score would meet it
     assert text.startswith("Validation chooses lr 1e-3 (98.93 % action, 68.10 % on hard cells, of 2 points)")
-    assert "98.497 % and 65.40 % after 29.2 CPU-minutes, against 98.5 % and 50 %: not met (action missed)." in text
+    assert ("98.497 % and 65.40 % after 29.2 CPU-minutes, against 98.5 % and 50 %: not met (action missed) "
+            "(the table's two decimals round it up to 98.50).") in text
+    assert table["maps seen"].isna().all()  # runs not in the store
     assert fine_tune_choice(None, "Nav M=50")[1] == "No fine-tune at Nav M=50 is stored yet."
     empty, none_yet = fine_tune_choice(points.iloc[:1], "Nav M=50")
     assert empty.empty and none_yet == "No fine-tune at Nav M=50 is stored yet."

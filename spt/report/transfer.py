@@ -217,7 +217,8 @@ def fine_tune_choice(points: pd.DataFrame | None, setting: str, goal: dict = SIZ
         "val action %": done["val_action_accuracy"], "val hard %": done["val_hard_action_accuracy"],
         "val loss": done["val_loss"], "test action %": done["action_accuracy"],
         "test hard %": done["hard_action_accuracy"], "CPU-minutes": done["cpu_seconds"] / 60,
-        "maps seen": [rec.maps_seen if (rec := store.run(name)) else math.nan for name in done["run"]],
+        "maps seen": pd.array([round(rec.maps_seen) if (rec := store.run(name)) and not math.isnan(rec.maps_seen)
+                               else None for name in done["run"]], dtype="Int64"),
     }).reset_index(drop=True)
     best = table.sort_values(["val action %", "val hard %"], ascending=False).iloc[0]
     want = goal[setting]
@@ -226,4 +227,6 @@ def fine_tune_choice(points: pd.DataFrame | None, setting: str, goal: dict = SIZ
     return table, (f"Validation chooses {best['point']} ({best['val action %']:.2f} % action, {best['val hard %']:.2f} % "
                    f"on hard cells, of {len(table)} point{'s' if len(table) > 1 else ''}); on the test split it scores "
                    f"{best['test action %']:.3f} % and {best['test hard %']:.2f} % after {best['CPU-minutes']:.1f} "
-                   f"CPU-minutes, against {want['action']:g} % and {want['hard']:g} %: {verdict}.")
+                   f"CPU-minutes, against {want['action']:g} % and {want['hard']:g} %: {verdict}"
+                   + (f" (the table's two decimals round it up to {best['test action %']:.2f})"
+                      if best["test action %"] < want["action"] <= round(best["test action %"], 2) else "") + ".")
