@@ -43,7 +43,7 @@ class TrainConfig:
     attn_dropout: float = 0.0   # dropout on attention weights; > 0 forces the slow unfused path on CPU
     encoder_depth: int = 2
     pos_encoding: str = "repro_1d"
-    attn_bias: str = "none"     # none | alibi_2d | alibi_l1 | alibi_2d_steep | alibi_l1_far: a fixed per-head penalty on the distance between two cells
+    attn_bias: str = "none"     # none | alibi_2d | alibi_l1 | alibi_2d_steep | alibi_l1_far | alibi_l1_mix: a fixed per-head penalty on the distance between two cells
     norm: str = "post"          # post: the paper's post-norm layers; pre: pre-norm (LayerNorm before each block)
     output_scale: str = "steps" # steps: the model outputs steps; map_size: steps / M; goal_l1: the detour beyond the L1 distance
     hidden: int = 150           # VIN/GPPN hidden channels

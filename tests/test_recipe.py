@@ -1,6 +1,9 @@
 """The levers of the fast recipe: augmentation, size-agnostic position, pre-norm, scaled targets, fine-tuning."""
+import math
+
 import numpy as np
 import pytest
+
 import torch
 
 from spt.augment import augment_batch
@@ -87,6 +90,12 @@ def test_bias_shapes_count_unit_steps_or_halve_their_slopes():
     torch.testing.assert_close(far[:, a, b], torch.tensor([-7.0 / 8]))
     far4 = alibi_2d_bias(heads, M, wrap=False, shape="alibi_l1_far")[0]
     torch.testing.assert_close(far4[:, a, b], -7.0 / 8 * torch.tensor([1.0, 0.25, 0.0625, 0.015625]))
+    mix = alibi_2d_bias(1, M, wrap=False, shape="alibi_l1_mix")[0, 0]  # 0.999 exp(-d) + 0.001 exp(-d/64)
+    torch.testing.assert_close(mix[a, b], torch.tensor(0.999 * math.exp(-7.0) + 0.001 * math.exp(-7.0 / 64)).log())
+    assert abs(float(mix[a, a])) < 1e-6  # a cell keeps its full weight on itself
+    assert bool((mix >= l1[0] + math.log(0.999) - 1e-6).all())  # the far kernel only adds weight
+    corner = M * M - 1  # 10 unit steps from cell 0: the far kernel's exp(-10/64) / 1000 outweighs exp(-10)
+    assert float(mix[a, corner]) > float(l1[0, a, corner]) + 2
     model = SPT(M, d_model=16, heads=heads, layers=1, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre",
                 attn_bias="alibi_l1")
     torch.testing.assert_close(model.attention_bias(M, "cpu")[0], l1)

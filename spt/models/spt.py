@@ -16,9 +16,15 @@ POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
 # slopes (1, 1/4, 1/16, 1/64 with 4 heads); "alibi_l1" counts unit steps (the 4-connected moves' distance on an
 # empty map); "alibi_2d_steep" halves the slope per head instead (1, 1/2, 1/4, 1/8), so more heads stay local.
 # "alibi_l1_far" is alibi_l1 with every slope 8x gentler (1/8 with one head; 1/8 ... 1/512 with 4), so that a single
-# head still reaches across a large map. Each entry: (distance, slope base, the first head's slope exponent).
-BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0, 0.0), "alibi_l1": ("manhattan", 8.0, 0.0),
-               "alibi_2d_steep": ("euclidean", 4.0, 0.0), "alibi_l1_far": ("manhattan", 8.0, 3.0)}
+# head still reaches across a large map. "alibi_l1_mix" keeps alibi_l1's slopes and mixes a far kernel into every
+# head: its weight falls as 0.999 exp(-d s) + 0.001 exp(-d/64) with distance d and slope s, so near cells keep the
+# unit-step fall-off and the whole map keeps a share of the weight before the content logits (one head: about 5 %
+# at M=15, 13 % at M=30, 25 % at M=50). Each entry: (distance, slope base, the first head's slope exponent, the far
+# kernel's weight).
+BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0, 0.0, 0.0), "alibi_l1": ("manhattan", 8.0, 0.0, 0.0),
+               "alibi_2d_steep": ("euclidean", 4.0, 0.0, 0.0), "alibi_l1_far": ("manhattan", 8.0, 3.0, 0.0),
+               "alibi_l1_mix": ("manhattan", 8.0, 0.0, 1e-3)}
+FAR_SLOPE = 1 / 64  # the far kernel's slope: the 4-head recipe's gentlest head
 ATTN_BIASES = ("none", *BIAS_SHAPES)
 NORMS = ("post", "pre")
 # How the decoder's output becomes a distance: "steps" as it is; "map_size" times M (targets scaled by M);
@@ -127,9 +133,12 @@ def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d"
     dr, dc = (r[:, None] - r[None, :]).abs(), (c[:, None] - c[None, :]).abs()
     if wrap:
         dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
-    metric, base, first = BIAS_SHAPES[shape]
+    metric, base, first, far = BIAS_SHAPES[shape]
     dist = (dr + dc).float() if metric == "manhattan" else torch.sqrt((dr ** 2 + dc ** 2).float())
-    return (-alibi_slopes(heads, base, first)[:, None, None] * dist)[None]
+    near = -alibi_slopes(heads, base, first)[:, None, None] * dist
+    if far:
+        near = torch.logaddexp(near + math.log1p(-far), math.log(far) - FAR_SLOPE * dist)
+    return near[None]
 
 
 class SelfAttention(nn.Module):
