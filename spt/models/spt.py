@@ -135,10 +135,10 @@ def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d"
         dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
     metric, base, first, far = BIAS_SHAPES[shape]
     dist = (dr + dc).float() if metric == "manhattan" else torch.sqrt((dr ** 2 + dc ** 2).float())
-    near = -alibi_slopes(heads, base, first)[:, None, None] * dist
-    if far:
-        near = torch.logaddexp(near + math.log1p(-far), math.log(far) - FAR_SLOPE * dist)
-    return near[None]
+    bias = -alibi_slopes(heads, base, first)[:, None, None] * dist
+    if far:  # log((1 - far) exp(bias) + far exp(-FAR_SLOPE d)): the far kernel mixed into every head
+        bias = torch.logaddexp(bias + math.log1p(-far), math.log(far) - FAR_SLOPE * dist)
+    return bias[None]
 
 
 class SelfAttention(nn.Module):

@@ -208,7 +208,7 @@ def fine_tune_choice(points: pd.DataFrame | None, setting: str, goal: dict = SIZ
     yet are left out."""
     from ..store import RunStore
     store = store or RunStore()
-    M = int(setting.split("=")[1])
+    _, M = next(key for key, label in SETTING_LABELS.items() if label == setting)
     done = points[(points["map_size"] == M) & (points["status"] == "complete")] if points is not None else None
     if done is None or not len(done):
         return pd.DataFrame(), f"No fine-tune at {setting} is stored yet."
