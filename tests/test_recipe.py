@@ -100,6 +100,28 @@ def test_bias_shapes_count_unit_steps_or_halve_their_slopes():
     torch.testing.assert_close(model.attention_bias(M, "cpu")[0], l1)
 
 
+def test_layered_bias_gives_the_layers_their_slopes_in_turn():
+    M, a, b = 5, 0, 2 * 5 + 3  # cell (0, 0) to cell (2, 3): 5 unit steps
+    one = [alibi_2d_bias(1, M, wrap=False, shape="alibi_l1_layers", layer=i)[0, :, a, b] for i in range(3)]
+    for got, slope in zip(one, (1.0, 1 / 16, 1.0)):  # one head: the two-head recipe's slopes, layer by layer
+        torch.testing.assert_close(got, torch.tensor([-5.0 * slope]))
+    two = [alibi_2d_bias(2, M, wrap=False, shape="alibi_l1_layers", layer=i)[0, :, a, b] for i in range(2)]
+    torch.testing.assert_close(two[0], -5.0 * torch.tensor([1.0, 1 / 16]))  # of the slopes 1, 1/4, 1/16, 1/64
+    torch.testing.assert_close(two[1], -5.0 * torch.tensor([1 / 4, 1 / 64]))
+    torch.manual_seed(0)
+    x = (torch.rand(2, 2, M, M) > 0.8).float()
+    x[:, 1] = 0
+    x[:, 1, 2, 2] = 1
+    kw = dict(d_model=16, heads=1, ff=32, dropout=0.0, pos_encoding="goal_2d", norm="pre")
+    flat, layered = SPT(M, layers=2, attn_bias="alibi_l1", **kw), SPT(M, layers=2, attn_bias="alibi_l1_layers", **kw)
+    layered.load_state_dict(flat.state_dict())
+    torch.testing.assert_close(layered.attention_bias(M, "cpu", 2), flat.attention_bias(M, "cpu", 2))
+    assert not torch.allclose(layered(x), flat(x))  # the second layer's gentler slope changes the output
+    first_only = [SPT(M, layers=1, attn_bias=bias, **kw) for bias in ("alibi_l1", "alibi_l1_layers")]
+    first_only[1].load_state_dict(first_only[0].state_dict())
+    torch.testing.assert_close(first_only[0](x), first_only[1](x))  # with one layer they agree
+
+
 def test_attention_bias_changes_the_output_and_keeps_every_weight():
     torch.manual_seed(0)
     x = (torch.rand(2, 2, 7, 7) > 0.8).float()

@@ -19,11 +19,13 @@ POS_ENCODINGS = ("repro_1d", "sincos_2d", "learned", "none", "goal_2d")
 # head still reaches across a large map. "alibi_l1_mix" keeps alibi_l1's slopes and mixes a far kernel into every
 # head: its weight falls as 0.999 exp(-d s) + 0.001 exp(-d/64) with distance d and slope s, so near cells keep the
 # unit-step fall-off and the whole map keeps a share of the weight before the content logits (one head: about 5 %
-# at M=15, 13 % at M=30, 25 % at M=50). Each entry: (distance, slope base, the first head's slope exponent, the far
-# kernel's weight).
-BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0, 0.0, 0.0), "alibi_l1": ("manhattan", 8.0, 0.0, 0.0),
-               "alibi_2d_steep": ("euclidean", 4.0, 0.0, 0.0), "alibi_l1_far": ("manhattan", 8.0, 3.0, 0.0),
-               "alibi_l1_mix": ("manhattan", 8.0, 0.0, 1e-3)}
+# at M=15, 13 % at M=30, 25 % at M=50). "alibi_l1_layers" spreads alibi_l1's slopes over the layers instead of the
+# heads: the slopes of twice the heads, layers taking them in turn (one head: slope 1 in layers 1, 3, 5 and 1/16 in
+# layers 2 and 4, the two-head recipe's pair at one head's cost). Each entry: (distance, slope base, the first head's
+# slope exponent, the far kernel's weight, the layer groups the slopes are spread over).
+BIAS_SHAPES = {"alibi_2d": ("euclidean", 8.0, 0.0, 0.0, 1), "alibi_l1": ("manhattan", 8.0, 0.0, 0.0, 1),
+               "alibi_2d_steep": ("euclidean", 4.0, 0.0, 0.0, 1), "alibi_l1_far": ("manhattan", 8.0, 3.0, 0.0, 1),
+               "alibi_l1_mix": ("manhattan", 8.0, 0.0, 1e-3, 1), "alibi_l1_layers": ("manhattan", 8.0, 0.0, 0.0, 2)}
 FAR_SLOPE = 1 / 64  # the far kernel's slope: the 4-head recipe's gentlest head
 ATTN_BIASES = ("none", *BIAS_SHAPES)
 NORMS = ("post", "pre")
@@ -120,9 +122,11 @@ def alibi_slopes(heads: int, base: float = 8.0, first: float = 0.0) -> torch.Ten
     return torch.tensor([2.0 ** (-first - base * h / heads) for h in range(heads)])
 
 
-def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d") -> torch.Tensor:
+def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d", layer: int = 0) -> torch.Tensor:
     """A fixed attention bias, ``(1, heads, M*M, M*M)``: minus each head's slope times the distance between the
-    two cells (the shorter way round on a torus); ``shape`` names the distance and slopes (``BIAS_SHAPES``).
+    two cells (the shorter way round on a torus); ``shape`` names the distance and slopes (``BIAS_SHAPES``). A shape
+    with G layer groups draws ``heads * G`` slopes, and the layer numbered ``layer`` (from 0) takes every G-th of them
+    from the ``layer % G``-th on.
 
     Size-agnostic and learned-free: each head attends within its own radius at any map size, from
     near-neighbours (slope 1) to almost the whole map. Being a constant, it keeps the fused CPU attention
@@ -133,9 +137,10 @@ def alibi_2d_bias(heads: int, map_size: int, wrap: bool, shape: str = "alibi_2d"
     dr, dc = (r[:, None] - r[None, :]).abs(), (c[:, None] - c[None, :]).abs()
     if wrap:
         dr, dc = torch.minimum(dr, map_size - dr), torch.minimum(dc, map_size - dc)
-    metric, base, first, far = BIAS_SHAPES[shape]
+    metric, base, first, far, groups = BIAS_SHAPES[shape]
     dist = (dr + dc).float() if metric == "manhattan" else torch.sqrt((dr ** 2 + dc ** 2).float())
-    bias = -alibi_slopes(heads, base, first)[:, None, None] * dist
+    slopes = alibi_slopes(heads * groups, base, first)[layer % groups::groups]
+    bias = -slopes[:, None, None] * dist
     if far:  # log((1 - far) exp(bias) + far exp(-FAR_SLOPE d)): the far kernel mixed into every head
         bias = torch.logaddexp(bias + math.log1p(-far), math.log(far) - FAR_SLOPE * dist)
     return bias[None]
@@ -250,9 +255,8 @@ class SPT(nn.Module):
                 h = h + self.edges(M)
         else:
             h = h + self.pos_encoder.pe.transpose(1, 2)
-        bias = self.attention_bias(M, h.device)
-        for layer in self.layers:
-            h = layer(h, bias)
+        for i, layer in enumerate(self.layers):
+            h = layer(h, self.attention_bias(M, h.device, i))
         if self.final_norm is not None:
             h = self.final_norm(h)
         with torch.autocast(h.device.type, enabled=False):  # distances keep fp32 resolution under bf16 autocast
@@ -263,13 +267,15 @@ class SPT(nn.Module):
                 return out + goal_l1_distance(goals, M, self.wrap)
         return out
 
-    def attention_bias(self, map_size: int, device) -> torch.Tensor | None:
-        """The fixed attention bias for this map size (``None`` without one), built once per size and device."""
+    def attention_bias(self, map_size: int, device, layer: int = 0) -> torch.Tensor | None:
+        """The fixed attention bias of a layer for this map size (``None`` without one), built once per size, device
+        and layer group."""
         if self.attn_bias == "none":
             return None
-        key = (map_size, str(device))
+        group = layer % BIAS_SHAPES[self.attn_bias][4]
+        key = (map_size, str(device), group)
         if key not in self._bias_cache:
-            self._bias_cache[key] = alibi_2d_bias(self.heads, map_size, self.wrap, self.attn_bias).to(device)
+            self._bias_cache[key] = alibi_2d_bias(self.heads, map_size, self.wrap, self.attn_bias, group).to(device)
         return self._bias_cache[key]
 
 
