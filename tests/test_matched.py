@@ -126,6 +126,15 @@ def test_the_fraction_of_peak_says_how_far_its_paired_measurements_spread():
     assert "median of 3 measurements" in text and "from 0.38 to 0.47" in text
 
 
+def test_a_model_levers_fraction_of_peak_names_its_turns_or_says_it_is_missing():
+    from spt.report.analysis import lever_fraction_md
+    assert "not measured yet" in lever_fraction_md(None, "heads_2")
+    assert "not measured yet" in lever_fraction_md({"levers": {"math_attention": {"speedup": 0.6}}}, "math_attention")
+    bench = {"levers": {"heads_2": {"fraction_of_peak": 0.4767, "repeats": 3}, "heads_1": {"fraction_of_peak": 0.59}}}
+    assert lever_fraction_md(bench, "heads_2") == "0.48 (the median of 3 turns)"
+    assert lever_fraction_md(bench, "heads_1") == "0.59"
+
+
 def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):
     import yaml
 

@@ -311,10 +311,19 @@ def manip_lever_findings(levers: pd.DataFrame | None) -> str:
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
                 "torch_compile": "`torch.compile`", "heads_4": "4 heads of dimension 16", "heads_2": "2 heads of dimension 32",
-                "heads_1": "1 head of dimension 64", "no_attn_bias": "no attention bias",
+                "heads_1": "1 head of dimension 64", "heads_1_layers": "1 head with the slopes over the layers",
+                "no_attn_bias": "no attention bias",
                 "batch_64": "a batch of 64 maps", "heads_2_batch_64": "2 heads and a batch of 64 maps"}
 # these change the model or its training: faster is not enough, it must learn as well per map
-MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "no_attn_bias", "batch_64", "heads_2_batch_64")
+MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "heads_1_layers", "no_attn_bias", "batch_64", "heads_2_batch_64")
+
+
+def lever_fraction_md(bench: dict | None, lever: str) -> str:
+    """A model lever's stored ``fraction_of_peak`` as a phrase: "0.48 (the median of 3 turns)"."""
+    v = ((bench or {}).get("levers") or {}).get(lever) or {}
+    if "fraction_of_peak" not in v:
+        return "a fraction not measured yet (`spt bench train --save`)"
+    return f"{v['fraction_of_peak']:.2f}" + (f" (the median of {v['repeats']} turns)" if v.get("repeats", 1) > 1 else "")
 
 
 def bench_config_md(bench: dict | None, cfg) -> str:
