@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "detour_layers", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -228,6 +228,11 @@ RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal
 # seeds), with about 1.5x the maps per CPU-second there; the head count the training benchmark measures closest to
 # the fp32 matmul peak (the fused CPU attention kernel is slowest at small head dimensions).
 RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
+# "detour_layers": the one-head recipe whose head takes the slopes 1 and 1/16 in turn over the layers (attn_bias
+# alibi_l1_layers), the two-head recipe's pair of slopes at one head's cost: one head alone cannot both stay local at
+# M=15 and reach across M=50 (sweeps/detour_1head_reach.yaml), two heads can (sweeps/detour_2head_sizes.yaml) but
+# train slower. sweeps/detour_1head_layers.yaml trains it across sizes as the profile's cells would train.
+RECIPE_DEFAULTS["detour_layers"] = dict(RECIPE_DEFAULTS["detour_1head"], attn_bias="alibi_l1_layers")
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
@@ -407,4 +412,8 @@ RECIPE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 30, "detour"): dict(warmup_frac=0.1),
     ("cpu", "spt", "nav", 15, "detour_1head"): dict(budget_minutes=19),
     ("cpu", "spt", "nav", 30, "detour_1head"): dict(warmup_frac=0.1),
+    ("cpu", "spt", "nav", 15, "detour_layers"): dict(budget_minutes=19),
+    ("cpu", "spt", "nav", 30, "detour_layers"): dict(warmup_frac=0.1),
+    # the learning rate the one-head M=50 fine-tune chose on validation (sweeps/detour_1head_m50_lr.yaml)
+    ("cpu", "spt", "nav", 50, "detour_layers"): dict(lr=0.001),
 }
