@@ -310,4 +310,5 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     side = runs_side_by_side([b["name"], "not-a-run", a["name"]], store)
     assert list(side["run"]) == [b["name"], a["name"]] and list(side["heads"]) == [1, 1]
     assert list(side["recipe"]) == ["detour_1head", "detour"] and set(side["setting"]) == {"nav M=7"}
-    assert side["action %"].between(0, 100).all()
+    assert side["action %"].between(0, 100).all() and list(side["ff"]) == [32, 32]
+    assert list(side["val action %"]) == [store.run(n).best_point["val_action_accuracy"] for n in side["run"]]

@@ -252,15 +252,18 @@ def history_frame(rec) -> pd.DataFrame:
 
 
 def runs_side_by_side(names, store=None) -> pd.DataFrame:
-    """Complete runs among ``names``, one row each: recipe, heads, setting, test action and hard-cell accuracy, and
-    training minutes (runs not stored, or not finished, are left out)."""
+    """Complete runs among ``names``, one row each: recipe, heads, feed-forward width, setting, test action and
+    hard-cell accuracy, training minutes, and the validation accuracies of the checkpoint it kept (runs not stored,
+    or not finished, are left out)."""
     store = store or RunStore()
     recs = [r for r in map(store.run, names) if r is not None and r.complete]
-    return pd.DataFrame([{"recipe": r.config.recipe, "heads": r.config.heads,
+    return pd.DataFrame([{"recipe": r.config.recipe, "heads": r.config.heads, "ff": r.config.ff,
                           "setting": SETTING_LABELS.get((r.config.task, r.config.map_size), f"{r.config.task} M={r.config.map_size}"),
                           "run": r.name,
                           "action %": r.metric("action_accuracy"), "hard %": r.metric("hard_action_accuracy"),
-                          "minutes": r.minutes} for r in recs])
+                          "minutes": r.minutes,
+                          "val action %": r.best_point.get("val_action_accuracy", math.nan),
+                          "val hard %": r.best_point.get("val_hard_action_accuracy", math.nan)} for r in recs])
 
 
 def recipe_label(rec) -> str:
