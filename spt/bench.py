@@ -273,7 +273,8 @@ def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
     for name, change in (("heads_4", dict(heads=4)), ("heads_2", dict(heads=2)), ("heads_1", dict(heads=1)),
                          ("heads_1_layers", dict(heads=1, attn_bias="alibi_l1_layers")),
                          ("no_attn_bias", dict(attn_bias="none")), ("batch_64", dict(batch_size=64)),
-                         ("heads_2_batch_64", dict(heads=2, batch_size=64))):
+                         ("heads_2_batch_64", dict(heads=2, batch_size=64)),
+                         ("heads_2_ff_512", dict(heads=2, ff=512))):
         if all(getattr(cfg, k) == v for k, v in change.items()):
             continue  # the profile already has it
         other = dataclasses.replace(cfg, **change)

@@ -235,9 +235,9 @@ RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
 RECIPE_DEFAULTS["detour_layers"] = dict(RECIPE_DEFAULTS["detour_1head"], attn_bias="alibi_l1_layers")
 # "detour_wide": the detour recipe with 2 heads (slopes 1 and 1/16) and a feed-forward of 512 instead of 256. Two
 # heads meet every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml) but measure about 0.48 of the fp32
-# matmul peak; the wider feed-forward adds work in the products the CPU runs fastest (about 0.55 of the peak, and
-# about a fifth fewer maps/s at M=15; at M=50 attention dominates and it costs little). sweeps/detour_wide_sizes.yaml
-# trains it across sizes as the profile's cells would train.
+# matmul peak; the wider feed-forward adds work in larger products (the training benchmark's heads_2_ff_512 lever
+# measures what it reaches), at about a third fewer maps/s at M=15 (at M=50 attention dominates and it costs less).
+# sweeps/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train.
 RECIPE_DEFAULTS["detour_wide"] = dict(RECIPE_DEFAULTS["detour"], heads=2, ff=512)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).

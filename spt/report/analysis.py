@@ -313,9 +313,11 @@ LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_a
                 "torch_compile": "`torch.compile`", "heads_4": "4 heads of dimension 16", "heads_2": "2 heads of dimension 32",
                 "heads_1": "1 head of dimension 64", "heads_1_layers": "1 head with the slopes over the layers",
                 "no_attn_bias": "no attention bias",
-                "batch_64": "a batch of 64 maps", "heads_2_batch_64": "2 heads and a batch of 64 maps"}
+                "batch_64": "a batch of 64 maps", "heads_2_batch_64": "2 heads and a batch of 64 maps",
+                "heads_2_ff_512": "2 heads and a feed-forward of 512"}
 # these change the model or its training: faster is not enough, it must learn as well per map
-MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "heads_1_layers", "no_attn_bias", "batch_64", "heads_2_batch_64")
+MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "heads_1_layers", "no_attn_bias", "batch_64", "heads_2_batch_64",
+                "heads_2_ff_512")
 
 
 def lever_fraction_md(bench: dict | None, lever: str) -> str:
