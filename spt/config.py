@@ -17,7 +17,7 @@ AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
 PROFILES = ("smoke", "cpu", "paper")
-RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "detour_layers", "detour_wide", "native", "mapper")
+RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "detour_layers", "detour_wide", "detour_2head", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
@@ -239,6 +239,11 @@ RECIPE_DEFAULTS["detour_layers"] = dict(RECIPE_DEFAULTS["detour_1head"], attn_bi
 # measures what it reaches), at about a third fewer maps/s at M=15 (at M=50 attention dominates and it costs less).
 # sweeps/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train.
 RECIPE_DEFAULTS["detour_wide"] = dict(RECIPE_DEFAULTS["detour"], heads=2, ff=512)
+# "detour_2head": the detour recipe with 2 heads of dimension 32 (the unit-step bias's slopes 1 and 1/16). Trained as
+# the profile's cells train it meets every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml, under the
+# detour recipe's name with heads 2); the training benchmark has measured it at 0.48 and 0.57 of the fp32 matmul peak
+# (medians of 3 turns, two sittings). sweeps/detour_2head_manip.yaml trains its manipulation cells.
+RECIPE_DEFAULTS["detour_2head"] = dict(RECIPE_DEFAULTS["detour"], heads=2)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
@@ -422,6 +427,8 @@ RECIPE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 30, "detour_layers"): dict(warmup_frac=0.1),
     # the learning rate the one-head M=50 fine-tune chose on validation (sweeps/detour_1head_m50_lr.yaml)
     ("cpu", "spt", "nav", 50, "detour_layers"): dict(lr=0.001),
+    ("cpu", "spt", "nav", 15, "detour_2head"): dict(budget_minutes=19),
+    ("cpu", "spt", "nav", 30, "detour_2head"): dict(warmup_frac=0.1),
     ("cpu", "spt", "nav", 15, "detour_wide"): dict(budget_minutes=19),
     ("cpu", "spt", "nav", 30, "detour_wide"): dict(warmup_frac=0.1),
 }
