@@ -43,7 +43,7 @@ class TrainConfig:
     attn_dropout: float = 0.0   # dropout on attention weights; > 0 forces the slow unfused path on CPU
     encoder_depth: int = 2
     pos_encoding: str = "repro_1d"
-    attn_bias: str = "none"     # none | alibi_2d | alibi_l1 | alibi_2d_steep | alibi_l1_far | alibi_l1_mix: a fixed per-head penalty on the distance between two cells
+    attn_bias: str = "none"     # none | alibi_2d | alibi_l1 | alibi_2d_steep | alibi_l1_far | alibi_l1_mix | alibi_l1_layers: a fixed per-head penalty on the distance between two cells
     norm: str = "post"          # post: the paper's post-norm layers; pre: pre-norm (LayerNorm before each block)
     output_scale: str = "steps" # steps: the model outputs steps; map_size: steps / M; goal_l1: the detour beyond the L1 distance
     hidden: int = 150           # VIN/GPPN hidden channels
@@ -231,13 +231,15 @@ RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
 # "detour_layers": the one-head recipe whose head takes the slopes 1 and 1/16 in turn over the layers (attn_bias
 # alibi_l1_layers), the two-head recipe's pair of slopes at one head's cost: one head alone cannot both stay local at
 # M=15 and reach across M=50 (sweeps/detour_1head_reach.yaml), two heads can (sweeps/detour_2head_sizes.yaml) but
-# train slower. sweeps/detour_1head_layers.yaml trains it across sizes as the profile's cells would train.
+# train slower. sweeps/detour_1head_layers.yaml trains it across sizes as the profile's cells would train; its M=15
+# run lost the hard cells on validation (87.09 %, against about 91 % for one head and for two), so the chain stopped.
 RECIPE_DEFAULTS["detour_layers"] = dict(RECIPE_DEFAULTS["detour_1head"], attn_bias="alibi_l1_layers")
 # "detour_wide": the detour recipe with 2 heads (slopes 1 and 1/16) and a feed-forward of 512 instead of 256. Two
 # heads meet every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml) but measure about 0.48 of the fp32
 # matmul peak; the wider feed-forward adds work in larger products (the training benchmark's heads_2_ff_512 lever
 # measures what it reaches), at about a third fewer maps/s at M=15 (at M=50 attention dominates and it costs less).
-# sweeps/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train.
+# sweeps/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train; the lever measured 0.51
+# against two heads' 0.57 in the same benchmark, no gain, so the chain stopped after M=15.
 RECIPE_DEFAULTS["detour_wide"] = dict(RECIPE_DEFAULTS["detour"], heads=2, ff=512)
 # "detour_2head": the detour recipe with 2 heads of dimension 32 (the unit-step bias's slopes 1 and 1/16). Trained as
 # the profile's cells train it meets every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml, under the
@@ -418,17 +420,11 @@ PROFILE_PER_SETTING: dict = {
 # The cpu profile's detour cells: nav M=15 from scratch to 19 minutes of the 20-minute goal, and the M=30 fine-tune's
 # warm-up a tenth of its budget, as sweeps/detour_sizes.yaml trained them (budget_minutes 19 is an int, as the sweep
 # file gave it: the hash reads 19 and 19.0 as different runs).
-RECIPE_PER_SETTING: dict = {
-    ("cpu", "spt", "nav", 15, "detour"): dict(budget_minutes=19),
-    ("cpu", "spt", "nav", 30, "detour"): dict(warmup_frac=0.1),
-    ("cpu", "spt", "nav", 15, "detour_1head"): dict(budget_minutes=19),
-    ("cpu", "spt", "nav", 30, "detour_1head"): dict(warmup_frac=0.1),
-    ("cpu", "spt", "nav", 15, "detour_layers"): dict(budget_minutes=19),
-    ("cpu", "spt", "nav", 30, "detour_layers"): dict(warmup_frac=0.1),
-    # the learning rate the one-head M=50 fine-tune chose on validation (sweeps/detour_1head_m50_lr.yaml)
-    ("cpu", "spt", "nav", 50, "detour_layers"): dict(lr=0.001),
-    ("cpu", "spt", "nav", 15, "detour_2head"): dict(budget_minutes=19),
-    ("cpu", "spt", "nav", 30, "detour_2head"): dict(warmup_frac=0.1),
-    ("cpu", "spt", "nav", 15, "detour_wide"): dict(budget_minutes=19),
-    ("cpu", "spt", "nav", 30, "detour_wide"): dict(warmup_frac=0.1),
-}
+# Every recipe of the detour family is sized the same way, so that its sweep's runs are the profile's cells.
+DETOUR_RECIPES = ("detour", "detour_1head", "detour_layers", "detour_2head", "detour_wide")
+RECIPE_PER_SETTING: dict = {}
+for _recipe in DETOUR_RECIPES:
+    RECIPE_PER_SETTING[("cpu", "spt", "nav", 15, _recipe)] = dict(budget_minutes=19)
+    RECIPE_PER_SETTING[("cpu", "spt", "nav", 30, _recipe)] = dict(warmup_frac=0.1)
+# the learning rate the one-head M=50 fine-tune chose on validation (sweeps/detour_1head_m50_lr.yaml)
+RECIPE_PER_SETTING[("cpu", "spt", "nav", 50, "detour_layers")] = dict(lr=0.001)
