@@ -221,7 +221,8 @@ RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1",
 RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1")
 # "detour": the local_l1 recipe whose decoder predicts only the detour beyond each cell's unit-step distance to the
 # goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml;
-# the smoke and cpu profiles' SPT recipe since.
+# the smoke and cpu profiles' SPT recipe after local_l1 and until detour_2head (its cells: sweeps/detour_sizes.yaml and
+# the 4-head manipulation cells, other runs now).
 RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
 # "detour_1head": the detour recipe with 1 head of dimension 64 instead of 4 of dimension 16 (its unit-step bias then
 # has the one slope 1). As accurate per map at M=15 and unchanged at M=30 and M=50 in sweeps/detour_heads.yaml (three
@@ -244,13 +245,14 @@ RECIPE_DEFAULTS["detour_wide"] = dict(RECIPE_DEFAULTS["detour"], heads=2, ff=512
 # "detour_2head": the detour recipe with 2 heads of dimension 32 (the unit-step bias's slopes 1 and 1/16). Trained as
 # the profile's cells train it meets every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml, under the
 # detour recipe's name with heads 2); the training benchmark has measured it at 0.48 and 0.57 of the fp32 matmul peak
-# (medians of 3 turns, two sittings). sweeps/detour_2head_manip.yaml trains its manipulation cells.
+# (medians of 3 turns, two sittings). sweeps/detour_2head_manip.yaml trains its manipulation cells and
+# sweeps/detour_2head_cells.yaml its navigation cells under its own name: the smoke and cpu profiles' SPT recipe since.
 RECIPE_DEFAULTS["detour_2head"] = dict(RECIPE_DEFAULTS["detour"], heads=2)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="detour", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
-    "cpu": dict(recipe="detour", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
+    "smoke": dict(recipe="detour_2head", num_train=512, num_val=128, num_test=128, epochs=2, evals_per_epoch=1),
+    "cpu": dict(recipe="detour_2head", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }
 
@@ -335,8 +337,9 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         planner = {"recipe": MAPPER_PLANNER_RECIPE[profile]} if profile in MAPPER_PLANNER_RECIPE else {}
         values["planner_run"] = make_config("nav", map_size, profile, "spt", overrides=planner).run_name
     if isinstance(values.get("init_from"), tuple):  # (task, size): this profile's run of the model there
-        parent_task, parent_size = values["init_from"]
-        values["init_from"] = make_config(parent_task, parent_size, profile, model, seed).run_name
+        parent_task, parent_size = values["init_from"]  # under the same recipe, where the overrides name one
+        parent = {"recipe": overrides["recipe"]} if "recipe" in overrides else None
+        values["init_from"] = make_config(parent_task, parent_size, profile, model, seed, overrides=parent).run_name
     return TrainConfig(**values)
 
 
@@ -377,15 +380,16 @@ DATA_PER_SETTING: dict = {
 _VIN = dict(q_channels=10)
 _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
-    # SPT, detour recipe (~115 maps/s at M=15 and ~19 at M=30 on 2 cores in a fast sitting; ~1 at M=50, where the
-    # attention bias, 4 x 2500 x 2500 per layer, makes a step about 1.5x slower than without it). The recipe was chosen
-    # on validation in sweeps/detour_levers.yaml (three seeds, at M=15 and unchanged at M=30 and M=50); every cell is
+    # SPT, detour_2head recipe (the detour recipe with 2 heads; the detour recipe: ~115 maps/s at M=15 and ~19 at M=30
+    # on 2 cores in a fast sitting, ~1 at M=50, where the attention bias, heads x 2500 x 2500 per layer, makes a step
+    # about 1.5x slower than without it). The detour output was chosen on validation in sweeps/detour_levers.yaml (three
+    # seeds, at M=15 and unchanged at M=30 and M=50), two heads in sweeps/detour_2head_sizes.yaml; every cell is
     # trained to the budget issue 10 sets for it: nav M=15 from scratch to 19 minutes (the 20-minute goal, leaving the
-    # last validation's margin; its map cap is not reached), the fine-tunes at M=30 and M=50 to 29 of the 30
-    # CPU-minutes per size, so that the budget holds in a slow sitting too (sittings have differed 2x in maps per
-    # CPU-second). These are the runs of sweeps/detour_sizes.yaml, which trained them first. The local_l1 cells they
-    # replace (nav M=15 on 70 000 maps x 2 epochs, 40 minutes) stay in the store as other runs
-    # (sweeps/local_l1_sizes.yaml names them).
+    # last validation's margin), the fine-tunes at M=30 and M=50 to 29 of the 30 CPU-minutes per size, so that the
+    # budget holds in a slow sitting too (sittings have differed 2x in maps per CPU-second). These are the runs of
+    # sweeps/detour_2head_cells.yaml and sweeps/detour_2head_manip.yaml. The 4-head detour cells they replace
+    # (sweeps/detour_sizes.yaml) and the local_l1 cells before them (nav M=15 on 70 000 maps x 2 epochs, 40 minutes;
+    # sweeps/local_l1_sizes.yaml) stay in the store as other runs.
     # The detour recipe's own sizing is in RECIPE_PER_SETTING below, so that sweeps naming another recipe keep theirs.
     ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,

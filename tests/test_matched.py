@@ -133,6 +133,13 @@ def test_a_model_levers_fraction_of_peak_names_its_turns_or_says_it_is_missing()
     bench = {"levers": {"heads_2": {"fraction_of_peak": 0.4767, "repeats": 3}, "heads_1": {"fraction_of_peak": 0.59}}}
     assert lever_fraction_md(bench, "heads_2") == "0.48 (the median of 3 turns)"
     assert lever_fraction_md(bench, "heads_1") == "0.59"
+    # a benchmark of a profile that already has two heads measured them as the profile, not as a lever
+    profile = {"profile_config": {"heads": 2, "ff": 256}, "fraction_of_peak": 0.561,
+               "fraction_of_peak_repeats": [0.55, 0.56, 0.58], "levers": {"heads_4": {"fraction_of_peak": 0.41}}}
+    assert lever_fraction_md(profile, "heads_2", {"heads": 2}) == \
+        "0.56 (as the profile's configuration, the median of 3 paired measurements)"
+    assert "not measured yet" in lever_fraction_md(profile, "heads_2", {"heads": 2, "ff": 512})
+    assert "not measured yet" in lever_fraction_md(profile, "heads_2")
 
 
 def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):
@@ -306,3 +313,23 @@ def test_a_matched_sweep_says_when_a_planner_ended_inside_its_warmup():
     assert "still rising" in warmup_md(runs) and "under-trains SPT" in warmup_caveat(runs)
     runs["warmup_share"] = [0.25, 0.3, 0.2] + [float("nan")] * 6
     assert "SPT 25 %" in warmup_md(runs) and "still rising" not in warmup_md(runs) and warmup_caveat(runs) == ""
+
+
+def test_matched_sweeps_under_an_older_spt_recipe_are_named(tmp_path, monkeypatch):
+    import yaml
+
+    import spt.report.matched as matched
+    from spt.config import profile_recipe
+    base = dict(train=dict(task="nav", map_size=15, profile="cpu"), seeds=[0])
+    vin = dict(label="VIN", model="vin", budget_minutes=1)
+    (tmp_path / "now.yaml").write_text(yaml.safe_dump(dict(base, points=[
+        dict(label="SPT", model="spt", recipe=profile_recipe("cpu"), budget_minutes=1), vin])))
+    (tmp_path / "then.yaml").write_text(yaml.safe_dump(dict(base, points=[
+        dict(label="SPT", model="spt", recipe="lean", budget_minutes=1), vin])))
+    monkeypatch.setattr(matched, "SWEEP_DIR", tmp_path)
+    monkeypatch.setattr(matched, "MATCHED", {("nav", 15): "now"})
+    monkeypatch.setattr(matched, "CLAIM2_MATCHED", {("maze", 15): ("then",)})
+    text = matched.outdated_recipes_md("cpu")
+    assert "`then` under `lean`" in text and "`now`" not in text and profile_recipe("cpu") in text
+    monkeypatch.setattr(matched, "CLAIM2_MATCHED", {})
+    assert matched.outdated_recipes_md("cpu") == ""  # VIN's own recipe is not the SPT recipe: it does not count

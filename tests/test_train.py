@@ -69,8 +69,14 @@ def test_overrides_are_type_checked():
 
 def test_config_hash_is_stable():
     # the committed cpu-profile SPT cells are stored under these names; a changed default would orphan them
-    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-0dc0a3def12c"
-    assert make_config("nav", 50, "cpu").run_name == "spt-nav50-cpu-3da1d6f72a4d"
+    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-ce1010e6f3ae"
+    assert make_config("nav", 50, "cpu").run_name == "spt-nav50-cpu-b01a0fd407fb"
+    assert make_config("manip", 36, "cpu").run_name == "spt-manip36-cpu-9f718bd22712"
+    # the earlier 4-head detour cells keep their names when a sweep names their recipe, fine-tunes included: a
+    # fine-tune's parent is the run of the same recipe one size down
+    assert make_config("nav", 15, "cpu", overrides={"recipe": "detour"}).run_name == "spt-nav15-cpu-0dc0a3def12c"
+    assert make_config("nav", 50, "cpu", overrides={"recipe": "detour"}).run_name == "spt-nav50-cpu-3da1d6f72a4d"
+    assert make_config("manip", 36, "cpu", overrides={"recipe": "detour"}).init_from == "spt-manip18-cpu-0a3c7f47f179"
     # the earlier local_l1 cell keeps its name when a sweep names its fields (the detour recipe's budget is its own)
     assert make_config("nav", 15, "cpu", overrides={"recipe": "local", "attn_bias": "alibi_l1"}).run_name == \
         "spt-nav15-cpu-71b9e109c2c5"

@@ -320,9 +320,15 @@ MODEL_LEVERS = ("heads_4", "heads_2", "heads_1", "heads_1_layers", "no_attn_bias
                 "heads_2_ff_512")
 
 
-def lever_fraction_md(bench: dict | None, lever: str) -> str:
-    """A model lever's stored ``fraction_of_peak`` as a phrase: "0.48 (the median of 3 turns)"."""
+def lever_fraction_md(bench: dict | None, lever: str, fields: dict | None = None) -> str:
+    """A model lever's stored ``fraction_of_peak`` as a phrase: "0.48 (the median of 3 turns)". A benchmark of a
+    profile that already has the lever's ``fields`` measured it as the profile's configuration, and says so."""
     v = ((bench or {}).get("levers") or {}).get(lever) or {}
+    measured = (bench or {}).get("profile_config") or {}
+    if not v and fields and measured and all(measured.get(k) == x for k, x in fields.items()):
+        repeats = len(bench.get("fraction_of_peak_repeats") or [])
+        return (f"{bench['fraction_of_peak']:.2f} (as the profile's configuration"
+                + (f", the median of {repeats} paired measurements)" if repeats > 1 else ")"))
     if "fraction_of_peak" not in v:
         return "a fraction not measured yet (`spt bench train --save`)"
     return f"{v['fraction_of_peak']:.2f}" + (f" (the median of {v['repeats']} turns)" if v.get("repeats", 1) > 1 else "")

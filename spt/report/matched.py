@@ -378,3 +378,22 @@ def longest_available(reports: list) -> dict:
     """The report with the largest budget that has finished runs (else the first, which says why it has none)."""
     ready = [r for r in reports if r["available"]]
     return max(ready, key=lambda r: r["budget"]) if ready else reports[0]
+
+
+def outdated_recipes_md(profile: str = "cpu", subject: str = "spt") -> str:
+    """The matched-compute sweeps (Claim 1's and Claim 2's, every budget) whose ``subject`` does not train under the
+    profile's recipe, as a sentence ("" when every one does)."""
+    from ..config import profile_recipe
+    wanted = profile_recipe(profile, subject)
+    names = [*MATCHED.values(), *(n for budgets in CLAIM2_MATCHED.values() for n in budgets)]
+    old = {}
+    for name in names:
+        spec, configs = load_sweep(name)
+        recipes = sorted({c.recipe for c in configs if c.model == subject} - {wanted})
+        if recipes and configs[0].profile == profile:
+            old[name] = recipes
+    if not old:
+        return ""
+    listed = "; ".join(f"`{n}` under " + " / ".join(f"`{r}`" for r in rs) for n, rs in old.items())
+    return (f"These matched-compute sweeps still train {subject.upper()} under the recipe they were first run with, "
+            f"not the profile's `{wanted}`: {listed}.")
