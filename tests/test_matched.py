@@ -288,8 +288,10 @@ def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
 def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
     from spt.report.analysis import bf16_md
     bench = dict(matmul_gflops=135.0, bf16_matmul_gflops=18.6, levers=dict(bf16_autocast=dict(speedup=0.39)))
-    assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32; "
+    assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32 "
+                              "(slower: PyTorch finds no fast bf16 matrix unit on this CPU); "
                               "autocast trained at 0.39× the maps/s")
+    assert "(faster, but the casts" in bf16_md(dict(bench, bf16_matmul_gflops=360.0))
     assert bf16_md(None) == "not measured yet"
 
 

@@ -378,6 +378,8 @@ def bf16_md(bench: dict | None) -> str:
     if not peak or not bf16:
         return "not measured yet"
     text = f"the benchmark's machine multiplies bf16 matrices at {bf16:.0f} GFLOP/s against {peak:.0f} fp32"
+    text += (" (slower: PyTorch finds no fast bf16 matrix unit on this CPU)" if bf16 < peak else
+             " (faster, but the casts around every small product cost more than they save)")
     return text + (f"; autocast trained at {auto:.2f}× the maps/s" if auto else "")
 
 
