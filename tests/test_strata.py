@@ -109,7 +109,9 @@ def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
     assert "d_model 128 raises action accuracy by 1.00 points" in text
     assert "d_model 128 raises hard-cell accuracy by 10.00 points" in text and "d_model 32 raises" not in text
     assert "d_model 32 moves neither" in text
-    assert "heads 8, 16: fewer than two seeds stored, undecided." in text
+    assert "heads 8, 16: fewer than two seeds stored, undecided." in text  # heads 4 is the lean grid's default
+    from spt.report.ablations import grid_base
+    assert grid_base(pd.DataFrame(rows)).heads == 4 and grid_base(pd.DataFrame(rows)).recipe == "lean"
     rows = [r for r in rows if r["label"] != "d_model 128"]
     text = axis_findings(pd.DataFrame(rows))
     assert "d_model 32 moves neither action nor hard-cell accuracy beyond its interval from d_model 64." in text

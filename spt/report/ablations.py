@@ -51,6 +51,13 @@ def grid_recipe(points: pd.DataFrame) -> str:
     return make_config("nav", 15, "cpu").recipe
 
 
+def grid_base(points: pd.DataFrame):
+    """The configuration the grid's axes vary from: navigation M=15 under the grid's own recipe (its default
+    point's), not the profile's recipe of today (a grid run under an older recipe keeps its head count, say)."""
+    from ..config import make_config
+    return make_config("nav", 15, "cpu", overrides={"recipe": grid_recipe(points)})
+
+
 def grid_budget(name: str = SWEEP) -> str:
     """What every point of a grid trains on, read off its default point: maps, epochs, validation maps."""
     from .matched import SWEEP_DIR
@@ -67,10 +74,9 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
     """Per axis value: the reproduction's accuracy and validation loss, our seeds, action, hard-cell and %Opt
     as mean ± half-width, validation loss, minutes and parameters. The default point stands in every axis
     at the default's value."""
-    from ..config import make_config
-    base = make_config("nav", 15, "cpu")
+    base = grid_base(points)
     default = points[points.label == "default"]
-    ours = points[points.recipe == grid_recipe(points)]
+    ours = points[points.recipe == base.recipe]
     rows = []
     for axis, values in REPRO_ABLATIONS.items():
         for value, (acc, loss) in values.items():
@@ -204,11 +210,10 @@ def axis_findings(points: pd.DataFrame) -> str:
     """What each axis changes, from the stored seeds: every value against the default on action and hard-cell
     accuracy (Welch's 95 % interval of the difference of means); a value "changes" a metric only where its
     interval excludes zero. Axes with fewer than two seeds on either side are said to be undecided."""
-    from ..config import make_config
     from .matched import welch_interval
-    base = make_config("nav", 15, "cpu")
+    base = grid_base(points)
     default = points[points.label == "default"].dropna(subset=["action_accuracy"])
-    ours = points[points.recipe == grid_recipe(points)]
+    ours = points[points.recipe == base.recipe]
     sentences = []
     for axis, values in REPRO_ABLATIONS.items():
         found, unchanged, undecided = [], [], []

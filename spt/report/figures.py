@@ -256,11 +256,11 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
     """One panel per ablation axis: our test action and hard-cell accuracy per value (mean over seeds with 95 %
     t-interval bars; the default point stands at the default's value) and the reproduction's one-seed accuracy;
     ``heuristic(max_obstacles)``, where given, draws the Euclidean heuristic's action accuracy on each point's split."""
-    from ..config import make_config
     from ..metrics import t_half_width
     from ..paper import REPRO_ABLATIONS
+    from .ablations import grid_base
     repro = REPRO_ABLATIONS if repro is None else repro
-    base = make_config("nav", 15, "cpu")
+    base = grid_base(points)
     default = points[points.label == "default"]
     fig, axes = plt.subplots(1, len(repro), figsize=(3.3 * len(repro), 3.6), squeeze=False)
     for ax, (axis, values) in zip(axes[0], repro.items()):
