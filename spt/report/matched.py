@@ -388,7 +388,7 @@ def outdated_recipes_md(profile: str = "cpu", subject: str = "spt") -> str:
     names = [*MATCHED.values(), *(n for budgets in CLAIM2_MATCHED.values() for n in budgets)]
     old = {}
     for name in names:
-        spec, configs = load_sweep(name)
+        _, configs = load_sweep(name)
         recipes = sorted({c.recipe for c in configs if c.model == subject} - {wanted})
         if recipes and configs[0].profile == profile:
             old[name] = recipes
