@@ -50,6 +50,7 @@ class TrainConfig:
     iterations: int = 0         # VIN/GPPN K; 0 = the authors' choice for the map size
     kernel: int = 0             # VIN/GPPN F; 0 = the authors' choice for the map size
     q_channels: int = 600       # VIN Q-maps (GPPN code's l_q)
+    forget_bias: float = 0.0    # GPPN: added to the LSTM's forget-gate bias at initialisation (0 = PyTorch's, the authors')
     # recipe
     recipe: str = "paper"
     optimizer: str = "sgd"      # sgd | adamw | rmsprop
@@ -184,7 +185,7 @@ HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init
                         "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
                         "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0,
                         "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none",
-                        "warmup_frac": 0.0}
+                        "warmup_frac": 0.0, "forget_bias": 0.0}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).

@@ -151,7 +151,7 @@ def _wandb(cfg, mode, run_id: str):
 
 SPT_ONLY = ("d_model", "heads", "layers", "ff", "dropout", "attn_dropout", "encoder_depth", "pos_encoding", "norm",
             "output_scale")
-BASELINE_ONLY = ("hidden", "iterations", "kernel", "q_channels")
+BASELINE_ONLY = ("hidden", "iterations", "kernel", "q_channels", "forget_bias")
 MAPPER_ONLY = ("mapper_loss", "planner_run", "views_per_map", "image_size", "mapper_inputs", "depth_noise",
                "label_noise", "sparse_paths", "test_maps")
 
@@ -174,11 +174,23 @@ def init_weights(model, store: RunStore, name: str) -> None:
     load_weights(model, load_torch(path), f"init_from run {name}")
 
 
+CONSTANT_SPREAD = 1e-6  # outputs whose spread over maps and cells is below this are one constant policy
+
+
+def output_spread(pred: np.ndarray) -> float:
+    """How much a model's outputs vary over maps and cells: the standard deviation of each output channel over
+    every map and cell, averaged over channels (0 for a model that answers every input the same)."""
+    if pred.ndim == 3:
+        pred = pred[:, None]
+    return float(pred.reshape(len(pred), pred.shape[1], -1).std(axis=(0, 2)).mean()) if len(pred) else 0.0
+
+
 def _evaluate_split(model, split, cfg, device, intervals=False):
     pred = predict(model, split, device=device)
     with torch.no_grad():
         loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels), split.wrap))
-    return loss, evaluate(pred, split.labels, split.goals, split.wrap, intervals=intervals)
+    metrics = evaluate(pred, split.labels, split.goals, split.wrap, intervals=intervals)
+    return loss, dict(metrics, output_spread=output_spread(pred))
 
 
 def utc_now() -> str:
@@ -307,7 +319,11 @@ class Run:
                      train_loss=p.loss_sum / max(1, p.loss_n),
                      val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],
                      **{f"val_{m}": val[m] for m in self.VAL_METRICS if m in val},
-                     **({} if core is None else dict(core_gflops=core)))
+                     **({} if core is None else dict(core_gflops=core)), output_spread=val["output_spread"])
+        if val["output_spread"] < CONSTANT_SPREAD:
+            point["constant_output"] = True
+            print(f"spt: warning: {self.cfg.run_name} gives the same output for every map and cell at step {p.step} "
+                  f"(spread {val['output_spread']:.2g}): a constant policy, not a planner", file=sys.stderr)
         p.history.append(point)
         p.loss_sum, p.loss_n = 0.0, 0
         if p.best is None or val_loss < p.best["val_loss"]:

@@ -6,6 +6,7 @@ from spt.datasets import generate
 from spt.inference import model_inputs
 from spt.metrics import evaluate
 from spt.models import build_model
+from spt.models.gppn import GPPN
 from spt.loop import loss_fn
 
 SMALL = dict(hidden=16, q_channels=16, iterations=6, kernel=3)
@@ -62,3 +63,33 @@ def test_cross_entropy_targets_every_optimal_action():
     entropy = torch.log(opt.sum(1).float())[counted].mean()
     assert float(loss) == pytest.approx(float(entropy), abs=1e-4)
     assert np.isfinite(float(loss))
+
+
+@pytest.mark.parametrize("wrap", [False, True])
+@pytest.mark.parametrize("kernel", [3, 5])
+def test_fast_gppn_equals_the_authors_layer_by_layer_computation(wrap, kernel):
+    torch.manual_seed(0)
+    net = GPPN(9, hidden=12, kernel=kernel, forget_bias=1.0, wrap=wrap)
+    x = torch.rand(3, 2, 9, 9).round()
+    fast, slow = net(x), net.forward_reference(x)
+    assert torch.allclose(fast, slow, atol=1e-5)
+    params = list(net.parameters())
+    g_fast = torch.autograd.grad((fast * torch.linspace(-1, 1, fast.numel()).view_as(fast)).sum(), params)
+    g_slow = torch.autograd.grad((slow * torch.linspace(-1, 1, slow.numel()).view_as(slow)).sum(), params)
+    for a, b in zip(g_fast, g_slow):
+        assert torch.allclose(a, b, atol=1e-5, rtol=1e-4)
+
+
+def test_forget_bias_keeps_the_map_in_the_state_on_a_torus():
+    """At PyTorch's initialisation K steps wash the map out of GPPN's state on a torus (no border to tell cells
+    apart): the output is the same everywhere. The forget-gate bias keeps it."""
+    from spt.datasets import generate
+    from spt.inference import model_inputs
+    from spt.loop import output_spread
+    d = generate("manip", 18, 4, 0, progress=False)
+    x = model_inputs(d.obstacles, d.goals)
+    spreads = {}
+    for fb in (0.0, 3.0):
+        torch.manual_seed(0)
+        spreads[fb] = output_spread(GPPN(18, hidden=16, forget_bias=fb, wrap=True)(x).detach().numpy())
+    assert spreads[0.0] < 1e-6 < 1e-3 < spreads[3.0]

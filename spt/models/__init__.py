@@ -29,8 +29,11 @@ def model_kwargs(cfg) -> dict:
         return dict(inputs=cfg.mapper_inputs)
     if cfg.model == "repro_spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
-    return dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,
-                wrap=task_wraps(cfg.task))
+    kwargs = dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,
+                  wrap=task_wraps(cfg.task))
+    if cfg.model == "gppn" and cfg.forget_bias:  # stored GPPN checkpoints predate the field
+        kwargs["forget_bias"] = cfg.forget_bias
+    return kwargs
 
 
 def build_model(name: str, map_size: int, **hparams):

@@ -40,6 +40,9 @@ class VIN(nn.Module):
         self.policy = nn.Conv2d(q_channels, 4, 1, bias=False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The GPPN code's computation: every iteration convolves the stacked [reward, value] maps. (Convolving
+        the reward once and only the value map per iteration computes the same with half the FLOPs, but it
+        measured no faster on a CPU core: both are bound by memory traffic over the Q-maps, not by arithmetic.)"""
         r = self.r(self.h(pad(x, 3, self.wrap)))
         q = self.q(pad(r, self.kernel, self.wrap))
         v = q.max(dim=1, keepdim=True).values
@@ -49,3 +52,9 @@ class VIN(nn.Module):
             v = q.max(dim=1, keepdim=True).values
         q = F.conv2d(pad(torch.cat([r, v], 1), self.kernel, self.wrap), weight)
         return self.policy(q)
+
+    def flops_per_map(self) -> float:
+        """Forward FLOPs of one map as ``forward`` computes it (multiply-adds count 2, the max over Q-maps 1)."""
+        L, Q, k, hid = self.map_size ** 2, self.w.shape[0], self.kernel, self.h.out_channels
+        start = 2.0 * L * (2 * 9 * hid + hid + k * k * Q)
+        return start + self.iterations * L * (2.0 * 2 * k * k * Q + Q) + 2.0 * L * Q * 4
