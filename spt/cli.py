@@ -36,10 +36,10 @@ def _clean(obj):
 
 
 def cmd_generate(a):
-    from .datasets import check_map_size, check_writable, generate, save
-    check_map_size(a.map_size)
+    from .datasets import check_generation, check_writable, generate, save
     if a.num < 1:
         raise SPTError(f"--num must be >= 1, got {a.num}")
+    check_generation(a.task, a.map_size, a.num, a.max_obstacles, go_ahead=a.yes)
     check_writable(a.out)  # before the work, not after it
     warn_dataset_size(a.num, a.map_size)
     data = generate(a.task, a.map_size, a.num, a.seed, a.max_obstacles, progress=not a.quiet)
@@ -83,7 +83,7 @@ def cmd_train(a):
     if stored and stored["status"] in FINISHED and not a.force:
         print(f"{cfg.run_name} is stored ({stored['status']}); showing it. Retrain with --force.", file=sys.stderr)
     else:
-        warn_training_cost(cfg)
+        check_training_cost(cfg, a.yes)
     rec = _start_training(cfg, a)
     if a.json:
         print(json.dumps(_clean({k: rec.get(k) for k in ("name", "status", "metrics", "train_seconds")})))
@@ -101,14 +101,23 @@ def _start_training(cfg, a) -> dict:
     return train(cfg, force=a.force, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
 
 
-def warn_training_cost(cfg) -> None:
-    """Warn before a run that the stored planner benchmark says will take hours on this machine."""
+def check_training_cost(cfg, go_ahead: bool = False) -> None:
+    """Before a run: refuse, unless ``go_ahead``, one whose maps would take more than a few minutes to generate or
+    that the stored planner benchmark says will take over two hours on this machine; say what it costs."""
+    from .datasets import check_generation, splits_stored
+    from .fileio import data_dir
     from .plan import estimate_training_hours
+    d = cfg.data
+    if not splits_stored(d, data_dir() / "datasets"):
+        check_generation(d.task, d.map_size, d.num_train + d.num_val + d.num_test, d.max_obstacles, go_ahead)
     hours = estimate_training_hours(cfg)
     if hours is not None and hours > 2:
-        print(f"spt: warning: {cfg.run_name} will take about {hours:.0f} hours here "
-              f"({cfg.profile} profile; estimate from the stored planner benchmark). Ctrl-C stops it; "
-              f"the same command resumes it.", file=sys.stderr)
+        if not go_ahead:
+            raise SPTError(f"{cfg.run_name} would train for about {hours:.0f} hours here ({cfg.profile} profile; "
+                           "estimate from the stored planner benchmark); pass --yes to go ahead (Ctrl-C stops it, "
+                           "the same command resumes it)")
+        print(f"spt: {cfg.run_name} will take about {hours:.0f} hours here; Ctrl-C stops it, the same command "
+              "resumes it.", file=sys.stderr)
 
 
 def cmd_runs(a):
@@ -223,6 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--seed", type=_positive(int), default=0)
     g.add_argument("--max-obstacles", type=_positive(int), default=5, help="K: each map has 0..K obstacles")
     g.add_argument("--out", required=True, help="output .npz file")
+    g.add_argument("--yes", action="store_true", help="go ahead when the estimate says it takes more than a few minutes")
     g.add_argument("--quiet", action="store_true")
     g.set_defaults(func=cmd_generate)
 
@@ -253,6 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--no-wandb", action="store_true", help="no Weights & Biases logging (otherwise it logs offline, under data/wandb/)")
     t.add_argument("--json", action="store_true")
     t.add_argument("--quiet", action="store_true")
+    t.add_argument("--yes", action="store_true",
+                   help="go ahead when its maps take more than a few minutes to make or it trains for hours")
     t.set_defaults(func=cmd_train)
 
     r = sub.add_parser("runs", help="list the run store")
@@ -323,6 +335,9 @@ def main(argv=None) -> int:
     except OSError as e:  # a file system refusal that reached us unnamed: one line, not a traceback
         where = f": {e.filename}" if getattr(e, "filename", None) else ""
         print(f"spt: error: {e.strerror or e}{where}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("spt: error: out of memory (ask for fewer or smaller maps, or a smaller batch)", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("spt: interrupted (a training resumes from its last checkpoint when run again)", file=sys.stderr)

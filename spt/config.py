@@ -9,6 +9,7 @@ from dataclasses import dataclass, fields
 
 from .datasets import DataConfig, check_map_size, check_task
 from .errors import SPTError
+from .names import check_name
 from .models.spt import ATTN_BIASES, NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
 MODELS = ("spt", "vin", "gppn", "repro_spt", "mapper")
@@ -99,6 +100,7 @@ class TrainConfig:
     profile: str = "paper"
 
     def __post_init__(self):
+        check_types(self)
         check_task(self.task)
         if self.profile not in PROFILES:
             raise SPTError(f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}")
@@ -156,6 +158,14 @@ class TrainConfig:
             raise SPTError(f"warmup_frac needs lr_schedule=cosine, got {self.lr_schedule}")
         if (self.hard_weight or self.diff_weight) and self.loss != "mse_free":
             raise SPTError("hard_weight and diff_weight need loss=mse_free")
+        for name in ("seed", "data_seed"):
+            if getattr(self, name) < 0:
+                raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if self.num_train < 1:
+            raise SPTError(f"num_train must be >= 1, got {self.num_train} (a run needs training maps)")
+        for name in ("init_from", "planner_run"):
+            if getattr(self, name):
+                check_name(name, getattr(self, name))
 
     @property
     def data(self) -> DataConfig:
@@ -278,22 +288,53 @@ def recipe_fields(recipe: str) -> dict:
     return dict(RECIPE_DEFAULTS[recipe])
 
 
+def check_types(cfg) -> None:
+    """Every field holds its declared type (an int field an int, not a bool or a float; a float field a finite
+    number; a str field a str): one line naming the field otherwise. NaN and infinities are refused everywhere."""
+    for f in fields(cfg):
+        value = getattr(cfg, f.name)
+        if isinstance(value, bool) or (f.type == "int" and not isinstance(value, int)) or (
+                f.type == "float" and not isinstance(value, (int, float))) or (f.type == "str" and not isinstance(value, str)):
+            raise SPTError(f"config key {f.name!r} expects {f.type}, got {value!r} ({type(value).__name__})")
+        if f.type == "float" and not math.isfinite(value):
+            raise SPTError(f"config key {f.name!r} must be a finite number, got {value!r}")
+
+
 def _choice(name: str, value, choices) -> None:
     if value not in choices:
         raise SPTError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
 
 
-def coerce(name: str, text: str):
-    """Parse ``text`` as the type of TrainConfig field ``name``."""
+def coerce(name: str, text):
+    """``text`` (a string, or a value from YAML or JSON) as the type of TrainConfig field ``name``: numbers in text
+    are parsed, an int field takes an integral float, a float field an int (kept as given: see ``make_config``);
+    lists, mappings, booleans for numbers, NaN and infinities are refused with one line."""
     types = {f.name: f.type for f in fields(TrainConfig)}
     if name not in types:
         raise SPTError(f"unknown config key {name!r}; known keys: {', '.join(sorted(types))}")
     kind = types[name]
+    if isinstance(text, (list, dict, tuple, set)) or text is None:
+        raise SPTError(f"config key {name!r} expects {kind}, got {text!r}")
+    if kind != "str" and isinstance(text, bool):
+        raise SPTError(f"config key {name!r} expects {kind}, got {text!r}")
+    if kind == "int" and isinstance(text, float):
+        if not text.is_integer():
+            raise SPTError(f"config key {name!r} expects int, got {text!r}")
+        return int(text)
+    if kind in ("int", "float") and isinstance(text, (int, float)):
+        if not math.isfinite(text):
+            raise SPTError(f"config key {name!r} must be a finite number, got {text!r}")
+        return text
+    if kind == "str" and not isinstance(text, str):
+        raise SPTError(f"config key {name!r} expects str, got {text!r}")
     try:
         if kind == "int":
             return int(text)
         if kind == "float":
-            return float(text)
+            value = float(text)
+            if not math.isfinite(value):
+                raise SPTError(f"config key {name!r} must be a finite number, got {text!r}")
+            return value
         if kind == "bool":
             return {"true": True, "false": False, "1": True, "0": False}[str(text).lower()]
         return str(text)
@@ -318,8 +359,8 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         raise SPTError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     if not isinstance(overrides, dict):
         overrides = parse_overrides(overrides)
-    for key, value in overrides.items():
-        coerce(key, str(value))  # unknown keys fail here too
+    # typed as the fields are declared (unknown keys fail here too); init_from may be a (task, size) pair
+    overrides = {k: v if k == "init_from" and isinstance(v, tuple) else coerce(k, v) for k, v in overrides.items()}
     values = dict(PROFILE_DEFAULTS[profile])
     recipe = overrides.get("recipe", profile_recipe(profile, model))
     if recipe not in RECIPE_DEFAULTS:

@@ -14,7 +14,7 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 from . import __version__
 from .errors import SPTError
 from .fileio import atomic_write
-from .labels import distance_labels
+from .labels import distance_labels, label_faults
 from .maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, maze_maps, navigation_maps, random_goals
 
 TASKS = ("nav", "manip", "maze")  # maze: GPPN-style mazes (Claim 2's harder family)
@@ -102,12 +102,42 @@ def array_hash(obstacles, goals, labels) -> str:
     return h.hexdigest()
 
 
+MAX_OBSTACLES = 64        # obstacles per map (the paper's settings use 5 to 15)
+MAX_MAPS = 10_000_000     # maps in one file
+CONFIRM_MINUTES, CONFIRM_GB = 5.0, 4.0  # above either, the command line asks for --yes first
+
+
+def generation_cost(task: str, map_size: int, num: int, max_obstacles: int = 5) -> dict:
+    """A rough cost of generating ``num`` maps on one core of a 2-core laptop-class CPU: minutes, and GB of
+    memory (obstacles, labels and the generator's working arrays; the file on disk is smaller)."""
+    cells = num * map_size * map_size
+    return dict(minutes=cells * (max(1, max_obstacles) + map_size / 3) / 2e7 / 60, gb=4 * cells / 1e9)
+
+
+def check_generation(task: str, map_size: int, num: int, max_obstacles: int = 5, go_ahead: bool = False) -> dict:
+    """Refuse, in one line, a generation out of bounds, or one that costs more than a few minutes or GB unless
+    ``go_ahead``; returns the cost estimate."""
+    check_task(task)
+    check_map_size(map_size)
+    if not 0 <= max_obstacles <= MAX_OBSTACLES:
+        raise SPTError(f"max obstacles must be from 0 to {MAX_OBSTACLES}, got {max_obstacles}")
+    if not 0 <= num <= MAX_MAPS:
+        raise SPTError(f"the number of maps must be from 0 to {MAX_MAPS:,}, got {num:,}")
+    cost = generation_cost(task, map_size, num, max_obstacles)
+    if not go_ahead and (cost["minutes"] > CONFIRM_MINUTES or cost["gb"] > CONFIRM_GB):
+        raise SPTError(f"{num:,} {task} maps of {map_size}x{map_size} would take about {cost['minutes']:.0f} minutes "
+                       f"and {cost['gb']:.1f} GB of memory here; pass --yes to go ahead")
+    return cost
+
+
 def generate(task: str, map_size: int, num: int, seed, max_obstacles: int = 5, progress: bool = True) -> PlanningData:
     """Generate ``num`` maps with goals and labels; deterministic in (task, size, num, seed, K)."""
     check_task(task)
     check_map_size(map_size)
     if num < 0 or max_obstacles < 0:
         raise SPTError(f"counts must be non-negative (num={num}, max obstacles={max_obstacles})")
+    if max_obstacles > MAX_OBSTACLES or num > MAX_MAPS:
+        check_generation(task, map_size, num, max_obstacles, go_ahead=True)
     rng = np.random.default_rng(seed)
     make = {"nav": navigation_maps, "manip": manipulation_maps, "maze": maze_maps}[task]
     wrap = task_wraps(task)
@@ -226,33 +256,58 @@ def load(path, verify: bool = True) -> PlanningData:
 MANIFEST_KEYS = ("format", "task", "map_size", "num", "wrap", "sha256")
 
 
-def check_manifest(path, manifest: dict, obs, goals, labels, sample: int = 32) -> None:
-    """The manifest fields that change how maps are read or scored must agree with the arrays.
-
-    The hash covers the arrays only, so ``task`` and ``wrap`` are checked against the task's rule and
-    against the labels themselves: those of the first ``sample`` maps are recomputed.
-    """
+def check_manifest(path, manifest: dict, obs, goals, labels) -> None:
+    """The arrays must be what the manifest says, map by map (vectorised, so a whole file costs milliseconds):
+    binary obstacles, goals on free cells inside the map, labels equal to the shortest paths of the stated task
+    (``spt.labels.label_faults``, with the task's wraparound), and maps of the stated generator's family (a maze's
+    border is blocked and its rooms, the cells at odd coordinates, are free; open navigation maps are not mazes)."""
     if manifest["task"] not in TASKS:
         raise SPTError(f"{path}: manifest task {manifest['task']!r} is not one of {', '.join(TASKS)}")
     if manifest["wrap"] != task_wraps(manifest["task"]):
         raise SPTError(f"{path}: manifest says task {manifest['task']} with wrap={manifest['wrap']}, "
                        f"but {manifest['task']} maps {'wrap' if task_wraps(manifest['task']) else 'do not wrap'}")
-    M = manifest["map_size"]
-    if len(goals) and ((goals < 0) | (goals >= M * M)).any():
-        raise SPTError(f"{path}: a goal index lies outside the {M}x{M} map")
-    n = min(sample, len(goals))
-    if n:
-        if obs[np.arange(n)].reshape(n, -1)[np.arange(n), goals[:n]].any():
-            raise SPTError(f"{path}: a goal lies on an obstacle")
-        if not np.array_equal(distance_labels(obs[:n].astype(bool), goals[:n], wrap=manifest["wrap"]), labels[:n]):
-            raise SPTError(f"{path}: labels are not the shortest-path distances of the maps "
-                           f"(manifest task/wrap edited, or the file was made by other code)")
+    M, N = manifest["map_size"], len(goals)
+    if not N:
+        return
+    if obs.max() > 1:
+        raise SPTError(f"{path}: obstacle values must be 0 or 1; map {int(np.flatnonzero(obs.reshape(N, -1).max(1) > 1)[0])} "
+                       f"holds {int(obs.max())}")
+    if ((goals < 0) | (goals >= M * M)).any():
+        raise SPTError(f"{path}: the goal of map {int(np.flatnonzero((goals < 0) | (goals >= M * M))[0])} lies outside "
+                       f"the {M}x{M} map")
+    on_obstacle = obs.reshape(N, -1)[np.arange(N), goals].astype(bool)
+    if on_obstacle.any():
+        raise SPTError(f"{path}: the goal of map {int(np.flatnonzero(on_obstacle)[0])} lies on an obstacle")
+    faults = label_faults(obs, goals, labels, manifest["wrap"])
+    if len(faults):
+        raise SPTError(f"{path}: the labels of {len(faults)} map(s) (first: map {int(faults[0])}) are not the "
+                       f"shortest-path distances of a {manifest['task']} map (labels or manifest edited, or the file "
+                       "was made by other code)")
+    mazes = maze_like(obs)
+    if manifest["task"] == "maze" and not mazes.all():
+        raise SPTError(f"{path}: map {int(np.flatnonzero(~mazes)[0])} is not a maze (its border or rooms are open), "
+                       "but the manifest says task maze")
+    if manifest["task"] != "maze" and N >= 8 and mazes.all():
+        raise SPTError(f"{path}: every map is a maze (blocked border, free rooms), but the manifest says task "
+                       f"{manifest['task']}")
+
+
+def maze_like(obs: np.ndarray) -> np.ndarray:
+    """Per map: the border all blocked and every room (odd row and column) free, as ``maze_maps`` makes them."""
+    border = np.concatenate([obs[:, 0, :], obs[:, -1, :], obs[:, :, 0], obs[:, :, -1]], axis=1).all(axis=1)
+    rooms = ~obs[:, 1:-1:2, 1:-1:2].astype(bool).reshape(len(obs), -1).any(axis=1)
+    return border & rooms
 
 
 def task_wraps(task: str) -> bool:
     """Whether the task's maps wrap around (the arm's joint angles do; navigation maps do not)."""
     check_task(task)
     return task == "manip"
+
+
+def splits_stored(cfg: DataConfig, root) -> bool:
+    """Whether the splits of ``cfg`` are already generated under ``root``."""
+    return all((Path(root) / cfg.key / f"{s}.npz").is_file() for s in ("train", "val", "test"))
 
 
 def load_or_make_splits(cfg: DataConfig, root="data/datasets", progress: bool = True) -> dict[str, PlanningData]:

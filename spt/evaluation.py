@@ -48,6 +48,8 @@ def evaluate_model(spec: str, data) -> dict:
     """All metrics of predictor ``spec`` on ``data`` (a PlanningData or a dataset path)."""
     if not isinstance(data, PlanningData):
         data = load(data)
+    if not len(data):
+        raise SPTError("the dataset holds no maps: nothing to score")
     result = evaluate_predictions(load_predictor(spec)(data), data)
     result.update(model=spec, task=data.manifest["task"], map_size=data.map_size, data_sha256=data.sha256)
     return result

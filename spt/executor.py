@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
 from concurrent.futures.process import BrokenProcessPool
 
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
@@ -165,6 +166,9 @@ def stop_pool(pool: ProcessPoolExecutor, grace: float = 30.0) -> None:
             proc.join(5)
 
 
+DASK_TIMEOUT = "20s"  # every connection to a scheduler gives up after this
+
+
 def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before=None) -> dict:
     try:
         from dask.distributed import Client, as_completed as dask_completed
@@ -172,9 +176,13 @@ def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before
         raise SPTError("the dask executor needs dask.distributed: pip install 'distributed'") from None
     if not scheduler and not scheduler_file:
         raise SPTError("--executor dask needs --scheduler tcp://HOST:PORT or --scheduler-file FILE")
+    if scheduler_file and not Path(scheduler_file).is_file():
+        raise SPTError(f"Dask scheduler file not found: {scheduler_file} (start the scheduler first, or give "
+                       "--scheduler tcp://HOST:PORT)")
     try:
-        client = Client(scheduler_file=scheduler_file) if scheduler_file else Client(scheduler, timeout="20s")
-    except (OSError, TimeoutError) as e:
+        client = (Client(scheduler_file=scheduler_file, timeout=DASK_TIMEOUT) if scheduler_file
+                  else Client(scheduler, timeout=DASK_TIMEOUT))
+    except (OSError, TimeoutError, ValueError) as e:
         raise SPTError(f"cannot reach the Dask scheduler {scheduler or scheduler_file}: {e}") from None
     try:
         futures = {client.submit(train_point, c.to_dict(), root, 0, retrain_before, key=f"spt-{c.run_name}", pure=False):

@@ -44,6 +44,8 @@ def atomic_write(path, write) -> None:
             os.unlink(tmp)
         if isinstance(e, OSError):
             raise SPTError(f"cannot write {path}: {e.strerror or e}") from None
+        if isinstance(e, RuntimeError) and "write" in str(e).lower():  # torch.save's own report of a failed write
+            raise SPTError(f"cannot write {path}: {str(e).splitlines()[0][:100]} (disk full?)") from None
         raise
 
 
@@ -106,11 +108,24 @@ def save_torch(path, obj) -> None:
 
 
 def load_torch(path):
-    """A torch file, or ``SPTError`` naming it when it is missing or damaged."""
+    """A torch file read as data only (``weights_only=True``: tensors, numbers, strings, lists and dicts; no code
+    runs, whoever made the file), or ``SPTError`` naming it when it is missing, damaged or asks for more."""
+    import pickle
+
     import torch
     try:
-        return torch.load(path, map_location="cpu", weights_only=False)
+        obj = torch.load(path, map_location="cpu", weights_only=True)
     except FileNotFoundError:
         raise SPTError(f"file not found: {path}") from None
+    except IsADirectoryError:
+        raise SPTError(f"{path} is a folder, not a checkpoint file") from None
+    except pickle.UnpicklingError as e:
+        if "Unsupported global" in str(e) or "GLOBAL" in str(e) or "REDUCE" in str(e):
+            raise SPTError(f"{path}: refused: the file asks to run code or build objects beyond tensors and plain "
+                           "data (a crafted or foreign checkpoint; only weights are read)") from None
+        raise SPTError(f"{path}: damaged checkpoint (UnpicklingError: {str(e).splitlines()[0][:80]})") from None
     except Exception as e:  # truncated zip, unpickling errors
         raise SPTError(f"{path}: damaged checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:80]})") from None
+    if not isinstance(obj, dict):
+        raise SPTError(f"{path}: not an spt checkpoint (holds a {type(obj).__name__}, not a dict)")
+    return obj

@@ -6,8 +6,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .datasets import PlanningData
+from .datasets import PlanningData, check_map_size
 from .errors import SPTError
+from .fileio import load_torch
 from .models import build_model
 from .models.spt import SPT
 
@@ -48,11 +49,11 @@ def load_repro_checkpoint(path) -> SPT:
     path = Path(path)
     if not path.is_file():
         raise SPTError(f"checkpoint not found: {path} (the reproduction's checkpoints live in ../shared/peer/)")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=False)
-        state = ckpt["state_dict"]
-    except Exception as e:
-        raise SPTError(f"{path}: not a readable Lightning checkpoint ({type(e).__name__})") from None
+    state = load_torch(path).get("state_dict")
+    need = ("model.pos_encoder.pe", "model.transformer_encoder.layers.0.linear1.weight")
+    if not isinstance(state, dict) or not all(isinstance(state.get(k), torch.Tensor) for k in need):
+        raise SPTError(f"{path}: not one of the reproduction's Lightning SPT checkpoints (no state_dict with "
+                       "model.pos_encoder.pe and the transformer's layers)")
     pe = state["model.pos_encoder.pe"]
     d_model, length = pe.shape[1], pe.shape[2]
     M = int(round(length ** 0.5))
@@ -102,7 +103,15 @@ def load_run_model(folder, device=None, map_size: int | None = None):
     path = Path(folder) / "best.pt"
     if not path.is_file():
         raise SPTError(f"run {folder} has no best.pt checkpoint")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
-    model = build_model(ckpt["model_name"], map_size or ckpt["map_size"], **ckpt["model_kwargs"])
+    ckpt = load_torch(path)
+    try:
+        check_map_size(map_size or ckpt["map_size"])
+        model = build_model(ckpt["model_name"], map_size or ckpt["map_size"], **ckpt["model_kwargs"])
+    except SPTError as e:
+        raise SPTError(f"{path}: not an spt run checkpoint ({e})") from None
+    except Exception as e:  # a foreign file's fields: keys missing, arguments our models do not take
+        raise SPTError(f"{path}: not an spt run checkpoint ({type(e).__name__}: {str(e)[:80]})") from None
+    if not isinstance(ckpt.get("state_dict"), dict):
+        raise SPTError(f"{path}: not an spt run checkpoint (no state_dict)")
     load_weights(model, ckpt, f"run {Path(folder).name}")
     return model.to(device or "cpu").eval()

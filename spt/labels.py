@@ -80,3 +80,35 @@ def neighbour_values(values: np.ndarray, blocked: np.ndarray, wrap: bool, invali
         ok = shift(free, dr, dc, wrap, fill=False)
         out[:, k] = np.where(ok, v, invalid)
     return out
+
+
+def label_faults(blocked: np.ndarray, goals: np.ndarray, labels: np.ndarray, wrap: bool) -> np.ndarray:
+    """Indices of the maps whose ``labels`` are not the shortest-path distances of ``blocked`` and ``goals``,
+    checked locally and exactly: -1 on obstacles only; 0 at the goal only; every other reachable cell one more
+    than its smallest reachable neighbour; no unreachable cell beside a reachable one (those equations have the
+    true distances as their only solution). Vectorised, chunk by chunk: milliseconds per thousand maps."""
+    N = len(goals)
+    bad = np.zeros(N, dtype=bool)
+    for s in range(0, N, CHUNK):
+        e = min(N, s + CHUNK)
+        blk, lab = np.asarray(blocked[s:e], dtype=bool), np.asarray(labels[s:e]).astype(np.int32)
+        n, M = len(lab), lab.shape[-1]
+        flat = lab.reshape(n, -1)
+        at_goal = np.zeros((n, M * M), dtype=bool)
+        at_goal[np.arange(n), goals[s:e]] = True
+        at_goal = at_goal.reshape(lab.shape)
+        reach = lab >= 0
+        wrong = (blk != (lab == OBSTACLE)) | ((lab < UNREACHABLE) | (lab > M * M))
+        wrong |= at_goal & (lab != 0)
+        wrong |= ~at_goal & (lab == 0)
+        big = np.iinfo(np.int32).max // 2
+        best = np.full(lab.shape, big, dtype=np.int64)
+        beside_reach = np.zeros(lab.shape, dtype=bool)
+        for dr, dc in ACTIONS:
+            v = shift(np.where(reach, lab, big), dr, dc, wrap, fill=big)
+            best = np.minimum(best, v)
+            beside_reach |= shift(reach, dr, dc, wrap, fill=False)
+        wrong |= reach & ~at_goal & (lab != best + 1)
+        wrong |= (lab == UNREACHABLE) & beside_reach
+        bad[s:e] = wrong.reshape(n, -1).any(axis=1) | (flat[np.arange(n), goals[s:e]] != 0)
+    return np.flatnonzero(bad)

@@ -29,6 +29,7 @@ import pandas as pd
 import yaml
 
 from .errors import SPTError
+from .names import check_name
 
 IDENTITY = ("task", "map_size", "profile", "model", "seed")
 LABEL = "label"  # a point's optional description: kept in the CSV, not passed to the trainer
@@ -50,6 +51,10 @@ def load_spec(path) -> dict:
     if not all(isinstance(p, dict) for p in spec["points"]):
         raise SPTError(f"{path}: every point must be a mapping of parameter names to values")
     spec.setdefault("name", path.stem)
+    check_name(f"{path}: sweep name", spec["name"])
+    labels = [p[LABEL] for p in spec["points"] if LABEL in p]
+    if not all(isinstance(x, (str, int, float)) and not isinstance(x, bool) for x in labels):
+        raise SPTError(f"{path}: a point's label must be text, got {next(x for x in labels if not isinstance(x, (str, int, float)) or isinstance(x, bool))!r}")
     seeds = spec.pop("seeds", None)
     if seeds is not None:  # every point once per seed
         if not isinstance(seeds, list) or not seeds or not all(isinstance(x, int) for x in seeds):
@@ -57,6 +62,13 @@ def load_spec(path) -> dict:
         if any("seed" in p for p in spec["points"]):
             raise SPTError(f"{path}: give seeds either in 'seeds' or in the points, not both")
         spec["points"] = [dict(p, seed=x) for p in spec["points"] for x in seeds]
+    seen = set()
+    for p in spec["points"]:
+        key = (p.get(LABEL), p.get("seed"))
+        if LABEL in p and key in seen:
+            raise SPTError(f"{path}: the label {p[LABEL]!r} is given to two points"
+                           + (f" with seed {p['seed']}" if "seed" in p else "") + " (labels name points: make each unique)")
+        seen.add(key)
     return spec
 
 
@@ -66,7 +78,9 @@ RESULT_COLUMNS = ("run", "status", "train_seconds", "cpu_seconds", "action_accur
 
 def sweep_configs(spec: dict) -> list:
     """The TrainConfig of every point of a trainer sweep, all checked before anything trains."""
-    from .config import make_config
+    from .config import coerce, make_config
+    if not isinstance(spec["train"], dict):
+        raise SPTError(f"'train' must be a mapping of {', '.join(IDENTITY)}, got {spec['train']!r}")
     base = dict(spec["train"])
     bad = set(base) - set(IDENTITY)
     if bad:
@@ -77,8 +91,11 @@ def sweep_configs(spec: dict) -> list:
         overrides = {k: v for k, v in p.items() if k not in IDENTITY and k != LABEL}
         identity = {**dict(task="nav", map_size=15, profile="cpu", model="spt", seed=0), **base,
                     **{k: p[k] for k in IDENTITY if k in p}}
+        identity = {k: coerce(k, v) for k, v in identity.items()}
         if isinstance(overrides.get("init_from"), dict):
             ref = overrides["init_from"]
+            if not isinstance(ref.get("point"), (str, int, float)):
+                raise SPTError(f"init_from {ref}: name an earlier point of this sweep as {{point: LABEL}}")
             key = (ref.get("point"), identity["seed"])
             if set(ref) != {"point"} or key not in made:
                 raise SPTError(f"init_from {ref}: name an earlier point of this sweep as {{point: LABEL}} "

@@ -63,7 +63,7 @@ def test_an_edited_manifest_is_refused(tmp_path):
     data = generate("nav", 9, 40, seed=3, progress=False)
     data.manifest.update(task="manip", wrap=True)
     save(data, tmp_path / "edited.npz")
-    with pytest.raises(SPTError, match="labels are not the shortest-path"):
+    with pytest.raises(SPTError, match="are not the shortest-path"):
         load(tmp_path / "edited.npz")
     data.manifest.update(task="nav", wrap=True)
     save(data, tmp_path / "wrap.npz")
@@ -82,7 +82,7 @@ def test_manifest_missing_keys_and_bad_goals_are_named(tmp_path):
     from spt.datasets import array_hash
     data.manifest["sha256"] = array_hash(data.obstacles, data.goals, data.labels)
     save(data, tmp_path / "goal.npz")
-    with pytest.raises(SPTError, match="goal index lies outside"):
+    with pytest.raises(SPTError, match="goal of map 0 lies outside"):
         load(tmp_path / "goal.npz")
 
 
@@ -109,7 +109,7 @@ def test_bad_overrides_are_refused_in_the_config(override, needle):
     (["generate", "--task", "nav", "--map-size", "10000", "--num", "1", "--out", "x.npz"], "from 5 to 128"),
     (["generate", "--task", "nav", "--map-size", "9", "--num", "5", "--out", "."], "is a directory"),
     (["generate", "--task", "nav", "--map-size", "9", "--num", "5", "--out", "afile/x.npz"], "cannot write"),
-    (["evaluate", "--data", "ok.npz", "--model", "run:/abs/nowhere"], "not a run folder"),
+    (["evaluate", "--data", "ok.npz", "--model", "run:/abs/nowhere"], "not a valid name"),
 ])
 def test_cli_refusals_are_one_line(tmp_path, monkeypatch, capsys, argv, needle):
     monkeypatch.chdir(tmp_path)
@@ -129,12 +129,22 @@ def test_an_unwritable_store_is_one_line(tmp_path, monkeypatch, capsys):
     assert code == 2 and "cannot" in err and len(err.strip().splitlines()) == 1
 
 
-def test_paper_profile_on_a_cpu_warns_with_an_estimate(tmp_data, capsys, monkeypatch):
+def test_paper_profile_on_a_cpu_asks_before_hours_of_training(tmp_data, capsys, monkeypatch):
     from spt import cli
+    from spt.datasets import DataConfig
     monkeypatch.setattr(cli, "_start_training", lambda cfg, a: {"name": cfg.run_name, "status": "complete"})
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    monkeypatch.setattr("spt.datasets.splits_stored", lambda cfg, root: True)  # the maps are not the question here
     code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb")
-    assert code == 0 and "hours" in err and "warning" in err
+    assert code == 2 and "hours" in err and "--yes" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb", "--yes")
+    assert code == 0 and "hours" in err
+
+
+def test_a_large_map_size_asks_before_generating(tmp_data, capsys):
+    code, _, err = run_cli(capsys, "train", "--map-size", "128", "--profile", "cpu", "--quiet", "--no-wandb")
+    assert code == 2 and "minutes" in err and "--yes" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_data / "datasets").exists() or not any((tmp_data / "datasets").iterdir())
 
 
 def test_runs_piped_into_head_is_not_an_error(tmp_data):

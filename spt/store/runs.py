@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..errors import SPTError
 from ..fileio import FILE_MODE, ROOT, data_dir, read_json
+from ..names import check_name
 from .records import RunRecord, Status
 
 
@@ -118,25 +119,28 @@ class RunStore:
 
     def checkpoint(self, name: str) -> Path:
         """Where the run called ``name`` keeps its best weights, ``best.pt`` (whether or not it exists)."""
-        return self.root / name / "best.pt"
+        return self.root / check_name("run name", name) / "best.pt"
 
     def record(self, cfg):
-        """The stored record of ``cfg``'s run, or None."""
-        path = self.folder(cfg) / "run.json"
-        return read_json(path) if path.is_file() else None
+        """The stored record of ``cfg``'s run, or None; a ``run.json`` that is not a run record is a one-line error."""
+        return self.record_by_name(cfg.run_name)
 
     def record_by_name(self, name: str):
         """The stored record of the run called ``name`` exactly, or None."""
-        path = self.root / name / "run.json"
-        return read_json(path) if path.is_file() else None
+        folder = self.root / check_name("run name", name)
+        recover_swap(folder)
+        path = folder / "run.json"
+        return check_record(read_json(path), path) if path.is_file() else None
 
     def list(self) -> list[dict]:
         """Every stored run, with ``folder`` added and an unfinished run nobody trains shown as interrupted."""
         out = []
+        for old in self.root.glob(".old-*") if self.root.is_dir() else ():  # swaps a kill interrupted
+            recover_swap(self.root / old.name[len(".old-"):])
         for path in sorted(self.root.glob("*/run.json")):
             if path.parent.name.startswith("."):
                 continue  # a retrain in progress (``.retrain-NAME``)
-            rec = read_json(path)
+            rec = check_record(read_json(path), path)
             rec["folder"] = str(path.parent)
             if rec.get("status") == Status.RUNNING and RunLock(path.parent).holder() is None:
                 rec["status"] = Status.INTERRUPTED.value
@@ -157,19 +161,62 @@ class RunStore:
         return [RunRecord.from_dict(r) for r in self.find(**match)]
 
     def get(self, name: str) -> dict:
-        """The record of a run by name (or unique prefix, or folder)."""
-        return read_json(self.resolve(name) / "run.json")
+        """The record of a run by name (or unique prefix)."""
+        path = self.resolve(name) / "run.json"
+        return check_record(read_json(path), path)
 
     def resolve(self, name: str) -> Path:
-        """A run folder from its name, a unique name prefix, or a path."""
-        p = Path(name)
-        if (p / "run.json").is_file():
-            return p
-        if p.is_absolute() or "/" in name or any(ch in name for ch in "*?["):
-            raise SPTError(f"{name} is not a run folder (no run.json there)")
+        """A run folder of this store from its name or a unique name prefix. Never a path: a folder from elsewhere
+        could hold anything (the store is what this project trusts; see SECURITY.md)."""
+        check_name("run name", name)
+        recover_swap(self.root / name)
         hits = [d for d in self.root.glob(name + "*") if (d / "run.json").is_file()] if self.root.is_dir() else []
+        exact = [d for d in hits if d.name == name]
+        hits = exact or hits
         if len(hits) == 1:
             return hits[0]
         if not hits:
             raise SPTError(f"no run named {name!r} in {self.root}")
         raise SPTError(f"run name {name!r} is ambiguous: {', '.join(h.name for h in hits)}")
+
+
+RECORD_KEYS = ("name", "status", "config")
+
+
+def check_record(rec: dict, path) -> dict:
+    """``rec`` when it reads as a run record (a name, a known status, a config; numeric metrics); else a one-line
+    error. An empty or foreign ``run.json`` never reads as "no run" (that would train over the folder)."""
+    missing = [k for k in RECORD_KEYS if k not in rec]
+    if missing:
+        raise SPTError(f"{path}: not a run record (lacks {', '.join(missing)}); restore it (git checkout -- {path}) "
+                       "or delete its folder")
+    if rec["status"] not in {s.value for s in Status} or not isinstance(rec["config"], dict):
+        raise SPTError(f"{path}: not a run record (status {rec['status']!r}, config of type "
+                       f"{type(rec['config']).__name__}); restore it or delete its folder")
+    metrics = rec.get("metrics") or {}
+    bad = [k for k, v in metrics.items() if not isinstance(v, (int, float, dict, list, type(None))) or isinstance(v, bool)]
+    if not isinstance(metrics, dict) or bad:
+        raise SPTError(f"{path}: run record has non-numeric metrics ({', '.join(map(str, bad)) or 'metrics'}); "
+                       "restore it or delete its folder")
+    return rec
+
+
+def recover_swap(folder: Path) -> None:
+    """Finish or undo a retrain's swap that a kill interrupted (``spt.train.replace_run``): with the stored run moved
+    aside to ``.old-NAME`` and nothing at ``NAME``, the complete retrain ``.retrain-NAME`` takes its place if it is
+    there, otherwise the old run moves back. Runs with the run's lock only when nobody holds it."""
+    old = folder.with_name(f".old-{folder.name}")
+    if folder.exists() or not old.is_dir():
+        return
+    new = folder.with_name(f".retrain-{folder.name}")
+    try:
+        done = (new / "run.json").is_file() and read_json(new / "run.json").get("status") == Status.COMPLETE.value
+    except SPTError:
+        done = False
+    try:
+        os.replace(new if done else old, folder)
+    except OSError:
+        return  # another process got there first, or a read-only store: readers see what is there
+    if done:
+        import shutil
+        shutil.rmtree(old, ignore_errors=True)
