@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-browser scores book book-html execute bench clean-book help table1 lab
+.PHONY: test test-browser scores book book-html execute bench clean-book help table1 lab verify
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -13,6 +13,7 @@ help:
 	@echo "make book PROFILE=smoke  - re-execute everything small, in minutes"
 	@echo "make bench           - print data-generation and training throughput"
 	@echo "make table1          - train (or resume) the fifteen Table 1 runs of PROFILE, parents before fine-tunes"
+	@echo "make verify          - re-score the headline cells from their committed checkpoints (minutes)"
 	@echo "make lab             - open the chapters (book/src, MyST notebooks via jupytext) in JupyterLab"
 
 $(STAMP): requirements.txt pyproject.toml
@@ -43,6 +44,10 @@ bench: $(STAMP)
 	$(PY) -m spt bench train
 	$(PY) -m spt bench planners
 
+# Re-score the headline cells' committed checkpoints on their regenerated test splits.
+verify: $(STAMP)
+	$(PY) -m spt verify
+
 # Table 1: three planners x five settings, parents before the runs fine-tuned from them.
 table1: $(STAMP)
 	$(PY) -m spt table1 --profile $(PROFILE) --quiet
@@ -50,7 +55,7 @@ table1: $(STAMP)
 # JupyterLab is not in requirements.txt (the book and CI do not need it); installed on first use.
 lab: $(STAMP)
 	$(PY) -m pip install -q jupyterlab==4.6.7
-	cd book/src && ../../$(VENV)/bin/jupyter lab
+	cd book/src && ../../$(VENV)/bin/jupyter lab $$( [ "$$(id -u)" = 0 ] && echo --allow-root )
 
 clean-book:
 	rm -rf _build book/_executed

@@ -8,6 +8,8 @@ The public API, for notebooks and scripts (imported on first use, so ``import sp
     cfg = spt.make_config("nav", 15, "smoke")                    # one frozen config per run
     rec = spt.train_run(cfg)                                     # trained, resumed or read from the store
     spt.RunStore().list()                                        # every stored run
+    rec = spt.load_run("spt-nav15-cpu-ce1010e6f3ae")               # one run: config, metrics, rec.history_frame
+    spt.plot_history(rec)                                        # its validation curves
 """
 __version__ = "0.1.0"
 
@@ -19,6 +21,7 @@ _API = {
     "evaluate_predictions": "evaluation", "evaluate_model": "evaluation", "load_predictor": "evaluation",
     "score": "evaluation",
     "build_model": "models",
+    "load_run": "runs_api", "plot_history": "runs_api",
     "table1": "report.tables", "metrics_table": "report.tables",
     "SPTError": "errors",
 }

@@ -346,9 +346,39 @@ def bench_planners(quick: bool = False) -> list[dict]:
             steps = 1 if quick else 2
             train = train_throughput(model, M, batch, steps, warmup=1)
             infer = inference_throughput(model, M, batch, steps)
-            rows.append(dict(task=task, map_size=M, model=name, variant=extra, batch=batch,
-                             train_maps_per_s=train, infer_maps_per_s=infer))
+            row = dict(task=task, map_size=M, model=name, variant=extra, batch=batch,
+                       train_maps_per_s=train, infer_maps_per_s=infer)
+            if name in ("vin", "gppn") and (task, M) in FRACTION_SETTINGS:
+                row.update(one_thread_fraction(model, M, batch, 3 * model.flops_per_map(), 1 if quick else 2,
+                                               1 if quick else 3))
+            rows.append(row)
     return rows
+
+
+FRACTION_SETTINGS = (("nav", 15), ("nav", 30))  # where `spt bench planners` measures the baselines' fraction of peak
+
+
+def one_thread_fraction(model, M: int, batch: int, flops_per_map: float, steps: int, repeats: int) -> dict:
+    """A planner's training GFLOP/s on one thread (how the protocol's runs train) over the one-thread fp32 matmul
+    peak, each rate between two peak measurements; the median of ``repeats`` pairs, with their spread."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        rates, fractions, peaks = [], [], []
+        for _ in range(repeats):
+            first = one_thread_gflops()
+            rate = train_throughput(model, M, batch, steps, warmup=1,
+                                    optimizer=torch.optim.RMSprop(model.parameters(), lr=1e-3, eps=1e-6))
+            peak = (first + one_thread_gflops()) / 2
+            rates.append(rate)
+            peaks.append(peak)
+            fractions.append(rate * flops_per_map / 1e9 / peak)
+    finally:
+        torch.set_num_threads(before)
+    rate = float(np.median(rates))
+    return dict(one_thread_maps_per_s=rate, train_gflops=rate * flops_per_map / 1e9,
+                one_thread_matmul_gflops=float(np.median(peaks)), fraction_of_peak=float(np.median(fractions)),
+                fraction_of_peak_repeats=fractions, training_flops_per_map=flops_per_map)
 
 
 def run(what: str, quick: bool = False):
@@ -363,11 +393,13 @@ def format_report(what: str, out) -> str:
                          f"{r['plain_maps_per_s']:>14.1f}{r['speedup']:>9.0f}x{r['seconds_for_100k']:>10.1f}s")
         return "\n".join(lines)
     if what == "planners":
-        lines = [f"{'setting':<9}{'planner':<16}{'batch':>6}{'train maps/s':>14}{'infer maps/s':>14}"]
+        lines = [f"{'setting':<9}{'planner':<16}{'batch':>6}{'train maps/s':>14}{'infer maps/s':>14}"
+                 f"{'1-thread GFLOP/s':>18}{'of peak':>9}"]
         for r in out:
             label = r["model"] + "".join(f" {k}={v}" for k, v in r["variant"].items())
+            frac = (f"{r['train_gflops']:>18.1f}{r['fraction_of_peak']:>9.2f}" if "fraction_of_peak" in r else "")
             lines.append(f"{r['task'] + str(r['map_size']):<9}{label:<16}{r['batch']:>6}"
-                         f"{r['train_maps_per_s']:>14.2f}{r['infer_maps_per_s']:>14.2f}")
+                         f"{r['train_maps_per_s']:>14.2f}{r['infer_maps_per_s']:>14.2f}{frac}")
         return "\n".join(lines)
     o = out
     return "\n".join([

@@ -120,15 +120,31 @@ def check_training_cost(cfg, go_ahead: bool = False) -> None:
               "resumes it.", file=sys.stderr)
 
 
+RUN_SORTS = {"name": lambda r: r["name"], "action": lambda r: _metric(r, "action_accuracy"),
+             "hard": lambda r: _metric(r, "hard_action_accuracy"), "minutes": lambda r: r.get("train_seconds") or 0.0,
+             "finished": lambda r: r.get("finished_at") or ""}
+
+
+def _metric(r, key):
+    v = (r.get("metrics") or {}).get(key)
+    return v if isinstance(v, (int, float)) else float("-inf")
+
+
 def cmd_runs(a):
     from .store import RunStore
     runs = RunStore().list()
+    match = dict(model=a.model, task=a.task, map_size=a.size, profile=a.profile, recipe=a.recipe)
+    runs = [r for r in runs if all(v is None or r["config"].get(k) == v for k, v in match.items())
+            and (a.status is None or r["status"] == a.status)]
+    runs.sort(key=RUN_SORTS[a.sort], reverse=a.sort in ("action", "hard", "minutes", "finished"))
+    if a.limit:
+        runs = runs[:a.limit]
     if a.json:
         print(json.dumps(_clean([{k: r.get(k) for k in ("name", "status", "config", "metrics", "train_seconds", "data",
-                                                         "git_commit", "folder")} for r in runs])))
+                                                         "git_commit", "finished_at", "folder")} for r in runs])))
         return
     if not runs:
-        print("no runs yet")
+        print("no runs match" if any(v is not None for v in match.values()) or a.status else "no runs yet")
         return
     print(f"{'status':>11}  {'action':>6}  {'hard':>6}  {'minutes':>7}  name")
     for r in runs:
@@ -137,6 +153,7 @@ def cmd_runs(a):
         hard = f"{m['hard_action_accuracy']:.2f}" if m.get("hard_action_accuracy") is not None else "-"
         mins = f"{r['train_seconds'] / 60:.1f}" if r.get("train_seconds") is not None else "-"
         print(f"{r['status']:>11}  {acc:>6}  {hard:>6}  {mins:>7}  {r['name']}")
+    print(f"{len(runs)} runs", file=sys.stderr)
 
 
 def cmd_bench(a):
@@ -199,9 +216,24 @@ def cmd_scores(a):
 def cmd_sweep(a):
     from .sweep import run_sweep, summary
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
-                        scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before)
+                        scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
+                        out=a.out)
     print(summary(df))
     print(f"results: {out}")
+
+
+def cmd_verify(a):
+    from .store import RunStore
+    from .verify import committed_checkpoints, format_rows, headline_runs, verify
+    store = RunStore()
+    names = a.run or (committed_checkpoints(store) if a.all else headline_runs())
+    progress = None if a.quiet or a.json else (lambda n: print(f"re-scoring {n} ...", file=sys.stderr, flush=True))
+    rows = verify(names, store, progress)
+    print(json.dumps(_clean(rows), indent=1) if a.json else format_rows(rows))
+    bad = sorted({r["run"] for r in rows if not r["agrees"]})
+    if bad:
+        raise SPTError(f"{len(bad)} of {len({r['run'] for r in rows})} runs do not agree with their stored results: "
+                       f"{', '.join(bad)}")
 
 
 OPTION_HELP = {"task": "nav: navigation grids; manip: the 2-link arm's configuration space (a torus)",
@@ -212,16 +244,27 @@ OPTION_HELP = {"task": "nav: navigation grids; manip: the 2-link arm's configura
                "max_obstacles": "at most this many obstacles per map"}
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Shows an option's default where it has a meaningful one (not on required options, flags or None)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.default is None or action.default is False or action.default == argparse.SUPPRESS or action.required or "%(default)" in text
+                or not action.option_strings or "default" in text):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    from .config import MODELS, PROFILES
-    from .datasets import TASKS
-    from .plan import TABLE1_MODELS
+    from . import __version__
+    from .names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
     p = argparse.ArgumentParser(prog="spt", description="Differentiable spatial planning: data, models, runs.")
+    p.add_argument("--version", action="version", version=f"spt {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     _add = sub.add_parser
 
     def add_parser(name, **kw):  # every subcommand's --help shows defaults and choices
-        kw.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kw.setdefault("formatter_class", _HelpFormatter)
         return _add(name, **kw)
     sub.add_parser = add_parser
 
@@ -267,7 +310,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="go ahead when its maps take more than a few minutes to make or it trains for hours")
     t.set_defaults(func=cmd_train)
 
-    r = sub.add_parser("runs", help="list the run store")
+    r = sub.add_parser("runs", help="list the run store (filter and sort with the options below)")
+    r.add_argument("--model", choices=MODELS, help="only this planner")
+    r.add_argument("--task", choices=TASKS, help="only this task")
+    r.add_argument("--size", type=int, metavar="M", help="only this map size")
+    r.add_argument("--profile", choices=PROFILES, help="only this profile")
+    r.add_argument("--recipe", help="only this recipe")
+    r.add_argument("--status", choices=["complete", "running", "interrupted", "diverged", "failed"])
+    r.add_argument("--sort", choices=sorted(RUN_SORTS), default="name", help="order (scores and times: highest first)")
+    r.add_argument("--limit", type=_positive(int), default=0, help="show at most this many (0: all)")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_runs)
 
@@ -278,7 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--save", action="store_true", help="store the result under data/bench/ for the book")
     b.set_defaults(func=cmd_bench)
     t1 = sub.add_parser("table1", help="train the Table 1 runs of a profile (parents before fine-tunes)",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                        formatter_class=_HelpFormatter)
     t1.add_argument("--profile", choices=PROFILES, default="cpu")
     t1.add_argument("--models", nargs="+", choices=TABLE1_MODELS, default=list(TABLE1_MODELS))
     t1.add_argument("--seed", type=_positive(int), default=0)
@@ -288,24 +339,35 @@ def build_parser() -> argparse.ArgumentParser:
     t1.set_defaults(func=cmd_table1)
 
     sc = sub.add_parser("scores", help="fill the evaluation store (reference predictors, reproduction checkpoints)",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                        formatter_class=_HelpFormatter)
     sc.add_argument("--profile", choices=PROFILES, default="cpu")
     sc.add_argument("--runs", action="store_true",
                     help="also re-score the Table 1 runs stored without intervals, from their checkpoints")
     sc.add_argument("--force", action="store_true", help="recompute stored scores")
     sc.set_defaults(func=cmd_scores)
 
+    v = sub.add_parser("verify", help="re-score committed checkpoints on their regenerated test splits and compare "
+                                      "with the stored results (default: the headline cells)")
+    v.add_argument("--all", action="store_true", help="every run whose checkpoint is committed")
+    v.add_argument("--run", action="append", metavar="NAME", help="this run (repeatable)")
+    v.add_argument("--json", action="store_true")
+    v.add_argument("--quiet", action="store_true")
+    v.set_defaults(func=cmd_verify)
+
     w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
     w.add_argument("file")
     w.add_argument("--executor", choices=["local", "dask"], default="local",
                    help="local: a process pool on this machine; dask: a Dask cluster sharing the run store")
     w.add_argument("--workers", type=_positive(int), default=0,
-                   help="local pool size (default 1: one run uses every core; threads = cores / workers)")
+                   help="runs at once on this machine (0 or 1: one at a time, using every core; N: N at once, each "
+                        "with cores / N threads)")
     w.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT")
     w.add_argument("--scheduler-file", help="Dask scheduler file (as dask-jobqueue or dask-scheduler write it)")
     w.add_argument("--retrain-before", metavar="DATE",
                    help="retrain the stored runs that finished before DATE (ISO, UTC: 2026-12-16 or 2026-12-16T18:00), "
                         "so every point is trained in one sitting; re-run with the same DATE to resume")
+    w.add_argument("--out", help="where the results CSV goes (a file, or a folder for NAME.csv); default: data/sweeps/ "
+                                  "for the project's sweeps/*.yaml, beside the sweep file for any other")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func=cmd_sweep)
     for parser in sub.choices.values():  # every option says what it is, its default and its choices

@@ -12,12 +12,11 @@ from .errors import SPTError
 from .names import check_name
 from .models.spt import ATTN_BIASES, NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
-MODELS = ("spt", "vin", "gppn", "repro_spt", "mapper")
+from .names_choices import MODELS, PROFILES  # noqa: E402
 MAPPER_LOSSES = ("planning", "map", "sparse", "noisy")
 AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")
 
-PROFILES = ("smoke", "cpu", "paper")
 RECIPES = ("paper", "fast", "lean", "local", "local2", "local_l1", "detour", "detour_1head", "detour_layers", "detour_wide", "detour_2head", "native", "mapper")
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}

@@ -17,7 +17,7 @@ from .fileio import atomic_write
 from .labels import distance_labels, label_faults
 from .maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, maze_maps, navigation_maps, random_goals
 
-TASKS = ("nav", "manip", "maze")  # maze: GPPN-style mazes (Claim 2's harder family)
+from .names_choices import TASKS  # noqa: E402  (nav, manip, maze)
 FORMAT = "spt-dataset/1"
 LABEL_ENCODING = "steps to goal >= 0; -1 obstacle; -2 free but cannot reach the goal"
 _GEN_CHUNK = 10_000

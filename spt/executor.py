@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import signal
+import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from concurrent.futures.process import BrokenProcessPool
@@ -37,6 +38,17 @@ def _pool_worker_init() -> None:
     _in_local_pool = True
     signal.signal(signal.SIGTERM, _stop_worker)
     signal.signal(signal.SIGINT, _stop_worker)
+
+
+_ONE_RUN = threading.Lock()  # one training per worker process, however many threads the worker runs tasks on
+
+
+def train_point_alone(config: dict, data_root: str | None = None, threads: int = 0,
+                      retrain_before: str | None = None) -> dict:
+    """``train_point`` behind this process's lock: a Dask worker started with ``--nthreads 4`` runs one point at a
+    time (with every core), the other tasks waiting for it, instead of four trainings fighting for the cores."""
+    with _ONE_RUN:
+        return train_point(config, data_root, threads, retrain_before)
 
 
 def train_point(config: dict, data_root: str | None = None, threads: int = 0, retrain_before: str | None = None) -> dict:
@@ -185,7 +197,8 @@ def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before
     except (OSError, TimeoutError, ValueError) as e:
         raise SPTError(f"cannot reach the Dask scheduler {scheduler or scheduler_file}: {e}") from None
     try:
-        futures = {client.submit(train_point, c.to_dict(), root, 0, retrain_before, key=f"spt-{c.run_name}", pure=False):
+        futures = {client.submit(train_point_alone, c.to_dict(), root, 0, retrain_before, key=f"spt-{c.run_name}",
+                                 pure=False):
                    c.run_name
                    for c in configs}
         out = {}

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from .paper import SETTINGS
 
-TABLE1_MODELS = ("spt", "vin", "gppn")
+from .names_choices import TABLE1_MODELS  # noqa: F401
 
 
 def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) -> list:

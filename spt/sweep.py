@@ -131,12 +131,28 @@ def results_frame(rows: list[dict], points: list[dict]) -> pd.DataFrame:
     return pd.DataFrame(rows).reindex(columns=cols)
 
 
+def results_path(path, spec: dict, out=None) -> Path:
+    """Where a sweep's CSV goes: ``out`` (a file, or a folder for ``<name>.csv``) when given; for the project's own
+    sweep files (``sweeps/*.yaml``) the committed sweep store ``data/sweeps/<name>.csv``; for any other sweep file
+    beside it (``<file>.csv``), so that a user's sweep never writes into the repository's records."""
+    from .fileio import ROOT
+    from .store import sweep_folder
+    if out is not None:
+        folder = Path(out).is_dir() or str(out).endswith("/")
+        return Path(out) / f"{spec['name']}.csv" if folder else Path(out)
+    path = Path(path).resolve()
+    if path.parent == (ROOT / "sweeps").resolve():
+        return sweep_folder() / f"{spec['name']}.csv"
+    return path.with_suffix(".csv")
+
+
 def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
-              scheduler_file=None, retrain_before: str | None = None) -> tuple[Path, pd.DataFrame]:
+              scheduler_file=None, retrain_before: str | None = None, out=None) -> tuple[Path, pd.DataFrame]:
     """Run every point (stored runs are reused, except those finished before ``retrain_before``, an ISO date or
-    time) and write ``data/sweeps/<name>.csv``; returns it and its rows."""
-    from .store import sweep_folder, write_if_changed
+    time) and write the CSV (``results_path``); returns its path and its rows."""
+    from .store import write_if_changed
     spec = load_spec(path)
+    out = results_path(path, spec, out)
     if "train" in spec:
         from .executor import run_configs
         configs = sweep_configs(spec)
@@ -150,7 +166,6 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
             out = execute_chapter(spec["chapter"], params, BOOK / "_sweeps" / spec["name"] / f"{spec['chapter']}-{i}.ipynb")
             rows.append(dict(params, notebook=str(out)))
     df = results_frame(rows, spec["points"])
-    out = sweep_folder() / f"{spec['name']}.csv"
     write_if_changed(df, out)
     return out, df
 
@@ -198,10 +213,22 @@ def seed_summary(df: pd.DataFrame, by: str = "label",
     return pd.DataFrame(rows)
 
 
-def list_sweeps() -> list[str]:
-    """Names of every stored sweep (``data/sweeps/*.csv``)."""
+def list_sweeps(committed_only: bool = True) -> list[str]:
+    """Names of the stored sweeps (``data/sweeps/*.csv``): those git tracks, where this is a git checkout and
+    ``committed_only`` (what the book lists), else every one."""
+    import subprocess
+
+    from .fileio import ROOT
     from .store import sweep_folder
-    return sorted(p.stem for p in sweep_folder().glob("*.csv"))
+    names = sorted(p.stem for p in sweep_folder().glob("*.csv"))
+    if not committed_only:
+        return names
+    try:
+        tracked = subprocess.run(["git", "ls-files", "--", str(sweep_folder() / "*.csv")], cwd=ROOT, capture_output=True,
+                                 text=True, timeout=30, check=True).stdout.split()
+    except (OSError, subprocess.SubprocessError):
+        return names
+    return [n for n in names if any(t.endswith(f"/{n}.csv") for t in tracked)]
 
 
 def load_results(name: str):

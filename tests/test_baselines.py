@@ -93,3 +93,58 @@ def test_forget_bias_keeps_the_map_in_the_state_on_a_torus():
         torch.manual_seed(0)
         spreads[fb] = output_spread(GPPN(18, hidden=16, forget_bias=fb, wrap=True)(x).detach().numpy())
     assert spreads[0.0] < 1e-6 < 1e-3 < spreads[3.0]
+
+
+SIZE = {"nav": 6, "manip": 6, "maze": 7}  # small maps keep the test short; a maze needs odd rooms inside a border
+OVERFIT = {  # small widths of each planner; every other choice is the planner's own
+    "spt": (lambda M: dict(d_model=32, heads=2, layers=3, ff=64, dropout=0.0, pos_encoding="goal_2d", norm="pre",
+                           attn_bias="alibi_l1", output_scale="goal_l1"), 3e-3, "mse_free"),
+    "vin": (lambda M: dict(hidden=32, q_channels=32, iterations=3 * M, kernel=5), 1e-2, "ce_action"),
+    "gppn": (lambda M: dict(hidden=16, forget_bias=1.0, iterations=2 * M, kernel=5), 2e-2, "ce_action"),
+}
+
+
+@pytest.mark.parametrize("task", ["nav", "manip", "maze"])
+@pytest.mark.parametrize("name", ["spt", "vin", "gppn"])
+def test_every_planner_overfits_64_maps_of_every_task(name, task):
+    """Each planner can represent the shortest paths of 64 maps: >= 99 % action accuracy on them within 300
+    full-batch steps (a planner that cannot, like GPPN on the torus at PyTorch's LSTM initialisation, fails here)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        torch.manual_seed(0)
+        M = SIZE[task]
+        d = generate(task, M, 64, 0, progress=False)
+        kwargs, lr, loss_kind = OVERFIT[name]
+        m = build_model(name, M, wrap=d.wrap, **kwargs(M))
+        x, y = model_inputs(d.obstacles, d.goals), torch.from_numpy(d.labels)
+        opt = torch.optim.Adam(m.parameters(), lr=lr)
+        acc = 0.0
+        for step in range(1, 301):
+            loss = loss_fn(loss_kind, m(x), y, d.wrap)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            if step % 25 == 0:
+                with torch.no_grad():
+                    acc = evaluate(m(x).numpy(), d.labels, d.goals, d.wrap)["action_accuracy"]
+                if acc >= 99:
+                    break
+    finally:
+        torch.set_num_threads(threads)
+    assert acc >= 99, f"{name} on {task}: {acc:.2f} % after {step} steps"
+
+
+def test_the_trainer_reports_a_constant_policy(tmp_data, capsys):
+    """GPPN at PyTorch's initialisation on the torus, with many steps and a learning rate too small to escape,
+    answers every map the same: the run's history says so and the trainer warns."""
+    from spt.config import make_config
+    from spt.store import RunStore
+    from spt.train import train
+    cfg = make_config("manip", 8, "smoke", "gppn", overrides=dict(
+        num_train=32, num_val=8, num_test=8, hidden=8, iterations=60, kernel=3, lr=1e-9, epochs=1,
+        evals_per_epoch=1, batch_size=16))
+    rec = train(cfg, RunStore(tmp_data / "runs"), progress=False)
+    assert rec["history"][-1].get("constant_output") is True
+    assert "same output for every map" in capsys.readouterr().err
+    assert rec["metrics"]["output_spread"] < 1e-6

@@ -276,3 +276,32 @@ def test_a_foreign_torch_file_is_named(tmp_path, capsys, dataset):
     torch.save({"weights": torch.zeros(3)}, ckpt)
     code, _, err = run_cli(capsys, "evaluate", "--data", dataset, "--model", f"repro:{ckpt}")
     assert code == 2 and one_line(err) and "not one of the reproduction's" in err
+
+
+def test_verify_agrees_with_an_untouched_run_and_catches_a_tampered_one(tmp_data, capsys):
+    cfg, store = tiny(), RunStore(tmp_data / "runs")
+    train(cfg, store, progress=False)
+    code, out, _ = run_cli(capsys, "verify", "--run", cfg.run_name, "--quiet")
+    assert code == 0 and "1 of 1 runs agree" in out
+    rec = json.loads((store.folder(cfg) / "run.json").read_text())
+    rec["metrics"]["action_accuracy"] += 0.5  # a changed metric
+    write_json(store.folder(cfg) / "run.json", rec)
+    code, out, err = run_cli(capsys, "verify", "--run", cfg.run_name, "--quiet")
+    assert code != 0 and "action_accuracy" in out and " NO" in out and "do not agree" in err
+    rec["metrics"]["action_accuracy"] -= 0.5
+    write_json(store.folder(cfg) / "run.json", rec)
+    ckpt = torch.load(store.folder(cfg) / "best.pt", weights_only=True)
+    for tensor in ckpt["state_dict"].values():  # a tampered checkpoint
+        if tensor.is_floating_point():
+            tensor.mul_(-1.0)
+    torch.save(ckpt, store.folder(cfg) / "best.pt")
+    code, out, _ = run_cli(capsys, "verify", "--run", cfg.run_name, "--quiet")
+    assert code != 0 and " NO" in out
+
+
+def test_verify_says_when_a_run_has_no_checkpoint(tmp_data, capsys):
+    cfg, store = tiny(), RunStore(tmp_data / "runs")
+    train(cfg, store, progress=False)
+    (store.folder(cfg) / "best.pt").unlink()
+    code, out, _ = run_cli(capsys, "verify", "--run", cfg.run_name, "--quiet")
+    assert code != 0 and "not re-scorable" in out

@@ -22,8 +22,19 @@ def test_rerunning_a_finished_sweep_leaves_its_csv_untouched(tmp_data, tmp_path)
     assert "action_accuracy" in summary(df) and "val_hard_action_accuracy" in df.columns
     out2, _ = run_sweep(spec, progress=False)
     assert out2.read_text() == text and out2.stat().st_mtime_ns == stamp
-    assert list_sweeps() == ["tiny"]
+    assert out == spec.with_suffix(".csv")  # a user's sweep writes beside its file, not into data/sweeps/
+    assert list_sweeps(committed_only=False) == []
     assert df["label"].iloc[0] == "first" and "label" not in df["run"].iloc[0]
+
+
+def test_sweep_results_go_where_asked_and_the_project_sweeps_to_the_store(tmp_data, tmp_path):
+    from spt.fileio import ROOT
+    from spt.sweep import load_spec, results_path
+    spec = write_sweep(tmp_path / "tiny.yaml")
+    out, _ = run_sweep(spec, progress=False, out=f"{tmp_path}/results/")
+    assert out == tmp_path / "results" / "tiny.csv" and out.is_file()
+    own = ROOT / "sweeps" / "tune_baselines_nav15.yaml"
+    assert results_path(own, load_spec(own)) == tmp_data / "sweeps" / "tune_baselines_nav15.csv"
 
 
 def test_local_layout_uses_every_core():
@@ -245,3 +256,27 @@ def test_a_pool_worker_ignores_further_signals_once_its_first_one_has_it_unwindi
             "    print('unwound', signal.getsignal(signal.SIGTERM) is signal.SIG_IGN)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and out.stdout.split() == ["unwound", "True"], out.stderr
+
+
+def test_a_dask_worker_with_four_threads_trains_one_point_at_a_time(tmp_data, tmp_path, monkeypatch):
+    distributed = pytest.importorskip("dask.distributed")
+    import threading
+    import time
+
+    import spt.executor as executor
+    from spt.sweep import load_spec, sweep_configs
+    configs = sweep_configs(load_spec(write_sweep(tmp_path / "tiny.yaml")))
+    spans, guard = [], threading.Lock()
+
+    def fake_train_point(config, data_root=None, threads=0, retrain_before=None):
+        start = time.perf_counter()
+        time.sleep(0.4)
+        with guard:
+            spans.append((start, time.perf_counter()))
+        return {"name": config["seed"], "status": "complete"}
+    monkeypatch.setattr(executor, "train_point", fake_train_point)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=4, processes=False, dashboard_address=None) as cluster:
+        run_configs(configs, "dask", scheduler=cluster.scheduler_address, progress=False)
+    spans.sort()
+    assert len(spans) == len(configs) == 2
+    assert spans[0][1] <= spans[1][0]  # the second started after the first ended

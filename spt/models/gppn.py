@@ -160,8 +160,9 @@ class GPPN(nn.Module):
         return self.policy(self._map(h, B))
 
     def flops_per_map(self) -> float:
-        """Forward FLOPs of one map as ``forward`` computes it (multiply-adds count 2)."""
+        """Forward FLOPs of one map, counted as SPT's are (``spt.bench.spt_flops_per_map``): the multiply-adds of
+        its products and convolutions, 2 each; the gates' elementwise work is left out."""
         L, H, k = self.map_size ** 2, self.hidden, self.kernel
         start = L * 9 * (2 * H + 2 * H * H)
-        step = L * (H * (4 * H + k * k) + k * k + 12 * H)
+        step = L * H * (4 * H + k * k + 1)
         return 2.0 * (start + (self.iterations - 1) * step + L * H * 4)

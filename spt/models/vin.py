@@ -54,7 +54,8 @@ class VIN(nn.Module):
         return self.policy(q)
 
     def flops_per_map(self) -> float:
-        """Forward FLOPs of one map as ``forward`` computes it (multiply-adds count 2, the max over Q-maps 1)."""
+        """Forward FLOPs of one map, counted as SPT's are (``spt.bench.spt_flops_per_map``): the multiply-adds of its
+        convolutions, 2 each; the max over Q-maps is left out."""
         L, Q, k, hid = self.map_size ** 2, self.w.shape[0], self.kernel, self.h.out_channels
         start = 2.0 * L * (2 * 9 * hid + hid + k * k * Q)
-        return start + self.iterations * L * (2.0 * 2 * k * k * Q + Q) + 2.0 * L * Q * 4
+        return start + self.iterations * L * 2.0 * 2 * k * k * Q + 2.0 * L * Q * 4

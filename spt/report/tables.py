@@ -244,11 +244,9 @@ def store_config(name: str, store=None):
 
 
 def history_frame(rec) -> pd.DataFrame:
-    """A run record's validation history, one row per evaluation, with ``train_minutes`` added."""
-    df = pd.DataFrame(list(rec.history))
-    if len(df):
-        df["train_minutes"] = df["train_seconds"] / 60
-    return df
+    """A run's validation history (``RunRecord.history_frame``) from a record, a ``run.json`` dict or a run name."""
+    from ..runs_api import load_run
+    return load_run(rec).history_frame
 
 
 def runs_side_by_side(names, store=None) -> pd.DataFrame:

@@ -135,6 +135,17 @@ class RunRecord:
         return file_sha256(path) != started if path.is_file() else None
 
     @property
+    def history_frame(self):
+        """The validation history as a DataFrame, one row per evaluation, with ``train_minutes`` and ``cpu_minutes``."""
+        import pandas as pd
+        df = pd.DataFrame(list(self.history))
+        if len(df):
+            df["train_minutes"] = df["train_seconds"] / 60
+            if "cpu_seconds" in df:
+                df["cpu_minutes"] = df["cpu_seconds"] / 60
+        return df
+
+    @property
     def best_point(self) -> dict:
         """The history point of the chosen checkpoint ({} when there is none)."""
         step = (self.best or {}).get("step")

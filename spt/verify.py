@@ -1,0 +1,104 @@
+"""Re-scoring the evidence: every committed checkpoint against its stored result.
+
+For a run, ``verify_run`` regenerates its test split from the data configuration stored in ``run.json``, checks
+the split's SHA-256 against the one stored there, scores the run's ``best.pt`` on it and compares every stored
+test metric with the new score. ``spt verify`` prints one row per run and exits non-zero on any disagreement.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+
+import torch
+
+from .config import TrainConfig
+from .datasets import load_or_make_splits
+from .errors import SPTError
+from .fileio import ROOT, data_dir
+from .inference import load_run_model, predict
+from .loop import loss_fn
+from .metrics import evaluate
+from .store import RunStore
+
+COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
+            "hard_cell_share", "num_maps", "num_cells", "test_loss")
+TOLERANCE = 1e-6  # the same checkpoint on the same maps gives the same score to float rounding
+
+
+def committed_checkpoints(store: RunStore) -> list[str]:
+    """Names of the runs whose ``best.pt`` is tracked by git in this checkout (every stored one outside git)."""
+    try:
+        out = subprocess.run(["git", "ls-files", "--", str(store.root / "*" / "best.pt")], cwd=ROOT,
+                             capture_output=True, text=True, timeout=30, check=True).stdout.split()
+    except (OSError, subprocess.SubprocessError):
+        return sorted(p.parent.name for p in store.root.glob("*/best.pt"))
+    return sorted({p.split("/")[-2] for p in out})
+
+
+def headline_runs() -> list[str]:
+    """The runs behind the book's headline cells: the cpu profile's Table 1 SPT cells."""
+    from .plan import table1_configs
+    return [c.run_name for c in table1_configs("cpu", models=("spt",))]
+
+
+def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
+    """One row per compared metric of run ``name``: stored, re-scored, agrees. The split's hash is a row too."""
+    store = store or RunStore()
+    rec = store.record_by_name(name)
+    if rec is None:
+        raise SPTError(f"no run named {name!r} in {store.root}")
+    if rec["status"] != "complete":
+        raise SPTError(f"run {name} is {rec['status']}, not complete: nothing to verify")
+    cfg = TrainConfig(**rec["config"])
+    if cfg.model == "mapper":
+        raise SPTError(f"run {name} is a mapper: its test score needs rendered views (the mapping chapter "
+                       "re-scores mappers); verify covers planners")
+    folder = store.folder(cfg) if store.folder(cfg).name == name else store.root / name
+    if not (folder / "best.pt").is_file():
+        raise SPTError(f"run {name} has no best.pt checkpoint in this repository: not re-scorable")
+    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
+    stored_sha = (rec.get("data") or {}).get("test")
+    rows = [dict(run=name, metric="test split sha256", stored=(stored_sha or "")[:12], rescored=test.sha256[:12],
+                 agrees=stored_sha == test.sha256)]
+    model = load_run_model(folder)
+    pred = predict(model, test)
+    with torch.no_grad():
+        test_loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(test.labels), test.wrap))
+    now = dict(evaluate(pred, test.labels, test.goals, test.wrap), test_loss=test_loss)
+    stored = rec.get("metrics") or {}
+    for key in COMPARED:
+        if key not in stored or key not in now:
+            continue
+        a, b = stored[key], now[key]
+        same = (a is None and b is None) or (a is not None and b is not None and (
+            (math.isnan(a) and math.isnan(b)) or abs(a - b) <= TOLERANCE * max(1.0, abs(a))))
+        rows.append(dict(run=name, metric=key, stored=a, rescored=b, agrees=bool(same)))
+    return rows
+
+
+def verify(names, store: RunStore | None = None, progress=None) -> list[dict]:
+    """Rows of ``verify_run`` for every name; a run that cannot be re-scored is one row that does not agree."""
+    rows = []
+    for name in names:
+        if progress:
+            progress(name)
+        try:
+            rows += verify_run(name, store)
+        except SPTError as e:
+            rows.append(dict(run=name, metric="re-scorable", stored="yes", rescored=str(e), agrees=False))
+    return rows
+
+
+def format_rows(rows: list[dict]) -> str:
+    """The table ``spt verify`` prints."""
+    def show(v):
+        return f"{v:.6g}" if isinstance(v, float) else str(v)
+    width = max([len(r["run"]) for r in rows] + [3])
+    lines = [f"{'run':<{width}}  {'metric':<22}{'stored':>16}{'re-scored':>16}  agrees"]
+    for r in rows:
+        lines.append(f"{r['run']:<{width}}  {r['metric']:<22}{show(r['stored']):>16}{show(r['rescored']):>16}  "
+                     f"{'yes' if r['agrees'] else 'NO'}")
+    bad = sorted({r["run"] for r in rows if not r["agrees"]})
+    runs = len({r["run"] for r in rows})
+    lines.append(f"{runs - len(bad)} of {runs} runs agree" + (f"; disagreeing: {', '.join(bad)}" if bad else ""))
+    return "\n".join(lines)
