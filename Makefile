@@ -22,6 +22,7 @@ $(STAMP): requirements.txt pyproject.toml
 	$(PY) -m pip install -q -r requirements.txt
 	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	$(PY) -m spt.kernel_quiet  # the book's kernel logs errors only: no TCP warnings or shutdown noise in the build log
 	touch $(STAMP)
 
 test: $(STAMP)
@@ -30,8 +31,13 @@ test: $(STAMP)
 execute: $(STAMP)
 	$(PY) -m spt.book execute --profile $(PROFILE)
 
+# One build folder per profile: the cpu book in _build/html, any other in _build/<profile>/_build/html.
+BUILD_ARGS := $(if $(filter cpu,$(PROFILE)),,--path-output _build/$(PROFILE))
+HTML_DIR := $(if $(filter cpu,$(PROFILE)),_build/html,_build/$(PROFILE)/_build/html)
+
 book-html: $(STAMP)
-	$(VENV)/bin/jupyter-book build . --builder html -W --keep-going
+	$(VENV)/bin/jupyter-book build . --builder html -W --keep-going $(BUILD_ARGS)
+	@echo "the $(PROFILE) book: $(HTML_DIR)/index.html"
 
 book: execute book-html
 
@@ -62,4 +68,4 @@ clean-book:
 
 # The rendered book in a real headless Chromium (needs `make book` first and Debian's chromium).
 test-browser: $(STAMP)
-	SPT_REQUIRE_BOOK=1 $(PY) -m pytest tests/browser
+	SPT_REQUIRE_BOOK=1 SPT_BOOK_HTML=$(HTML_DIR) $(PY) -m pytest tests/browser

@@ -13,8 +13,7 @@ from .errors import SPTError
 from .store import ROOT
 
 BOOK = ROOT / "book"
-CHAPTERS = ["summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion",
-            "reexecute"]
+from .book_args import CHAPTERS, add_book_arguments  # noqa: E402  (the chapters, and the options of `spt book execute`)
 # The summary pastes numbers the other chapters produce (e.g. the models chapter trains its run), so it runs last.
 EXECUTION_ORDER = CHAPTERS[1:] + CHAPTERS[:1]
 
@@ -91,29 +90,61 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
 
 
 def hide_injected_parameters(notebook_json: str) -> str:
-    """Tag papermill's injected parameters cell ``remove-cell``: kept in the executed notebook, not rendered."""
+    """Tag papermill's injected parameters cell ``remove-cell`` (kept in the executed notebook, not rendered) and
+    drop progress-bar noise from the saved outputs (tqdm's stderr lines, simulator banners)."""
     import nbformat
     nb = nbformat.reads(notebook_json, as_version=4)
     for cell in nb.cells:
         tags = cell.get("metadata", {}).get("tags", [])
         if "injected-parameters" in tags and "remove-cell" not in tags:
             cell.metadata["tags"] = tags + ["remove-cell"]
+        if cell.get("outputs"):
+            cell.outputs = [o for o in cell.outputs if not is_progress_noise(o)]
     return nbformat.writes(nb)
+
+
+def is_progress_noise(output) -> bool:
+    """A stderr stream that holds only progress bars (``\r``-redrawn lines, ``it/s``) or the simulator's banner."""
+    if output.get("output_type") != "stream" or output.get("name") != "stderr":
+        return False
+    lines = [ln for ln in output.get("text", "").replace("\r", "\n").splitlines() if ln.strip()]
+    return all(("%|" in ln or "it/s]" in ln or "step/s]" in ln or "s/it]" in ln or "map/s]" in ln
+                or ln.startswith("pybullet build time")) for ln in lines)
 
 
 EXECUTED = BOOK / "_executed"  # re-executed chapters land here unless an output is named
 
 
-def default_output(chapter: str, parameters: dict) -> Path:
-    """Where a re-executed chapter goes: ``book/_executed/<chapter>-<param>-<value>….ipynb``, never the book's own."""
-    tag = "-".join(f"{k.lower()}-{v}" for k, v in sorted(parameters.items()))
-    return EXECUTED / (f"{chapter}-{tag}.ipynb" if tag else f"{chapter}.ipynb")
+def default_output(chapter: str, parameters: dict, profile: str = "cpu") -> Path:
+    """Where a re-executed chapter goes: ``book/_executed/<chapter>-<profile>-<param>-<value>….ipynb``, never the
+    book's own."""
+    profile = parameters.get("PROFILE", profile)
+    tag = "-".join([profile] + [f"{k.lower()}-{v}" for k, v in sorted(parameters.items()) if k != "PROFILE"])
+    return EXECUTED / f"{chapter}-{tag}.ipynb"
+
+
+def to_html(notebook: Path) -> Path:
+    """The executed notebook rendered as a standalone HTML page beside it (nbconvert), the cells the book hides
+    hidden the same way (``remove-cell``, ``remove-input``, ``hide-input`` tags)."""
+    import nbformat
+    from nbconvert import HTMLExporter
+    from nbconvert.preprocessors import TagRemovePreprocessor
+    tags = TagRemovePreprocessor(remove_cell_tags={"remove-cell", "injected-parameters", "parameters"},
+                                 remove_input_tags={"remove-input", "hide-input"}, enabled=True)
+    exporter = HTMLExporter()
+    exporter.register_preprocessor(tags, enabled=True)
+    body, _ = exporter.from_notebook_node(nbformat.read(notebook, as_version=4))
+    out = Path(notebook).with_suffix(".html")
+    out.write_text(body)
+    return out
 
 
 def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path | None = None,
-            progress: bool = False) -> list[Path]:
-    """Execute chapters. The whole book (no ``chapters``) writes ``book/<chapter>.ipynb`` for the build;
-    chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built book is untouched."""
+            progress: bool = False, train: bool = False, html: bool = False) -> list[Path]:
+    """Execute chapters. The whole book (no ``chapters``) writes ``book/<chapter>.ipynb`` for the build, training
+    what its chapters need; chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built
+    book is untouched, and train nothing unless ``train`` (a chapter that would is refused first, with its cost).
+    ``html`` also renders each executed chapter as an HTML page beside its notebook."""
     from .plan import estimate_training_hours
     parameters = dict(parameters or {})
     params = dict(PROFILE=profile, **parameters)
@@ -129,11 +160,18 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
             hours = estimate_training_hours(cfg)
             cost = ("an unknown time (no benchmark)" if hours is None else "under a minute here" if hours * 60 < 1
                     else f"about {hours * 60:.0f} minutes here")
+            if not (whole_book or train):
+                raise SPTError(f"chapter {ch} would first train {cfg.run_name} ({cost}): pass --train to train it "
+                               f"(it is stored for next time), or -p TRAIN_MISSING False to execute it without")
             print(f"{ch}: trains {cfg.run_name} first ({cost}); it is stored for next time", flush=True)
-        target = BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output else default_output(ch, parameters)
+    for ch in chapters:
+        target = (BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output
+                  else default_output(ch, parameters, profile))
         t = time.perf_counter()
         out.append(execute_chapter(ch, params, target, progress=progress))
         print(f"executed {ch:<11} ({time.perf_counter() - t:5.1f} s) -> {target}", flush=True)
+        if html:
+            print(f"rendered {ch:<11} -> {to_html(target)}", flush=True)
     return out
 
 
@@ -146,19 +184,18 @@ def _value(text: str):
     return text
 
 
+def run_from_arguments(a) -> None:
+    execute(a.profile, a.chapter, {k: _value(v) for k, v in a.p or []}, a.out,
+            progress=bool(a.chapter) and not a.quiet, train=a.train, html=a.html)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m spt.book", description="execute the book's chapters")
     sub = p.add_subparsers(dest="command", required=True)
-    e = sub.add_parser("execute", help="run chapters through papermill into book/*.ipynb")
-    e.add_argument("--profile", default="cpu", choices=["smoke", "cpu", "paper"])
-    e.add_argument("--chapter", action="append", help="only these chapters (repeatable)")
-    e.add_argument("-p", nargs=2, action="append", metavar=("NAME", "VALUE"), help="a chapter parameter")
-    e.add_argument("--out", help="the output notebook (one --chapter); default book/_executed/<chapter>-<params>.ipynb")
-    e.add_argument("--quiet", action="store_true", help="no progress or cell output")
+    add_book_arguments(sub.add_parser("execute", help="run chapters through papermill into book/*.ipynb"))
     a = p.parse_args(argv)
     try:
-        execute(a.profile, a.chapter, {k: _value(v) for k, v in a.p or []}, a.out,
-                progress=bool(a.chapter) and not a.quiet)
+        run_from_arguments(a)
     except SPTError as err:
         print(f"spt.book: error: {err}", file=sys.stderr)
         return 2

@@ -222,6 +222,11 @@ def cmd_sweep(a):
     print(f"results: {out}")
 
 
+def cmd_book(a):
+    from .book import run_from_arguments
+    run_from_arguments(a)
+
+
 def cmd_verify(a):
     from .store import RunStore
     from .verify import committed_checkpoints, format_rows, headline_runs, verify
@@ -345,6 +350,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also re-score the Table 1 runs stored without intervals, from their checkpoints")
     sc.add_argument("--force", action="store_true", help="recompute stored scores")
     sc.set_defaults(func=cmd_scores)
+
+    bk = sub.add_parser("book", help="execute the book's chapters (papermill) into notebooks, optionally HTML")
+    bk_sub = bk.add_subparsers(dest="book_command", required=True)
+    bx = bk_sub.add_parser("execute", help="run chapters: the whole book into book/*.ipynb, or chosen chapters "
+                                         "into book/_executed/", formatter_class=_HelpFormatter)
+    from .book_args import add_book_arguments
+    add_book_arguments(bx)
+    bx.set_defaults(func=cmd_book)
 
     v = sub.add_parser("verify", help="re-score committed checkpoints on their regenerated test splits and compare "
                                       "with the stored results (default: the headline cells)")

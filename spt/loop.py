@@ -143,9 +143,10 @@ def _wandb(cfg, mode, run_id: str):
         import wandb
     except ImportError:
         return None
-    folder = data_dir() / "wandb"
+    folder = data_dir()  # wandb writes under <dir>/wandb/: data/wandb/offline-run-*
     folder.mkdir(parents=True, exist_ok=True)
-    return wandb.init(project="spt-book", name=cfg.run_name, id=run_id, resume="allow", dir=str(folder),
+    return wandb.init(project=os.environ.get("WANDB_PROJECT", "spt-book"), entity=os.environ.get("WANDB_ENTITY"),
+                      name=cfg.run_name, id=run_id, resume="allow", dir=str(folder),
                       mode=mode, config=logged_config(cfg), settings=wandb.Settings(silent=True))
 
 
@@ -319,8 +320,10 @@ class Run:
                      train_loss=p.loss_sum / max(1, p.loss_n),
                      val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],
                      **{f"val_{m}": val[m] for m in self.VAL_METRICS if m in val},
-                     **({} if core is None else dict(core_gflops=core)), output_spread=val["output_spread"])
-        if val["output_spread"] < CONSTANT_SPREAD:
+                     **({} if core is None else dict(core_gflops=core)))
+        if "output_spread" in val:  # the mapper's loop scores its own way
+            point["output_spread"] = val["output_spread"]
+        if val.get("output_spread", 1.0) < CONSTANT_SPREAD:
             point["constant_output"] = True
             print(f"spt: warning: {self.cfg.run_name} gives the same output for every map and cell at step {p.step} "
                   f"(spread {val['output_spread']:.2g}): a constant policy, not a planner", file=sys.stderr)

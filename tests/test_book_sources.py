@@ -66,4 +66,35 @@ def test_a_mistyped_chapter_parameter_is_an_error_listing_the_real_ones():
 def test_re_executed_chapters_do_not_overwrite_the_books_notebooks():
     from spt.book import BOOK, default_output
     out = default_output("models", {"PROFILE": "smoke", "MAP_SIZE": 30})
-    assert out.parent == BOOK / "_executed" and out.name == "models-map_size-30-profile-smoke.ipynb"
+    assert out.parent == BOOK / "_executed" and out.name == "models-smoke-map_size-30.ipynb"
+
+
+def _notebook_snippet(text: str) -> str:
+    start = text.index("```python\nimport spt\n")
+    return text[start:text.index("```\n", start + 10) + 3]
+
+
+def test_the_own_notebook_snippet_runs_and_is_the_same_in_readme_and_book():
+    readme = (SRC.parents[1] / "README.md").read_text()
+    book = (SRC / "reexecute.md").read_text()
+    code = _notebook_snippet(readme)
+    assert code == _notebook_snippet(book)
+    import matplotlib
+    matplotlib.use("Agg")
+    namespace = {}
+    exec(compile(code.strip("`").removeprefix("python\n"), "README.md", "exec"), namespace)
+    assert 0 < namespace["rec"].metrics["hard_action_accuracy"] <= 100
+    assert len(namespace["rec"].history_frame) > 0 and namespace["fig"] is not None
+
+
+def test_the_readme_findings_are_the_stores_verdicts():
+    from spt.report.verdicts import claims, readme_rows
+    from spt.runs_api import load_run
+    readme = (SRC.parents[1] / "README.md").read_text()
+    for row in readme_rows(claims("cpu")):
+        assert row in readme, f"README out of date (python -m spt.report.verdicts): {row}"
+    r = load_run("spt-nav15-cpu-ce1010e6f3ae")
+    assert f"{r.metric('action_accuracy'):.2f} % action accuracy" in readme
+    assert f"{r.metric('hard_action_accuracy'):.2f} % on the cells" in readme
+    from spt.evaluation import score
+    assert f"{score('oracle', 'nav', 15, 'cpu')['metrics']['repro_accuracy']:.2f} % on\nour maps" in readme

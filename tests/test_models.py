@@ -61,7 +61,7 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(SPTError, match="not found"):
         load_repro_checkpoint(tmp_path / "absent.ckpt")
     (tmp_path / "junk.ckpt").write_bytes(b"junk")
-    with pytest.raises(SPTError, match="not a readable"):
+    with pytest.raises(SPTError, match="damaged checkpoint"):
         load_repro_checkpoint(tmp_path / "junk.ckpt")
 
 

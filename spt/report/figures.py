@@ -167,6 +167,31 @@ def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
     return _done(fig)
 
 
+def plot_headline(curves, title: str = ""):
+    """The summary's figure: validation hard-cell accuracy against CPU-minutes for each planner at matched compute,
+    the mean over seeds with its 95 % t-band; the y-axis follows the data; text large enough at page width."""
+    from .matched import curve_bands
+    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+    low, high = 100.0, 0.0
+    for planner in dict.fromkeys(curves["planner"]):
+        b = curve_bands(curves[curves.planner == planner], "hard_action_accuracy")
+        colour = PLANNER_COLOURS.get(planner)
+        ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=4, lw=2, color=colour,
+                label=f"{planner} ({int(b['seeds'].min())} seeds)")
+        ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
+        low, high = min(low, float(b["lo"].min())), max(high, float(b["hi"].max()))
+    pad = max(2.0, 0.08 * (high - low))
+    ax.set_ylim(max(0.0, low - pad), min(100.0, high + pad))
+    ax.set_xlabel("CPU-minutes of one core", fontsize=12)
+    ax.set_ylabel("validation hard-cell accuracy (%)", fontsize=12)
+    ax.tick_params(labelsize=11)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=11, loc="best")
+    if title:
+        ax.set_title(title, fontsize=12)
+    return _done(fig)
+
+
 def plot_table1_dots(table, zoom=(90, 100)):
     """Table 1 as a dot plot: per setting one marker per planner row (ours filled, the paper's hollow, the
     reproduction's a cross), the heuristics and chance policies as short grey lines; the right panel zooms."""

@@ -1,0 +1,146 @@
+"""Each claim's verdict as a small typed record, decided from the stores, and one renderer for all of them.
+
+A verdict word is one of ``WORDS``. The rules are stated where they are applied: a comparison counts only
+where every planner in it has learned (above the obstacle-blind heuristic on action accuracy); a test that
+cannot come out either way (its planner bounded below the baseline it must beat) is inconclusive.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+WORDS = ("supported", "partly supported", "not supported", "inconclusive")
+
+
+@dataclass(frozen=True)
+class Verdict:
+    claim: str
+    test: str
+    ours: str
+    paper: str
+    word: str
+    caveat: str
+
+    def __post_init__(self):
+        if self.word not in WORDS:
+            raise ValueError(f"verdict word {self.word!r} is not one of {WORDS}")
+
+
+def _row(summary: pd.DataFrame, planner: str) -> dict:
+    rows = summary[summary["planner"] == planner]
+    return rows.iloc[0].to_dict() if len(rows) else {}
+
+
+def _pm(row: dict, column: str) -> str:
+    mean, half = row.get(column), row.get(f"{column} ±")
+    if mean is None or pd.isna(mean):
+        return "—"
+    return f"{mean:.2f}" if half is None or pd.isna(half) else f"{mean:.2f} ± {half:.2f}"
+
+
+def claim1(profile: str = "cpu", report=None) -> Verdict:
+    """SPT against VIN and GPPN at matched compute on navigation M=15 (the hard-cell difference counts only where
+    both planners learned)."""
+    from ..paper import OVERALL
+    from .matched import matched_report
+    r = report or matched_report("nav", 15, profile)
+    paper = f"overall {OVERALL['SPT (paper)']:.2f} vs GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} %"
+    test = "SPT, VIN and GPPN at the same CPU-minutes on the same maps, 3 seeds (navigation M=15)"
+    if not r.get("available"):
+        return Verdict("1. SPT plans more accurately than VIN and GPPN", test, "not run at this profile", paper,
+                       "inconclusive", "the matched-compute runs are not in the store")
+    s = r["summary"]
+    spt, vin, gppn = (_row(s, p) for p in ("SPT", "VIN", "GPPN"))
+    ours = (f"hard cells: SPT {_pm(spt, 'hard-cell %')}, VIN {_pm(vin, 'hard-cell %')}, GPPN "
+            f"{_pm(gppn, 'hard-cell %')} % ({r['budget']:g} CPU-min)")
+    unlearned = [p for p, row in (("VIN", vin), ("GPPN", gppn)) if row.get("learned?") != "yes"]
+    if unlearned or spt.get("learned?") != "yes":
+        who = " and ".join(unlearned) if unlearned else "SPT"
+        return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
+                       f"{who} at or below the obstacle-blind heuristic at this budget: the comparison does not count; "
+                       "the baselines' tuned, converged runs are under way")
+    d = r["differences"]
+    lows = d["_hard_action_accuracy_lo"].tolist()
+    word = "supported" if all(lo > 0 for lo in lows) else "not supported" if all(
+        hi < 0 for hi in d["_hard_action_accuracy_hi"]) else "partly supported"
+    return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
+                   "per CPU-minute on two cores, not at convergence")
+
+
+def claim2(profile: str = "cpu", report=None) -> Verdict:
+    """SPT on GPPN-style mazes (long detours) against the baselines at matched compute."""
+    from .matched import budget_reports, longest_available
+    r = report or longest_available(budget_reports("maze", 15, profile))
+    test = "GPPN-style mazes at M=15, the three planners at matched compute, 3 seeds"
+    paper = "SPT stays accurate as obstacles grow harder"
+    if not r.get("available"):
+        return Verdict("2. SPT stays accurate on harder obstacles", test, "not run at this profile", paper,
+                       "inconclusive", "the maze runs are not in the store")
+    s = r["summary"]
+    spt = _row(s, "SPT")
+    others = [p for p in ("VIN", "GPPN") if _row(s, p).get("learned?") != "yes"]
+    ours = f"SPT %Opt {_pm(spt, '%Opt')}, hard cells {_pm(spt, 'hard-cell %')} % ({r['budget']:g} CPU-min)"
+    return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
+                   (f"{' and '.join(others)} not learned at this budget, so there is no comparison; " if others else "")
+                   + "the protocol's longer, tuned runs are under way")
+
+
+def claim3(profile: str = "cpu") -> Verdict:
+    """The planning-loss mapper against classical mapping with exact planning on the same views."""
+    from ..store import RunStore
+    from .mapping import _kind_runs, baselines
+    rows = baselines(profile)["rows"]
+    test = "a mapper trained through the frozen SPT (no map labels) vs classical mapping + exact planning, 3 seeds"
+    paper = "a mapper can be learned through a frozen SPT"
+    runs = _kind_runs(profile, RunStore(), mapper_loss="planning")
+    if not runs or "classical" not in rows:
+        return Verdict("3. A mapper trains through the frozen SPT", test, "not run at this profile", paper,
+                       "inconclusive", "no planning-loss mapper run is stored")
+    import numpy as np
+    hard = [r.metric("hard_action_accuracy") for r in runs]
+    ceiling, classical = rows.get("ceiling") or {}, rows["classical"]
+    ours = (f"hard cells {np.mean(hard):.2f} % (classical {classical['hard_action_accuracy']:.2f} %, the planner on "
+            f"the true map {ceiling.get('hard_action_accuracy', float('nan')):.2f} %)")
+    if ceiling and ceiling["hard_action_accuracy"] < classical["hard_action_accuracy"]:
+        return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, "inconclusive",
+                       "the frozen planner is below classical mapping even on the true map, so the test cannot come "
+                       "out for the mapper; the re-run through the profile's SPT cell is under way")
+    word = "supported" if np.mean(hard) > classical["hard_action_accuracy"] else "not supported"
+    return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, word,
+                   "noise-free depth and exact poses: classical mapping's best case")
+
+
+def reproduction(profile: str = "cpu") -> Verdict:
+    """The reproduction's 84 % as evidence against the paper: what its own metric gives a perfect planner."""
+    from ..evaluation import peer_score, score
+    from ..paper import TABLE1
+    oracle = score("oracle", "nav", 15, profile)["metrics"]
+    peer = (peer_score("nav", 15, profile) or {}).get("metrics")
+    ours = (f"its metric gives the true distances {oracle['repro_accuracy']:.2f} %"
+            + (f"; its checkpoint scores {peer['action_accuracy']:.2f} % action, {peer['hard_action_accuracy']:.2f} % "
+               "hard cells on ours" if peer else ""))
+    return Verdict("The reproduction's 84 % is SPT's accuracy", "its metric and its released checkpoint "
+                   "re-scored on our test split (navigation M=15)", ours,
+                   f"reproduction {TABLE1['SPT (reproduction)'][0]:.2f} %, paper {TABLE1['SPT (paper)'][0]:.2f} %",
+                   "not supported", "its metric never scores the last row and column and drops the goal's 0")
+
+
+def claims(profile: str = "cpu") -> list[Verdict]:
+    return [claim1(profile), claim2(profile), claim3(profile), reproduction(profile)]
+
+
+def claims_frame(verdicts) -> pd.DataFrame:
+    """The one rendering of verdicts: a table a reader takes in at a glance."""
+    return pd.DataFrame([{"claim": v.claim, "how we tested it": v.test, "our number": v.ours,
+                          "the paper's": v.paper, "verdict": v.word, "main caveat": v.caveat} for v in verdicts])
+
+
+def readme_rows(verdicts) -> list[str]:
+    """The README's table of findings, one Markdown row per verdict (a test holds the README to these)."""
+    return [f"| {v.claim} | **{v.word}** | {v.ours} |" for v in verdicts]
+
+
+if __name__ == "__main__":  # python -m spt.report.verdicts: the rows to paste into the README
+    print("| claim | verdict | our number |\n|---|---|---|")
+    print("\n".join(readme_rows(claims("cpu"))))
