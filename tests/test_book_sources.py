@@ -98,3 +98,10 @@ def test_the_readme_findings_are_the_stores_verdicts():
     assert f"{r.metric('hard_action_accuracy'):.2f} % on the cells" in readme
     from spt.evaluation import score
     assert f"{score('oracle', 'nav', 15, 'cpu')['metrics']['repro_accuracy']:.2f} % on\nour maps" in readme
+
+
+def test_every_verdict_names_runs_that_can_be_re_scored_or_says_it_cannot():
+    from spt.report.verdicts import NOT_RESCORABLE, claims, missing_checkpoints
+    for v in claims("cpu"):
+        if missing_checkpoints(v.runs):
+            assert NOT_RESCORABLE in v.caveat, v.claim

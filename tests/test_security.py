@@ -305,3 +305,25 @@ def test_verify_says_when_a_run_has_no_checkpoint(tmp_data, capsys):
     (store.folder(cfg) / "best.pt").unlink()
     code, out, _ = run_cli(capsys, "verify", "--run", cfg.run_name, "--quiet")
     assert code != 0 and "not re-scorable" in out
+
+
+def test_a_full_disk_while_checkpointing_is_one_line_and_marks_the_run_failed(tmp_data, capsys, monkeypatch):
+    import spt.fileio as fileio
+
+    def full(obj, f):
+        raise RuntimeError("[enforce fail at inline_container.cc] . PytorchStreamWriter failed writing file data/0: file write failed")
+    monkeypatch.setattr(torch, "save", full)
+    code, _, err = run_cli(capsys, "train", "--map-size", "7", "--profile", "smoke", "--quiet", "--no-wandb",
+                           *[f"--set={k}={v}" for k, v in TINY.items()])
+    assert code == 2 and one_line(err) and "cannot write" in err and "disk full" in err
+    rec = json.loads(next((tmp_data / "runs").glob("*/run.json")).read_text())
+    assert rec["status"] == "failed"
+    assert fileio  # the atomic writer left no temporary behind
+    assert not list((tmp_data / "runs").glob("*/*.tmp"))
+
+
+def test_an_empty_dataset_is_a_one_line_error(tmp_path, capsys):
+    path = tmp_path / "empty.npz"
+    save(generate("nav", 7, 0, seed=0, progress=False), path)
+    code, _, err = run_cli(capsys, "evaluate", "--data", path, "--model", "oracle")
+    assert code == 2 and one_line(err) and "no maps" in err

@@ -11,6 +11,20 @@ from dataclasses import dataclass
 import pandas as pd
 
 WORDS = ("supported", "partly supported", "not supported", "inconclusive")
+NOT_RESCORABLE = "not re-scorable from this repository"
+
+
+def missing_checkpoints(runs, store=None) -> list[str]:
+    """The runs among ``runs`` whose ``best.pt`` is not in this checkout (``spt verify`` cannot re-score them)."""
+    from ..store import RunStore
+    store = store or RunStore()
+    return [r for r in runs if not store.checkpoint(r).is_file()]
+
+
+def _marked(caveat: str, runs) -> str:
+    """The caveat, with the mark where some run behind the verdict has no checkpoint here."""
+    missing = missing_checkpoints(runs)
+    return f"{caveat}; {len(missing)} of its {len(runs)} runs {NOT_RESCORABLE}" if missing else caveat
 
 
 @dataclass(frozen=True)
@@ -21,6 +35,7 @@ class Verdict:
     paper: str
     word: str
     caveat: str
+    runs: tuple = ()  # the stored runs the verdict rests on
 
     def __post_init__(self):
         if self.word not in WORDS:
@@ -54,18 +69,19 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
     spt, vin, gppn = (_row(s, p) for p in ("SPT", "VIN", "GPPN"))
     ours = (f"hard cells: SPT {_pm(spt, 'hard-cell %')}, VIN {_pm(vin, 'hard-cell %')}, GPPN "
             f"{_pm(gppn, 'hard-cell %')} % ({r['budget']:g} CPU-min)")
+    runs = tuple(r["runs"]["run"])
     unlearned = [p for p, row in (("VIN", vin), ("GPPN", gppn)) if row.get("learned?") != "yes"]
     if unlearned or spt.get("learned?") != "yes":
         who = " and ".join(unlearned) if unlearned else "SPT"
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
-                       f"{who} at or below the obstacle-blind heuristic at this budget: the comparison does not count; "
-                       "the baselines' tuned, converged runs are under way")
+                       _marked(f"{who} at or below the obstacle-blind heuristic at this budget: the comparison does "
+                               "not count; the baselines' tuned, converged runs are under way", runs), runs)
     d = r["differences"]
     lows = d["_hard_action_accuracy_lo"].tolist()
     word = "supported" if all(lo > 0 for lo in lows) else "not supported" if all(
         hi < 0 for hi in d["_hard_action_accuracy_hi"]) else "partly supported"
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
-                   "per CPU-minute on two cores, not at convergence")
+                   _marked("per CPU-minute on two cores, not at convergence", runs), runs)
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
@@ -81,9 +97,10 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     spt = _row(s, "SPT")
     others = [p for p in ("VIN", "GPPN") if _row(s, p).get("learned?") != "yes"]
     ours = f"SPT %Opt {_pm(spt, '%Opt')}, hard cells {_pm(spt, 'hard-cell %')} % ({r['budget']:g} CPU-min)"
+    runs = tuple(r["runs"]["run"])
     return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
-                   (f"{' and '.join(others)} not learned at this budget, so there is no comparison; " if others else "")
-                   + "the protocol's longer, tuned runs are under way")
+                   _marked((f"{' and '.join(others)} not learned at this budget, so there is no comparison; " if others
+                            else "") + "the protocol's longer, tuned runs are under way", runs), runs)
 
 
 def claim3(profile: str = "cpu") -> Verdict:
@@ -102,13 +119,15 @@ def claim3(profile: str = "cpu") -> Verdict:
     ceiling, classical = rows.get("ceiling") or {}, rows["classical"]
     ours = (f"hard cells {np.mean(hard):.2f} % (classical {classical['hard_action_accuracy']:.2f} %, the planner on "
             f"the true map {ceiling.get('hard_action_accuracy', float('nan')):.2f} %)")
+    names = tuple(r.name for r in runs) + tuple(dict.fromkeys(r.config.planner_run for r in runs))
     if ceiling and ceiling["hard_action_accuracy"] < classical["hard_action_accuracy"]:
         return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, "inconclusive",
-                       "the frozen planner is below classical mapping even on the true map, so the test cannot come "
-                       "out for the mapper; the re-run through the profile's SPT cell is under way")
+                       _marked("the frozen planner is below classical mapping even on the true map, so the test cannot "
+                               "come out for the mapper; the re-run through the profile's SPT cell is under way", names),
+                       names)
     word = "supported" if np.mean(hard) > classical["hard_action_accuracy"] else "not supported"
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, word,
-                   "noise-free depth and exact poses: classical mapping's best case")
+                   _marked("noise-free depth and exact poses: classical mapping's best case", names), names)
 
 
 def reproduction(profile: str = "cpu") -> Verdict:
