@@ -24,7 +24,7 @@ def missing_checkpoints(runs, store=None) -> list[str]:
 def _marked(caveat: str, runs) -> str:
     """The caveat, with the mark where some run behind the verdict has no checkpoint here."""
     missing = missing_checkpoints(runs)
-    return f"{caveat}; {len(missing)} of its {len(runs)} runs {NOT_RESCORABLE}" if missing else caveat
+    return f"{caveat}; {len(missing)} of {len(runs)} runs {NOT_RESCORABLE}" if missing else caveat
 
 
 @dataclass(frozen=True)
@@ -60,8 +60,8 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
     from ..paper import OVERALL
     from .matched import matched_report
     r = report or matched_report("nav", 15, profile)
-    paper = f"overall {OVERALL['SPT (paper)']:.2f} vs GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} %"
-    test = "SPT, VIN and GPPN at the same CPU-minutes on the same maps, 3 seeds (navigation M=15)"
+    paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
+    test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
     if not r.get("available"):
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, "not run at this profile", paper,
                        "inconclusive", "the matched-compute runs are not in the store")
@@ -74,8 +74,8 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
     if unlearned or spt.get("learned?") != "yes":
         who = " and ".join(unlearned) if unlearned else "SPT"
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
-                       _marked(f"{who} at or below the obstacle-blind heuristic at this budget: the comparison does "
-                               "not count; the baselines' tuned, converged runs are under way", runs), runs)
+                       _marked(f"{who} not learned at this budget (at or below the obstacle-blind heuristic); "
+                               "tuned, converged runs under way", runs), runs)
     d = r["differences"]
     lows = d["_hard_action_accuracy_lo"].tolist()
     word = "supported" if all(lo > 0 for lo in lows) else "not supported" if all(
@@ -88,8 +88,8 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     """SPT on GPPN-style mazes (long detours) against the baselines at matched compute."""
     from .matched import budget_reports, longest_available
     r = report or longest_available(budget_reports("maze", 15, profile))
-    test = "GPPN-style mazes at M=15, the three planners at matched compute, 3 seeds"
-    paper = "SPT stays accurate as obstacles grow harder"
+    test = "mazes M=15, matched compute, 3 seeds"
+    paper = "stays accurate"
     if not r.get("available"):
         return Verdict("2. SPT stays accurate on harder obstacles", test, "not run at this profile", paper,
                        "inconclusive", "the maze runs are not in the store")
@@ -99,8 +99,8 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     ours = f"SPT %Opt {_pm(spt, '%Opt')}, hard cells {_pm(spt, 'hard-cell %')} % ({r['budget']:g} CPU-min)"
     runs = tuple(r["runs"]["run"])
     return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
-                   _marked((f"{' and '.join(others)} not learned at this budget, so there is no comparison; " if others
-                            else "") + "the protocol's longer, tuned runs are under way", runs), runs)
+                   _marked((f"{' and '.join(others)} not learned at this budget: no comparison; " if others
+                            else "") + "longer, tuned runs under way", runs), runs)
 
 
 def claim3(profile: str = "cpu") -> Verdict:
@@ -108,8 +108,8 @@ def claim3(profile: str = "cpu") -> Verdict:
     from ..store import RunStore
     from .mapping import _kind_runs, baselines
     rows = baselines(profile)["rows"]
-    test = "a mapper trained through the frozen SPT (no map labels) vs classical mapping + exact planning, 3 seeds"
-    paper = "a mapper can be learned through a frozen SPT"
+    test = "mapper through the frozen SPT vs classical mapping, 3 seeds"
+    paper = "it can"
     runs = _kind_runs(profile, RunStore(), mapper_loss="planning")
     if not runs or "classical" not in rows:
         return Verdict("3. A mapper trains through the frozen SPT", test, "not run at this profile", paper,
@@ -117,13 +117,13 @@ def claim3(profile: str = "cpu") -> Verdict:
     import numpy as np
     hard = [r.metric("hard_action_accuracy") for r in runs]
     ceiling, classical = rows.get("ceiling") or {}, rows["classical"]
-    ours = (f"hard cells {np.mean(hard):.2f} % (classical {classical['hard_action_accuracy']:.2f} %, the planner on "
-            f"the true map {ceiling.get('hard_action_accuracy', float('nan')):.2f} %)")
+    ours = (f"hard cells {np.mean(hard):.2f} % (classical {classical['hard_action_accuracy']:.2f} %; planner on "
+            f"true map {ceiling.get('hard_action_accuracy', float('nan')):.2f} %)")
     names = tuple(r.name for r in runs) + tuple(dict.fromkeys(r.config.planner_run for r in runs))
     if ceiling and ceiling["hard_action_accuracy"] < classical["hard_action_accuracy"]:
         return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, "inconclusive",
-                       _marked("the frozen planner is below classical mapping even on the true map, so the test cannot "
-                               "come out for the mapper; the re-run through the profile's SPT cell is under way", names),
+                       _marked("the frozen planner is below classical even on the true map: the test cannot come out "
+                               "for the mapper; re-run through the profile's SPT under way", names),
                        names)
     word = "supported" if np.mean(hard) > classical["hard_action_accuracy"] else "not supported"
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, paper, word,
@@ -136,13 +136,12 @@ def reproduction(profile: str = "cpu") -> Verdict:
     from ..paper import TABLE1
     oracle = score("oracle", "nav", 15, profile)["metrics"]
     peer = (peer_score("nav", 15, profile) or {}).get("metrics")
-    ours = (f"its metric gives the true distances {oracle['repro_accuracy']:.2f} %"
-            + (f"; its checkpoint scores {peer['action_accuracy']:.2f} % action, {peer['hard_action_accuracy']:.2f} % "
-               "hard cells on ours" if peer else ""))
-    return Verdict("The reproduction's 84 % is SPT's accuracy", "its metric and its released checkpoint "
-                   "re-scored on our test split (navigation M=15)", ours,
-                   f"reproduction {TABLE1['SPT (reproduction)'][0]:.2f} %, paper {TABLE1['SPT (paper)'][0]:.2f} %",
-                   "not supported", "its metric never scores the last row and column and drops the goal's 0")
+    ours = (f"its metric gives a perfect planner {oracle['repro_accuracy']:.2f} %"
+            + (f"; its checkpoint: {peer['action_accuracy']:.2f} % action, {peer['hard_action_accuracy']:.2f} % "
+               "hard cells" if peer else ""))
+    return Verdict("The reproduction's 84 % is SPT's accuracy", "its metric and checkpoint re-scored (nav M=15)", ours,
+                   f"{TABLE1['SPT (reproduction)'][0]:.2f} % (paper {TABLE1['SPT (paper)'][0]:.2f} %)",
+                   "not supported", "its metric skips the last row and column and the goal's 0")
 
 
 def claims(profile: str = "cpu") -> list[Verdict]:
@@ -152,7 +151,7 @@ def claims(profile: str = "cpu") -> list[Verdict]:
 def claims_frame(verdicts) -> pd.DataFrame:
     """The one rendering of verdicts: a table a reader takes in at a glance."""
     return pd.DataFrame([{"claim": v.claim, "how we tested it": v.test, "our number": v.ours,
-                          "the paper's": v.paper, "verdict": v.word, "main caveat": v.caveat} for v in verdicts])
+                          "paper": v.paper, "verdict": v.word, "main caveat": v.caveat} for v in verdicts])
 
 
 def readme_rows(verdicts) -> list[str]:
