@@ -105,3 +105,26 @@ def test_every_verdict_names_runs_that_can_be_re_scored_or_says_it_cannot():
     for v in claims("cpu"):
         if missing_checkpoints(v.runs):
             assert NOT_RESCORABLE in v.caveat, v.claim
+
+
+def test_every_recipe_a_chapter_names_exists_and_the_profiles_recipe_is_named_right():
+    import re
+
+    from spt.config import PROFILES, RECIPES, profile_recipe
+    for path in SRC.glob("*.md"):
+        text = path.read_text()
+        named = set(re.findall(r"(?<![}\w])`(\w+)` recipe", text)) | set(re.findall(r"recipe `(\w+)`", text))
+        named -= set(PROFILES)  # "the `smoke` and `cpu` recipe": a profile's, not a recipe's name
+        assert named <= set(RECIPES), f"{path.name} names recipes that do not exist: {named - set(RECIPES)}"
+        for said in re.findall(r"profiles train `(\w+)`", text.replace("\n", " ")):
+            assert said == profile_recipe("cpu"), f"{path.name}: the profiles train {profile_recipe('cpu')}, not {said}"
+
+
+def test_a_count_of_levers_matches_its_list():
+    import re
+    words = {"Two": 2, "Three": 3, "Four": 4, "Five": 5}
+    for path in SRC.glob("*.md"):
+        text = path.read_text()
+        for m in re.finditer(r"\b(Two|Three|Four|Five) levers[^\n]*\n(?:[^\n]*\n)*?\n((?:- [^\n]*\n(?:  [^\n]*\n)*)+)", text):
+            bullets = len(re.findall(r"^- ", m.group(2), flags=re.M))
+            assert bullets == words[m.group(1)], f"{path.name}: '{m.group(1)} levers' then {bullets} bullets"
