@@ -45,6 +45,7 @@ def tuning_sweep_table() -> pd.DataFrame | None:
     cols = {"label": "point", "status": "status", "val_action_accuracy": "val action %",
             "val_hard_action_accuracy": "val hard-cell %", "val_pct_opt": "val %Opt"}
     out = df[[c for c in cols if c in df.columns]].rename(columns=cols)
+    out["status"] = out["status"].replace({"not stored": "not trained yet"})
     if "cpu_seconds" in df:
         out["CPU-minutes"] = (df["cpu_seconds"] / 60).round(1)
     return out
