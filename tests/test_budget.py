@@ -12,9 +12,9 @@ from spt.paper import SETTINGS
 from spt.store import ROOT, RunStore
 from spt.loop import init_weights
 from spt.train import train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
-            epochs=1, evals_per_epoch=1, hidden=8, q_channels=4)
+TINY = dict(TINY_MODEL, epochs=1, evals_per_epoch=1, hidden=8, q_channels=4)
 
 
 def tiny(model="spt", size=7, **kw):

@@ -15,9 +15,9 @@ from spt.store import RunLock, RunStore, write_json
 from spt.store.runs import _process_start
 from spt.loop import Interrupted
 from spt.train import retrain_folder, train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
-            epochs=2, evals_per_epoch=2, warmup_steps=2)
+TINY = dict(TINY_MODEL, epochs=2, evals_per_epoch=2, warmup_steps=2)
 TINY_SET = [f"{k}={v}" for k, v in TINY.items()]
 
 

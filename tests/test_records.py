@@ -7,8 +7,9 @@ from spt.errors import SPTError
 from spt.store import RunRecord, RunStore, Status
 from spt.loop import Interrupted
 from spt.train import train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=32, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+TINY = dict(TINY_MODEL, num_train=32, epochs=1)
 
 
 def test_a_stored_run_reads_back_typed(tmp_data):

@@ -13,9 +13,9 @@ from spt.errors import SPTError
 from spt.store import RunStore, write_json
 from spt.store.runs import recover_swap
 from spt.train import retrain_folder, train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
-            epochs=1, evals_per_epoch=1, warmup_steps=2)
+TINY = dict(TINY_MODEL, epochs=1, evals_per_epoch=1, warmup_steps=2)
 
 
 def tiny(**kw):

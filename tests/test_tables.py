@@ -10,9 +10,9 @@ from spt.store import eval_folder
 from spt.store import RunStore
 from spt.report.tables import metrics_table, other_runs
 from spt.train import train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1,
-            hidden=8, q_channels=4)
+TINY = dict(TINY_MODEL, epochs=1, hidden=8, q_channels=4)
 
 
 @pytest.fixture

@@ -9,9 +9,9 @@ from spt.errors import SPTError
 from spt.store import RunStore
 from spt.loop import Interrupted, lr_at
 from spt.train import train
+from helpers import TINY_MODEL
 
-TINY = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16,
-            epochs=2, evals_per_epoch=2, dropout=0.1, warmup_steps=2)
+TINY = dict(TINY_MODEL, epochs=2, evals_per_epoch=2, dropout=0.1, warmup_steps=2)
 
 
 def tiny(**kw):

@@ -1,0 +1,4 @@
+"""What several test files share: the smallest model and data that still train and score in a second."""
+
+# data and an SPT small enough for a test; each file adds what its tests vary (epochs, widths of the baselines)
+TINY_MODEL = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16)
