@@ -18,6 +18,13 @@ def glue_md(name: str, value, digits: int = 2):
     glue(name, Markdown(fmt(value, digits)), display=False)
 
 
+def glue_pct(name: str, value, missing: str = "not run at this profile"):
+    """Glue a percentage with its unit ("99.72 %"), or ``missing`` where there is no number, so that a sentence
+    reads whole either way (the prose writes {glue:md}`name` without a "%" after it)."""
+    number = isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isnan(value)
+    glue_md(name, f"{value:.2f} %" if number else missing)
+
+
 def metric_of(rec, metric: str = "action_accuracy"):
     """A run record's (``RunRecord``) test metric, or what stands in for it (not run / diverged / running)."""
     if rec is None:
