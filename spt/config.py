@@ -62,6 +62,7 @@ class TrainConfig:
                                 # instead of warmup_steps steps; a budget with fewer steps than warmup_steps ends in it
     weight_decay: float = 0.0
     batch_size: int = 20
+    grad_accumulation: int = 1  # micro-batches of batch_size per optimiser step (the reproduction's code: 10, so 200 maps)
     epochs: int = 40
     grad_clip: float = 1.0
     loss: str = "mse_all"       # mse_all: every cell, -1 targets off the free space (the paper's); mse_free: reachable cells only; ce_action: baselines
@@ -107,7 +108,7 @@ class TrainConfig:
             raise SPTError(f"unknown recipe {self.recipe!r}; choose one of {', '.join(RECIPES)}")
         check_map_size(self.map_size)
         for name in ("num_train", "num_val", "num_test", "batch_size", "epochs", "evals_per_epoch",
-                     "train_maps", "val_maps", "budget_evals"):
+                     "train_maps", "val_maps", "budget_evals", "grad_accumulation"):
             if getattr(self, name) < (0 if name.startswith("num") or name.endswith("_maps") else 1):
                 raise SPTError(f"{name} must be positive, got {getattr(self, name)}")
         if self.optimizer not in ("sgd", "adamw", "rmsprop"):
@@ -194,7 +195,7 @@ HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init
                         "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
                         "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0,
                         "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none",
-                        "warmup_frac": 0.0, "forget_bias": 0.0}
+                        "warmup_frac": 0.0, "forget_bias": 0.0, "grad_accumulation": 1}
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).

@@ -240,7 +240,7 @@ class Run:
             init_weights(self.model, self.store, cfg.init_from)
         self.opt = make_optimizer(cfg, self.model)
         self.N = len(self.train_set)
-        self.steps_per_epoch = max(1, math.ceil(self.N / cfg.batch_size))
+        self.steps_per_epoch = max(1, math.ceil(self.N / (cfg.batch_size * cfg.grad_accumulation)))
         self.total_steps = cfg.epochs * self.steps_per_epoch
         self.eval_steps = {round(self.steps_per_epoch * (e + (i + 1) / cfg.evals_per_epoch))
                            for e in range(cfg.epochs) for i in range(cfg.evals_per_epoch)}
@@ -276,9 +276,10 @@ class Run:
         return _Progress()
 
     # -- one step -------------------------------------------------------------------------------
-    def batch(self, step: int, order: np.ndarray):
+    def batch(self, step: int, order: np.ndarray, part: int = 0):
+        """Micro-batch ``part`` of step ``step`` (``grad_accumulation`` parts a step, ``batch_size`` maps each)."""
         cfg, data = self.cfg, self.train_set
-        k = step % self.steps_per_epoch
+        k = (step % self.steps_per_epoch) * cfg.grad_accumulation + part
         idx = order[k * cfg.batch_size:(k + 1) * cfg.batch_size]
         obs, goals, lab = data.obstacles[idx], data.goals[idx], data.labels[idx]
         if cfg.augment == "d8":  # the draw depends on (seed, step) only, so resuming repeats it
@@ -291,19 +292,27 @@ class Run:
         return x, torch.from_numpy(np.ascontiguousarray(lab)).to(self.device), weight
 
     def step(self, step: int, order: np.ndarray, budget_used: float | None = None) -> torch.Tensor:
-        x, y, weight = self.batch(step, order)
+        """One optimiser step: the mean loss of ``grad_accumulation`` micro-batches (as the reproduction's Lightning
+        code accumulated 10 batches of 20), clipped, applied."""
         for group in self.opt.param_groups:
             group["lr"] = lr_at(self.cfg, step, self.steps_per_epoch, budget_used)
-        with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.precision == "bf16"):
-            out = self.model(x)
-        out = out.float()
-        loss = loss_fn(self.cfg.loss, out, y, self.train_set.wrap, weight)
-        if self.cfg.diff_weight > 0:
-            loss = loss + self.cfg.diff_weight * difference_loss(out, y, self.train_set.wrap)
-        if not torch.isfinite(loss):
-            return loss
         self.opt.zero_grad(set_to_none=True)
-        loss.backward()
+        parts, total = self.cfg.grad_accumulation, 0.0
+        for part in range(parts):
+            x, y, weight = self.batch(step, order, part)
+            if not len(x):
+                break  # the epoch's last step may hold fewer micro-batches
+            with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.precision == "bf16"):
+                out = self.model(x)
+            out = out.float()
+            loss = loss_fn(self.cfg.loss, out, y, self.train_set.wrap, weight)
+            if self.cfg.diff_weight > 0:
+                loss = loss + self.cfg.diff_weight * difference_loss(out, y, self.train_set.wrap)
+            if not torch.isfinite(loss):
+                return loss
+            (loss / parts).backward()
+            total += float(loss.detach()) / parts
+        loss = torch.tensor(total)
         if self.cfg.grad_clip > 0:
             torch.nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.grad_clip)
         self.opt.step()
@@ -315,7 +324,7 @@ class Run:
         core = self.core_speed()
         clock.add_to(p)  # validation time counts as training time (it is spent to choose the checkpoint)
         point = dict(step=p.step, epoch=p.step / self.steps_per_epoch,
-                     samples=min(p.step * self.cfg.batch_size, self.cfg.epochs * self.N),
+                     samples=min(p.step * self.cfg.batch_size * self.cfg.grad_accumulation, self.cfg.epochs * self.N),
                      train_seconds=round(p.train_seconds, 2), cpu_seconds=round(p.cpu_seconds, 2),
                      train_loss=p.loss_sum / max(1, p.loss_n),
                      val_loss=val_loss, lr=self.opt.param_groups[0]["lr"],

@@ -175,3 +175,21 @@ def test_a_cpu_run_records_its_cores_speed_at_every_validation_and_keeps_the_med
     machine = rec["machine"]
     assert machine["clock"] == "thread_cpu"
     assert machine["one_thread_matmul_gflops"] == round(float(np.median([machine["one_thread_matmul_gflops_at_start"], *speeds])), 1)
+
+
+def test_gradient_accumulation_equals_the_larger_batch(tmp_data):
+    """Two micro-batches of 16 per step train the same weights as batches of 32 (mse_all averages every cell, so
+    the mean of the micro-batches' losses is the batch's loss)."""
+    from spt.fileio import load_torch
+    base = dict(TINY, num_train=64, epochs=1, evals_per_epoch=1, dropout=0.0, attn_dropout=0.0, optimizer="sgd",
+                lr=0.05, lr_schedule="constant", loss="mse_all", warmup_steps=0, recipe="paper")
+    store = RunStore(tmp_data / "runs")
+    whole = tiny(**dict(base, batch_size=32))
+    parts = tiny(**dict(base, batch_size=16, grad_accumulation=2))
+    a, b = train(whole, store, progress=False), train(parts, store, progress=False)
+    assert a["history"][-1]["step"] == b["history"][-1]["step"] == 2
+    assert a["history"][-1]["samples"] == b["history"][-1]["samples"] == 64
+    wa = load_torch(store.folder(whole) / "best.pt")["state_dict"]
+    wb = load_torch(store.folder(parts) / "best.pt")["state_dict"]
+    for k in wa:
+        assert torch.allclose(wa[k], wb[k], atol=1e-5), k
