@@ -17,3 +17,6 @@ parts:
     chapters:
       - file: book/discussion
       - file: book/reexecute
+  - caption: Appendix
+    chapters:
+      - file: book/labnotebook

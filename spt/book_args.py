@@ -1,6 +1,6 @@
 """The chapters and the options of ``spt book execute``, importable without torch (``spt --help`` stays quick)."""
 CHAPTERS = ["summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion",
-            "reexecute"]
+            "reexecute", "labnotebook"]
 
 
 def add_book_arguments(p) -> None:
