@@ -245,6 +245,31 @@ def load_results(name: str):
     return pd.read_csv(path) if path.is_file() else None
 
 
+def frozen_runs(spec: dict, configs: list) -> list[str]:
+    """The run that answers each point: the name the sweep's committed CSV (``data/sweeps/<name>.csv``) recorded for
+    it when the CSV has that point (same position, same label and seed), otherwise the name today's code gives its
+    config. A sweep's CSV is its manifest: changing a profile or a recipe never renames or orphans a stored result."""
+    from .store import sweep_folder
+    names = [c.run_name for c in configs]
+    if not spec.get("name"):
+        return names  # a sweep built in code, with no stored CSV
+    path = sweep_folder() / f"{spec['name']}.csv"
+    if not path.is_file():
+        return names
+    try:
+        df = pd.read_csv(path)
+    except (OSError, ValueError, pd.errors.ParserError):
+        return names
+    if "run" not in df.columns:
+        return names
+    for i, point in enumerate(spec["points"][:len(df)]):
+        row = df.iloc[i]
+        same = all(str(row.get(k)) == str(point[k]) for k in (LABEL, "seed") if k in point and k in df.columns)
+        if same and isinstance(row["run"], str) and row["run"]:
+            names[i] = row["run"]
+    return names
+
+
 def stored_results(path, store=None):
     """The rows of the trainer sweep in file ``path`` built from the run store, without training anything (None if
     the file is absent, it is a chapter sweep, or none of its runs is stored)."""
@@ -257,12 +282,13 @@ def stored_results(path, store=None):
         return None
     store = store or RunStore()
     rows = []
-    for point, cfg in zip(spec["points"], sweep_configs(spec)):
-        rec = store.record(cfg)
+    configs = sweep_configs(spec)
+    for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
+        rec = store.record_by_name(name)
         if rec and rec["status"] in FINISHED:
             rows.append(point_row(point, rec))
         else:
-            missing = dict(point, run=cfg.run_name, status="not stored")
+            missing = dict(point, run=name, status="not stored")
             if isinstance(point.get("init_from"), dict):
                 missing["init_from"] = cfg.init_from
             rows.append(missing)

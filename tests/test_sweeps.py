@@ -280,3 +280,25 @@ def test_a_dask_worker_with_four_threads_trains_one_point_at_a_time(tmp_data, tm
     spans.sort()
     assert len(spans) == len(configs) == 2
     assert spans[0][1] <= spans[1][0]  # the second started after the first ended
+
+
+def test_a_sweeps_csv_is_its_manifest_when_todays_code_would_name_a_point_otherwise(tmp_data, tmp_path, monkeypatch):
+    """Stored results are read through the names the sweep's CSV recorded, so a changed profile or recipe
+    cannot rename or orphan them; points the CSV lacks are named by today's code."""
+    import pandas as pd
+
+    from spt.sweep import frozen_runs, load_spec, stored_results, sweep_configs
+    spec_path = write_sweep(tmp_path / "tiny.yaml")
+    spec = load_spec(spec_path)
+    configs = sweep_configs(spec)
+    first = run_configs(configs[:1], "local", progress=False)[0]  # the first point, trained under today's names
+    (tmp_data / "sweeps").mkdir(parents=True, exist_ok=True)
+    pd.DataFrame([dict(spec["points"][0], run=first["name"])]).to_csv(tmp_data / "sweeps" / "tiny.csv", index=False)
+    import spt.config
+    recipe = spt.config.profile_recipe("smoke")
+    monkeypatch.setitem(spt.config.RECIPE_DEFAULTS, recipe, dict(spt.config.RECIPE_DEFAULTS[recipe], weight_decay=0.01))
+    renamed = sweep_configs(spec)
+    assert renamed[0].run_name != first["name"]  # today's code would name the point otherwise
+    assert frozen_runs(spec, renamed) == [first["name"], renamed[1].run_name]
+    df = stored_results(spec_path)
+    assert df["run"].tolist()[0] == first["name"] and df["status"].tolist() == ["complete", "not stored"]

@@ -36,11 +36,13 @@ def load_sweep(name: str) -> tuple[dict, list]:
 def finished_points(spec: dict, configs: list, store: RunStore | None = None) -> list:
     """(planner label, config, typed record, prior) of every point whose run is stored complete; ``prior`` is
     the budget and CPU-minutes of the runs it was fine-tuned from (zero for a run from scratch)."""
+    from ..sweep import frozen_runs
     store = store or RunStore()
     out = []
-    for point, cfg in zip(spec["points"], configs):
-        rec = store.run(cfg)
+    for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
+        rec = store.run(name)
         if rec is not None and rec.complete:
+            cfg = rec.config  # what the run trained, as stored
             out.append((point.get("label", cfg.model), cfg, rec, prior_cost(rec, store)))
     return out
 
