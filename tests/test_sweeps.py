@@ -302,3 +302,11 @@ def test_a_sweeps_csv_is_its_manifest_when_todays_code_would_name_a_point_otherw
     assert frozen_runs(spec, renamed) == [first["name"], renamed[1].run_name]
     df = stored_results(spec_path)
     assert df["run"].tolist()[0] == first["name"] and df["status"].tolist() == ["complete", "not stored"]
+
+
+def test_table1_is_a_sweep_whose_points_are_the_profiles_cells():
+    from spt.fileio import ROOT
+    from spt.plan import table1_configs
+    from spt.sweep import load_spec, sweep_configs
+    configs = sweep_configs(load_spec(ROOT / "sweeps" / "table1_cpu.yaml"))
+    assert sorted(c.run_name for c in configs) == sorted(c.run_name for c in table1_configs("cpu"))
