@@ -78,3 +78,11 @@ def test_recipe_label_names_only_the_fields_a_run_changed_in_its_recipe():
     changed = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1")))
     assert recipe_label(changed) == "local (attn_bias=alibi_l1)"
     assert recipe_label(SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local2")))) == "local2"
+
+
+def test_whole_number_columns_render_without_decimals():
+    import pandas as pd
+
+    from spt.report.glue import table_html
+    html = table_html(pd.DataFrame({"maps": [1000.0, 500.0], "accuracy": [99.5, 97.25]}))
+    assert ">1000<" in html and ">500<" in html and "1000.00" not in html and ">99.50<" in html

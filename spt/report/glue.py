@@ -56,6 +56,10 @@ def table_html(df) -> str:
     row numbers, inside a container that scrolls sideways instead of being cut off."""
     import pandas as pd
     styler = df.style.format(table_number).set_table_attributes('class="dataframe"')
+    counts = [c for c in df.columns if pd.api.types.is_float_dtype(df[c]) and len(df[c].dropna())
+              and (df[c].dropna() % 1 == 0).all() and (df[c].dropna().abs() >= 1).all()]
+    if counts:  # a column of whole numbers (counts stored as floats) reads as integers
+        styler = styler.format(lambda v: "—" if v != v else f"{v:.0f}", subset=counts)
     if isinstance(df.index, pd.RangeIndex):
         styler = styler.hide(axis="index")
     return f'<div style="overflow-x:auto;max-width:100%">{styler.to_html()}</div>'
