@@ -86,3 +86,13 @@ def test_whole_number_columns_render_without_decimals():
     from spt.report.glue import table_html
     html = table_html(pd.DataFrame({"maps": [1000.0, 500.0], "accuracy": [99.5, 97.25]}))
     assert ">1000<" in html and ">500<" in html and "1000.00" not in html and ">99.50<" in html
+
+
+def test_column_headers_read_as_words():
+    import pandas as pd
+
+    from spt.report.glue import table_html
+    html = table_html(pd.DataFrame({"hard_action_accuracy": [90.5], "train_minutes": [3.25], "some_field": [1.5]}))
+    import re
+    headers = re.findall(r"<th [^>]*>([^<]*)</th>", html)
+    assert headers == ["hard-cell %", "training minutes", "some field"]

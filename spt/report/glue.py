@@ -51,10 +51,26 @@ def table_number(v) -> str:
     return str(v)
 
 
+READABLE = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt", "pct_suc": "%Suc",
+            "repro_accuracy": "reproduction's metric %", "hard_cell_share": "hard-cell share %", "mse": "MSE",
+            "train_minutes": "training minutes", "cpu_minutes": "CPU-minutes", "train_seconds": "training seconds",
+            "val_action_accuracy": "val action %", "val_hard_action_accuracy": "val hard-cell %",
+            "val_pct_opt": "val %Opt", "val_loss": "val loss", "test_loss": "test loss", "num_maps": "maps",
+            "training_maps": "training maps", "map_size": "M", "budget_minutes": "budget (CPU-minutes)"}
+
+
+def readable(label):
+    """A column label as a reader reads it: the book's names for metrics, otherwise underscores as spaces."""
+    return READABLE.get(label, label.replace("_", " ")) if isinstance(label, str) else label
+
+
 def table_html(df) -> str:
     """A DataFrame as the book shows it: numbers by ``table_number``, no index column when the index is only
     row numbers, inside a container that scrolls sideways instead of being cut off."""
     import pandas as pd
+    if not isinstance(df.columns, pd.MultiIndex) and df.columns.is_unique:
+        renamed = df.rename(columns=readable)
+        df = renamed if renamed.columns.is_unique else df
     styler = df.style.format(table_number).set_table_attributes('class="dataframe"')
     counts = [c for c in df.columns if pd.api.types.is_float_dtype(df[c]) and len(df[c].dropna())
               and (df[c].dropna() % 1 == 0).all() and (df[c].dropna().abs() >= 1).all()]
