@@ -14,6 +14,9 @@ TABLE1 = {
     "SPT (paper)": [99.07, 99.56, 99.42, 99.24, 99.78],
     "SPT (reproduction)": [84.40, 84.83, None, 86.49, None],
 }
+# The reproduction's draft reported 83.33 % at navigation M=30 (its final report: 84.83); its Overall, 84.74, is the
+# mean of its three cells with the draft's figure: (84.40 + 83.33 + 86.49) / 3.
+REPRO_DRAFT_NAV30 = 83.33
 OVERALL = {"VIN (paper)": 80.00, "GPPN (paper)": 92.31, "SPT (paper)": 99.41, "SPT (reproduction)": 84.74}
 
 # The reproduction's ablations (its Tables 2-4): navigation M=15, one seed each, its own (flawed) accuracy
