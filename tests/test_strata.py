@@ -87,7 +87,7 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     assert "collapse as the reproduction's run did" in text and "51.90 %" in text and "5 layers learns" not in text
     control = [dict(label="layers 5, paper", axis="layers", value=5, recipe="paper", action_accuracy=a, val_loss=1.5,
                     minutes=5.0) for a in (90.0, 91.0)]
-    assert "The same recipe at 5 layers learns (90.50 %), so it is the depth" in ablations.twelve_layer_verdict(pd.DataFrame(rows + control))
+    assert "The same recipe at 5 layers stays well above chance (90.50 %), so it is the depth" in ablations.twelve_layer_verdict(pd.DataFrame(rows + control))
     control = [dict(r, action_accuracy=52.0) for r in control]
     assert "the collapse comes from the recipe" in ablations.twelve_layer_verdict(pd.DataFrame(rows + control))
     rows[2]["action_accuracy"] = rows[3]["action_accuracy"] = 97.0

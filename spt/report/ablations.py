@@ -189,8 +189,8 @@ def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
     elif paper is not None and paper["action_accuracy"].mean() < chance + 10:
         text += " Under the paper's recipe 12 layers collapse as the reproduction's run did: the model ends near the chance policy."
         if control is not None:
-            text += (f" The same recipe at 5 layers learns ({control['action_accuracy'].mean():.2f} %), so it is the "
-                     "depth that collapses under it.")
+            text += (f" The same recipe at 5 layers stays well above chance ({control['action_accuracy'].mean():.2f} %), "
+                     "so it is the depth that collapses under it.")
         text += (" The likely mechanism, from the literature rather than measured here: a post-norm layer "
                  "normalises after the residual sum, so no identity path runs through the stack, and at "
                  "initialisation the gradients near the output of a deep post-norm transformer are large (Xiong et "
