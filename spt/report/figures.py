@@ -277,21 +277,31 @@ def plot_hard_maps(preds: dict, data: PlanningData, indices):
     return _done(fig)
 
 
+def _zoom(ax, values, floor=0.0, ceiling=100.0) -> None:
+    """Set the y-axis to the data's range with a little room (percentages stay within 0-100)."""
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)
+    if len(v):
+        pad = max(0.5, 0.08 * (v.max() - v.min()))
+        ax.set_ylim(max(floor, v.min() - pad), min(ceiling, v.max() + pad))
+
+
 def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
-    """One panel per ablation axis: our test action and hard-cell accuracy per value (mean over seeds with 95 %
-    t-interval bars; the default point stands at the default's value) and the reproduction's one-seed accuracy;
-    ``heuristic(max_obstacles)``, where given, draws the Euclidean heuristic's action accuracy on each point's split."""
+    """One column per ablation axis; the top row our test action accuracy per value (mean over seeds with 95 %
+    t-interval bars; the default point stands at the default's value) beside the reproduction's one-seed accuracy
+    and ``heuristic(max_obstacles)``, the Euclidean heuristic on each point's split, where given; the bottom row the
+    hard-cell accuracy. Each panel's y-axis follows its data."""
     from ..metrics import t_half_width
     from ..paper import REPRO_ABLATIONS
     from .ablations import grid_base
     repro = REPRO_ABLATIONS if repro is None else repro
     base = grid_base(points)
     default = points[points.label == "default"]
-    fig, axes = plt.subplots(1, len(repro), figsize=(3.3 * len(repro), 3.6), squeeze=False)
-    for ax, (axis, values) in zip(axes[0], repro.items()):
+    fig, axes = plt.subplots(2, len(repro), figsize=(3.4 * len(repro), 6.4), squeeze=False)
+    for col, (axis, values) in enumerate(repro.items()):
         xs = sorted(values)
-        for metric, style in (("action_accuracy", dict(color="tab:blue", label="ours: action")),
-                              ("hard_action_accuracy", dict(color="tab:orange", label="ours: hard cells"))):
+        for row, (metric, colour, label) in enumerate((("action_accuracy", "tab:blue", "ours: action"),
+                                                       ("hard_action_accuracy", "tab:orange", "ours: hard cells"))):
+            ax, shown = axes[row, col], []
             means, halves = [], []
             for v in xs:
                 g = default if v == getattr(base, axis) else points[
@@ -299,17 +309,29 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
                 vals = g[metric].dropna().to_numpy(float)
                 means.append(vals.mean() if len(vals) else np.nan)
                 halves.append(t_half_width(vals) if len(vals) > 1 else 0.0)
-            ax.errorbar(range(len(xs)), means, yerr=halves, marker="o", capsize=4, **style)
-        ax.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey", label="reproduction (1 seed, its metric)")
-        if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
-            ax.plot(range(len(xs)), [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs],
-                    ":", color="black", label="Euclidean heuristic (action)")
-        ax.set_xticks(range(len(xs)), [str(v) for v in xs])
-        ax.set_xlabel(axis)
-        ax.set_ylim(0, 100)
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("test accuracy %")
-    axes[0, 0].legend(fontsize=7, loc="lower left")
+            ax.errorbar(range(len(xs)), means, yerr=halves, marker="o", capsize=4, color=colour, label=label)
+            shown += [m - h for m, h in zip(means, halves)] + [m + h for m, h in zip(means, halves)]
+            if row == 0:  # the reproduction's numbers are on its own metric: their own axis, on the right
+                twin = ax.twinx()
+                twin.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey")
+                _zoom(twin, [values[v][0] for v in xs])
+                twin.tick_params(axis="y", labelsize=9, colors="grey")
+                if col == len(repro) - 1:
+                    twin.set_ylabel("reproduction, 1 seed, its metric %", fontsize=10, color="grey")
+                if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
+                    bars = [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs]
+                    ax.plot(range(len(xs)), bars, ":", color="black", label="Euclidean heuristic (action)")
+                    shown += bars
+            _zoom(ax, shown)
+            ax.set_xticks(range(len(xs)), [str(v) for v in xs], fontsize=10)
+            ax.tick_params(axis="y", labelsize=10)
+            ax.grid(alpha=0.3)
+            if row == 1:
+                ax.set_xlabel(axis.replace("_", " "), fontsize=11)
+    axes[0, 0].set_ylabel("test action accuracy %", fontsize=11)
+    axes[1, 0].set_ylabel("test hard-cell accuracy %", fontsize=11)
+    axes[0, 0].plot([], [], "s--", color="grey", label="reproduction (right axis)")
+    axes[0, 0].legend(fontsize=9, loc="best")
     return _done(fig)
 
 
