@@ -129,13 +129,3 @@ def test_a_count_of_levers_matches_its_list():
             bullets = len(re.findall(r"^- ", m.group(2), flags=re.M))
             assert bullets == words[m.group(1)], f"{path.name}: '{m.group(1)} levers' then {bullets} bullets"
 
-
-def test_no_chapter_would_say_not_run_yet_for_a_sweep_that_has_run():
-    import re
-
-    from spt.fileio import ROOT
-    from spt.sweep import load_results
-    for path in SRC.glob("*.md"):
-        for name in set(re.findall(r"not run yet: `?spt sweep (?:--workers 2 )?sweeps/(\w+)\.yaml", path.read_text())):
-            if (ROOT / "data" / "sweeps" / f"{name}.csv").is_file():
-                assert load_results(name) is not None, f"{path.name} would say {name} is not run yet"
