@@ -101,7 +101,9 @@ def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
                           + [dict(label="layers 8", axis="layers", value=8, recipe="lean", action_accuracy=98.6,
                                   hard_action_accuracy=60.0)])
     fig = plot_ablation_axes(points)
-    assert [ax.get_xlabel() for ax in fig.axes] == list(REPRO_ABLATIONS)
+    # two rows (action, hard cells) per axis, the axis named under the bottom row
+    assert [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()] == [a.replace("_", " ") for a in REPRO_ABLATIONS]
+    assert sum(1 for ax in fig.axes if ax.get_ylabel() == "test hard-cell accuracy %") == 1
     strata = pd.DataFrame([dict(stratum=s, bin=b, predictor=p, action_accuracy=90.0)
                            for s in ("obstacle regions", "detour ratio") for b in ("1", "2") for p in ("SPT", "VIN")])
     assert [ax.get_xlabel() for ax in plot_strata(strata).axes] == ["obstacle regions", "detour ratio"]
