@@ -186,7 +186,8 @@ def output_spread(pred: np.ndarray) -> float:
     return float(pred.reshape(len(pred), pred.shape[1], -1).std(axis=(0, 2)).mean()) if len(pred) else 0.0
 
 
-def _evaluate_split(model, split, cfg, device, intervals=False):
+def evaluate_split(model, split, cfg, device, intervals=False):
+    """(loss, metrics) of ``model`` on ``split`` as the trainer scores it (``spt verify`` re-scores the same way)."""
     pred = predict(model, split, device=device)
     with torch.no_grad():
         loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(split.labels), split.wrap))
@@ -349,7 +350,7 @@ class Run:
 
     def evaluate(self, split, intervals: bool = False):
         """(loss, metrics) of the current model on a split."""
-        return _evaluate_split(self.model, split, self.cfg, self.device, intervals=intervals)
+        return evaluate_split(self.model, split, self.cfg, self.device, intervals=intervals)
 
     def checkpoint(self, p: _Progress) -> None:
         save_torch(self.state_path, dict(model=self.model.state_dict(), optimizer=self.opt.state_dict(), step=p.step,

@@ -9,15 +9,12 @@ from __future__ import annotations
 import math
 import subprocess
 
-import torch
-
 from .config import TrainConfig
 from .datasets import load_or_make_splits
 from .errors import SPTError
 from .fileio import ROOT, data_dir
-from .inference import load_run_model, predict
-from .loop import loss_fn
-from .metrics import evaluate
+from .inference import load_run_model
+from .loop import evaluate_split
 from .store import RunStore
 
 COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
@@ -53,18 +50,15 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     if cfg.model == "mapper":
         raise SPTError(f"run {name} is a mapper: its test score needs rendered views (the mapping chapter "
                        "re-scores mappers); verify covers planners")
-    folder = store.folder(cfg) if store.folder(cfg).name == name else store.root / name
+    folder = store.root / name
     if not (folder / "best.pt").is_file():
         raise SPTError(f"run {name} has no best.pt checkpoint in this repository: not re-scorable")
     test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
     stored_sha = (rec.get("data") or {}).get("test")
     rows = [dict(run=name, metric="test split sha256", stored=(stored_sha or "")[:12], rescored=test.sha256[:12],
                  agrees=stored_sha == test.sha256)]
-    model = load_run_model(folder)
-    pred = predict(model, test)
-    with torch.no_grad():
-        test_loss = float(loss_fn(cfg.loss, torch.from_numpy(pred), torch.from_numpy(test.labels), test.wrap))
-    now = dict(evaluate(pred, test.labels, test.goals, test.wrap), test_loss=test_loss)
+    test_loss, metrics = evaluate_split(load_run_model(folder), test, cfg, "cpu")
+    now = dict(metrics, test_loss=test_loss)
     stored = rec.get("metrics") or {}
     for key in COMPARED:
         if key not in stored or key not in now:

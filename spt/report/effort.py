@@ -23,10 +23,10 @@ def _cpu_hours(rec: dict) -> float:
 def tuning_effort(store: RunStore | None = None, profile: str = "cpu") -> pd.DataFrame:
     """Per planner: the finished runs of the profile in the store (every recipe search, lever, sweep point and
     Table 1 cell counts as tuning effort), the distinct recipes among them, and their CPU-hours."""
-    store = store or RunStore()
+    stored = (store or RunStore()).list()  # read once: every planner's runs come from the same listing
     rows = []
     for model, label in PLANNERS.items():
-        runs = [r for r in store.list() if r["config"].get("model") == model and r["config"].get("profile") == profile
+        runs = [r for r in stored if r["config"].get("model") == model and r["config"].get("profile") == profile
                 and r["status"] in ("complete", "diverged")]
         rows.append({"planner": label, "runs": len(runs),
                      "recipes or widths tried": len({(r["config"].get("recipe"), r["config"].get("hidden"),

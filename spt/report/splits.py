@@ -31,7 +31,8 @@ def fresh_draw_table(profile: str = "cpu") -> pd.DataFrame:
     from ..store import RunStore
     store, rows = RunStore(), []
     for cfg in table1_configs(profile, models=("spt",)):
-        if store.record(cfg) is None or store.record(cfg)["status"] != "complete":
+        rec = store.record(cfg)
+        if rec is None or rec["status"] != "complete":
             rows.append({"setting": SETTING_LABELS[(cfg.task, cfg.map_size)], "action, split": "not run at this profile"})
             continue
         r = fresh_draw_score(cfg.run_name, profile)
