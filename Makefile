@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-browser scores book book-html execute bench clean-book help table1 lab verify
+.PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 lab verify
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -13,6 +13,7 @@ help:
 	@echo "make book PROFILE=smoke  - re-execute everything small, in minutes"
 	@echo "make bench           - print data-generation and training throughput"
 	@echo "make table1          - train (or resume) the fifteen Table 1 runs of PROFILE, parents before fine-tunes"
+	@echo "make book-check      - execute the cpu book and compare every glued number with tests/data/glued-cpu.json"
 	@echo "make verify          - re-score the headline cells from their committed checkpoints (minutes)"
 	@echo "make lab             - open the chapters (book/src, MyST notebooks via jupytext) in JupyterLab"
 
@@ -40,6 +41,12 @@ book-html: $(STAMP)
 	@echo "the $(PROFILE) book: $(HTML_DIR)/index.html"
 
 book: execute book-html
+
+# The cpu book's numbers against the committed snapshot (a redesign must leave them alone; a new result updates the
+# snapshot on purpose: `$(PY) -m spt.book_glue save tests/data/glued-cpu.json` after `make execute`).
+book-check: $(STAMP)
+	$(PY) -m spt.book execute --profile cpu
+	$(PY) -m spt.book_glue check tests/data/glued-cpu.json
 
 # The evaluation store behind the sanity rows and the re-scored reproduction checkpoints.
 scores: $(STAMP)

@@ -8,7 +8,7 @@ The public API, for notebooks and scripts (imported on first use, so ``import sp
     cfg = spt.make_config("nav", 15, "smoke")                    # one frozen config per run
     rec = spt.train_run(cfg)                                     # trained, resumed or read from the store
     spt.RunStore().list()                                        # every stored run
-    rec = spt.load_run("spt-nav15-cpu-ce1010e6f3ae")               # one run: config, metrics, rec.history_frame
+    rec = spt.load_run("spt-nav15-cpu-0960a5afcab0")               # one run: config, metrics, rec.history_frame
     spt.plot_history(rec)                                        # its validation curves
 """
 __version__ = "0.1.0"

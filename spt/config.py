@@ -175,27 +175,35 @@ class TrainConfig:
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
+    def identity(self) -> dict:
+        """What names the run: every field that differs from its declared default, with int and float fields
+        normalised to their declared type (``budget_minutes`` 19 and 19.0 are one value). The recipe label is
+        provenance, not identity: a recipe is only a set of field values, and the fields are here."""
+        return {f.name: _normal(f, getattr(self, f.name)) for f in fields(self)
+                if f.name not in PROVENANCE and _normal(f, getattr(self, f.name)) != _normal(f, f.default)}
+
     @property
     def hash(self) -> str:
-        """Hash of every field, except fields added after runs were stored, while they hold their default."""
-        d = {k: v for k, v in self.to_dict().items() if HASH_EXEMPT_DEFAULTS.get(k, object()) != v}
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
+        """Twelve hex digits of the SHA-256 of ``identity()``: equal configurations, however written, hash alike."""
+        return hashlib.sha256(json.dumps(self.identity(), sort_keys=True).encode()).hexdigest()[:12]
 
     @property
     def run_name(self) -> str:
         return f"{self.model}-{self.task}{self.map_size}-{self.profile}-{self.hash}"
 
 
-# Fields added to TrainConfig after runs were stored, with the value every earlier run implicitly had.
-# At that value they are left out of the hash, so stored runs keep their names. Add new fields here;
-# never change an existing default (tests pin the hash of the default configuration).
-HASH_EXEMPT_DEFAULTS = {"q_channels": 600, "train_maps": 0, "val_maps": 0, "init_from": "", "norm": "post",
-                        "output_scale": "steps", "hard_weight": 0.0, "augment": "none",
-                        "diff_weight": 0.0, "precision": "fp32", "mapper_loss": "planning", "planner_run": "",
-                        "views_per_map": 24, "image_size": 16, "mapper_inputs": "rgbd", "depth_noise": 0.0,
-                        "label_noise": 0.0, "sparse_paths": 4, "test_maps": 0,
-                        "budget_minutes": 0.0, "budget_evals": 8, "threads": 0, "attn_bias": "none",
-                        "warmup_frac": 0.0, "forget_bias": 0.0, "grad_accumulation": 1}
+# Fields that record how a configuration was written, not what trains: left out of its name.
+PROVENANCE = ("recipe",)
+
+
+def field_defaults() -> dict:
+    """Each field's declared default (what a record that predates a field implicitly had)."""
+    return {f.name: f.default for f in fields(TrainConfig)}
+
+
+def _normal(f, value):
+    return float(value) if f.type == "float" else value
+
 
 # Recipes. "paper": what the reproduction reports the paper used (its code also clipped at 1.0).
 # "fast": what reached accuracy fastest on a 2-core CPU in our benchmarks (see the models chapter).
@@ -437,7 +445,7 @@ PROFILE_PER_SETTING: dict = {
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
                                     init_from=("nav", 15)),
     # M=50 trains about 1 map/s, so 29 minutes hold about 200 steps of 8 maps: its warmup is a tenth of the budget
-    # (a 300-step warmup never ended: run spt-nav50-cpu-690c48fe6833 spent its whole budget inside it), and it is
+    # (a 300-step warmup never ended: run spt-nav50-cpu-c1df1b4f2e11 spent its whole budget inside it), and it is
     # validated 4 times instead of 8 (100 maps at M=50 cost about half a CPU-minute each).
     ("cpu", "spt", "nav", 50): dict(train_maps=20_000, epochs=1, val_maps=100, batch_size=8, budget_minutes=29.0,
                                     init_from=("nav", 30), warmup_frac=0.1, budget_evals=4),

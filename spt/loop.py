@@ -168,7 +168,7 @@ def init_weights(model, store: RunStore, name: str) -> None:
     """Load another run's best weights into ``model`` (fixed positional encodings are rebuilt for its size)."""
     path = store.checkpoint(name)
     if not path.is_file():
-        stored = (store.root / name / "run.json").is_file()
+        stored = (path.parent / "run.json").is_file()
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; " + (
             "its record is stored without its checkpoint (checkpoints are not committed): retrain it with "
             "`spt train --force` and its config" if stored else "train that run first"))

@@ -1,7 +1,7 @@
 """Loading and plotting a stored run from a notebook: one record type, ``spt.store.RunRecord``.
 
     import spt
-    rec = spt.load_run("spt-nav15-cpu-ce1010e6f3ae")   # a name or a unique prefix of one
+    rec = spt.load_run("spt-nav15-cpu-0960a5afcab0")   # a name or a unique prefix of one
     rec.config.lr, rec.metrics["action_accuracy"]       # the frozen config and the test metrics
     rec.history_frame                                  # the validation history as a DataFrame
     spt.plot_history(rec)                              # its curves (a matplotlib figure)

@@ -270,6 +270,21 @@ def frozen_runs(spec: dict, configs: list) -> list[str]:
     return names
 
 
+def sweep_points(path) -> list:
+    """``(point, config, run name)`` for every point of the sweep file at ``path``: the run its committed CSV
+    names (``frozen_runs``), and that run's stored config where it is stored (what trained), else today's."""
+    from .config import TrainConfig
+    from .store import RunStore
+    spec = load_spec(Path(path))
+    configs = sweep_configs(spec)
+    store = RunStore()
+    out = []
+    for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
+        rec = store.record_by_name(name)
+        out.append((point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else name))
+    return out
+
+
 def stored_results(path, store=None):
     """The rows of the trainer sweep in file ``path`` built from the run store, without training anything (None if
     the file is absent, it is a chapter sweep, or none of its runs is stored)."""

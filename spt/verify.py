@@ -50,7 +50,7 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     if cfg.model == "mapper":
         raise SPTError(f"run {name} is a mapper: its test score needs rendered views (the mapping chapter "
                        "re-scores mappers); verify covers planners")
-    folder = store.root / name
+    folder = store.checkpoint(name).parent
     if not (folder / "best.pt").is_file():
         raise SPTError(f"run {name} has no best.pt checkpoint in this repository: not re-scorable")
     test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]

@@ -93,7 +93,7 @@ def test_the_readme_findings_are_the_stores_verdicts():
     readme = (SRC.parents[1] / "README.md").read_text()
     for row in readme_rows(claims("cpu")):
         assert row in readme, f"README out of date (python -m spt.report.verdicts): {row}"
-    r = load_run("spt-nav15-cpu-ce1010e6f3ae")
+    r = load_run("spt-nav15-cpu-0960a5afcab0")
     assert f"{r.metric('action_accuracy'):.2f} % action accuracy" in readme
     assert f"{r.metric('hard_action_accuracy'):.2f} % on the cells" in readme
     from spt.evaluation import score

@@ -44,26 +44,21 @@ def test_every_committed_run_was_made_from_a_clean_tree():
     assert not dirty, f"runs made from a modified tree: {', '.join(dirty)} (retrain them from a clean checkout)"
 
 
-def test_committed_sweep_results_name_the_runs_their_sweep_files_give():
-    """A change to a profile or a recipe must not silently rename a sweep's stored runs: every committed sweep CSV
-    lists exactly the runs its sweep file resolves to now (points pin the recipe they ran under)."""
+def test_every_committed_sweep_csv_names_stored_runs():
+    """A sweep's CSV is its manifest: every run it names resolves in the store (a name from before a rename through
+    the alias table), so a change to a profile or a recipe never orphans a stored result."""
     import pandas as pd
 
-    from spt.sweep import load_spec, sweep_configs
-    stale = []
+    from spt.store import RunStore
+    store, missing = RunStore(), []
     for csv in sorted((ROOT / "data" / "sweeps").glob("*.csv")):
-        spec_path = ROOT / "sweeps" / f"{csv.stem}.yaml"
         frame = pd.read_csv(csv)
-        if not spec_path.is_file() or "run" not in frame:
+        if "run" not in frame or "status" not in frame:
             continue
-        spec = load_spec(spec_path)
-        if "points" not in spec:
-            continue
-        named = {c.run_name for c in sweep_configs(spec)}
-        missing = set(frame["run"]) - named
-        if missing:
-            stale.append(f"{csv.name}: {len(missing)} run(s), e.g. {sorted(missing)[0]}")
-    assert not stale, "sweep results whose runs the sweep files no longer give: " + "; ".join(stale)
+        for name, status in zip(frame["run"], frame["status"]):
+            if isinstance(name, str) and status in ("complete", "diverged") and store.record_by_name(name) is None:
+                missing.append(f"{csv.name}: {name}")
+    assert not missing, "sweep CSVs naming runs the store lacks: " + "; ".join(missing[:5])
 
 
 def test_no_committed_fine_tune_started_from_an_older_version_of_its_parent():

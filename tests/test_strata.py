@@ -235,9 +235,8 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     assert cell_goal_md(None, "smoke", store=store) == (
         f"The smoke profile's navigation M=15 cell, {cell_cfg.run_name}, is not trained yet.")
     cell = train(cell_cfg, store, progress=False)
-    # the same fields under another recipe name: the same configuration, trained again
-    twin_fields = {k: v for k, v in cell_cfg.to_dict().items() if k not in ("recipe",)}
-    twin = train(config.TrainConfig(**dict(twin_fields, recipe="local", attn_bias=cell_cfg.attn_bias)), store, progress=False)
+    # the same fields under another recipe name: the same configuration, trained again (a replicate, NAME.COMMIT)
+    twin = _replicate(store, cell["name"], recipe="local")
     goal = dict(minutes=20.0, action=0.0, hard=0.0)
     text = cell_goal_md(twin["name"], "smoke", goal, store)
     assert text.startswith(f"The smoke profile's navigation M=15 cell, {cell['name']} (detour")
@@ -291,6 +290,19 @@ def test_a_size_chain_sweep_is_empty_until_its_first_run_is_stored(tmp_data):
     assert sweep_transfer("detour_sizes").empty
 
 
+def _replicate(store, name, commit="1234567", **config):
+    """A copy of stored run ``name`` as a replicate of its configuration trained at code ``commit`` (``NAME.COMMIT``,
+    the name the store gives a second run of one configuration), its config's fields changed by ``config``."""
+    import shutil
+
+    from spt.store import read_json, write_json
+    folder = shutil.copytree(store.root / name, store.root / f"{name}.{commit}")
+    rec = read_json(folder / "run.json")
+    rec.update(name=folder.name, git_commit=commit + "0" * 33, config=dict(rec["config"], **config))
+    write_json(folder / "run.json", rec)
+    return rec
+
+
 def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_data):
     import pandas as pd
 
@@ -301,7 +313,10 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=1, layers=1, ff=32, batch_size=16, epochs=1)
     store = RunStore()
     a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour")), store, progress=False)
-    b = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour_1head")), store, progress=False)
+    # one name per configuration: training it again under another recipe name finds the stored run
+    assert train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour_1head")), store,
+                 progress=False)["name"] == a["name"]
+    b = _replicate(store, a["name"], recipe="detour_1head")  # a replicate from another sitting, as history holds
     c = train(make_config("nav", 7, "smoke", seed=1, overrides=dict(tiny, recipe="detour")), store, progress=False)
     assert len({a["name"], b["name"], c["name"]}) == 3
     rows = repeated_sittings([a["name"], b["name"], c["name"], "not-a-run"], store)

@@ -23,17 +23,16 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
     """Every planned point of the sweep, one row per seed: its axis and value, and its run's results if stored
     (``minutes``: the run's CPU-minutes, which a busy machine does not inflate as it does wall-clock time)."""
     from .matched import SWEEP_DIR
-    from ..sweep import load_spec, sweep_configs
+    from ..sweep import sweep_points
     store = store or RunStore()
-    spec = load_spec(SWEEP_DIR / f"{name}.yaml")
     rows = []
-    for point, cfg in zip(spec["points"], sweep_configs(spec)):
+    for point, cfg, run in sweep_points(SWEEP_DIR / f"{name}.yaml"):  # the runs its CSV names
         label = point.get("label", "")
         axis = next((k for k in REPRO_ABLATIONS if label.startswith(k)), None)  # labels name their axis
-        rec = store.run(cfg)
+        rec = store.run(run)
         done = rec is not None and rec.complete
         rows.append(dict(label=label, axis=axis, value=point.get(axis) if axis else None, seed=cfg.seed,
-                         recipe=cfg.recipe, run=cfg.run_name, status=rec.status.value if rec else "not run",
+                         recipe=cfg.recipe, run=run, status=rec.status.value if rec else "not run",
                          parameters=_parameters(cfg), minutes=rec.cpu_seconds / 60 if done else math.nan,
                          action_accuracy=rec.metric("action_accuracy") if rec else math.nan,
                          hard_action_accuracy=rec.metric("hard_action_accuracy") if rec else math.nan,

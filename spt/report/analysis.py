@@ -144,8 +144,9 @@ def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_har
 def warmup_trap_md(profile: str = "cpu", model: str = "spt", store=None) -> str:
     """The profile's stored budgeted runs that spent their whole budget inside a warm-up sized in steps."""
     from ..store import RunStore
-    trapped = [r for r in (store or RunStore()).runs(profile=profile, model=model)
-               if r.complete and r.config.budget_minutes and r.warmup_share >= 1.0]
+    trapped = sorted((r for r in (store or RunStore()).runs(profile=profile, model=model)
+                      if r.complete and r.config.budget_minutes and r.warmup_share >= 1.0),
+                     key=lambda r: (r.config.task, r.config.map_size, r.finished_at, r.name))
     if not trapped:
         return "No stored budgeted run of this profile spent its whole budget inside its warm-up."
     items = [f"`{r.name}` ({r.config.task} M={r.config.map_size}: {r.history[-1]['step']:,} steps taken, "
@@ -340,11 +341,11 @@ def bench_config_md(bench: dict | None, cfg) -> str:
     if not measured:
         return "the cpu profile's configuration (not measured yet)"
     from ..bench import PROFILE_FIELDS
-    from ..config import HASH_EXEMPT_DEFAULTS
+    from ..config import field_defaults
     text = "the configuration " + ", ".join(f"`{k}={v}`" for k, v in measured.items())
     # a field an older benchmark did not record had the value every run had before the field existed
     changed = {k: getattr(cfg, k) for k in PROFILE_FIELDS
-               if measured.get(k, HASH_EXEMPT_DEFAULTS.get(k)) != getattr(cfg, k)}
+               if measured.get(k, field_defaults().get(k)) != getattr(cfg, k)}
     if changed:
         text += (" — measured before the profile changed to " + ", ".join(f"`{k}={v}`" for k, v in changed.items())
                  + "; `spt bench train --save` measures the profile as it is")

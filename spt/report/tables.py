@@ -47,11 +47,25 @@ def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def table1_runs(profile: str) -> dict:
+    """``{(model, task, map size): run name}`` from the profile's Table 1 sweep (``sweeps/table1_<profile>.yaml``
+    and its CSV, which freezes the runs); empty for a profile without one."""
+    from ..fileio import ROOT
+    from ..sweep import sweep_points
+    path = ROOT / "sweeps" / f"table1_{profile}.yaml"
+    if not path.is_file():
+        return {}
+    return {(c.model, c.task, c.map_size): name for _, c, name in sweep_points(path)}
+
+
 def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore | None = None, seed: int = 0):
     """The typed record (``RunRecord``) of a setting's run at a profile with the profile's default config, else
     of any matching run (a complete one first); None when the store holds none."""
     from ..config import make_config
     store = store or RunStore()
+    frozen = table1_runs(profile).get((model, task, map_size)) if seed == 0 else None
+    if frozen and store.run(frozen):
+        return store.run(frozen)  # the run the profile's Table 1 manifest names
     try:
         rec = store.run(make_config(task, map_size, profile, model, seed))
     except SPTError:  # e.g. a model name the registry does not know yet

@@ -17,31 +17,33 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     and the profile's run there (fine-tuned from it), beside the Euclidean heuristic and the reproduction's
     checkpoint where one exists. Every number is a score on the target setting's test split."""
     from ..config import make_config
-    return transfer_frame(make_config(*source, profile, model), [make_config(t, M, profile, model) for t, M in targets])
+    return transfer_frame(make_config(*source, profile, model).run_name,
+                          [make_config(t, M, profile, model) for t, M in targets])
 
 
 def sweep_transfer(name: str) -> pd.DataFrame:
     """``size_transfer`` for a sweep that chains sizes (``sweeps/detour_sizes.yaml``): its smallest map size's run
     unchanged at each larger point's size, and that point's run, fine-tuned."""
     from ..fileio import ROOT
-    from ..sweep import load_spec, sweep_configs
-    configs = sorted(sweep_configs(load_spec(ROOT / "sweeps" / f"{name}.yaml")), key=lambda c: c.map_size)
-    return transfer_frame(configs[0], configs[1:])
+    from ..sweep import sweep_points
+    points = sorted(((c, n) for _, c, n in sweep_points(ROOT / "sweeps" / f"{name}.yaml")), key=lambda p: p[0].map_size)
+    return transfer_frame(points[0][1], [c for c, _ in points[1:]], [n for _, n in points[1:]])
 
 
-def transfer_frame(src, tuned_cfgs) -> pd.DataFrame:
-    """Run ``src`` unchanged on each of ``tuned_cfgs``' settings and the runs of those configs, on their test splits
-    (an empty frame until ``src`` is stored; NaN for a fine-tune not finished yet)."""
+def transfer_frame(src: str, tuned_cfgs, tuned_runs=None) -> pd.DataFrame:
+    """Run ``src`` (a run name) unchanged on each of ``tuned_cfgs``' settings and the runs ``tuned_runs`` there
+    (default: those configs' runs), on their test splits (an empty frame until ``src`` is stored; NaN for a
+    fine-tune not finished yet)."""
     from ..evaluation import peer_score, score
     from ..store import RunStore
     store = RunStore()
     if store.run(src) is None:
         return pd.DataFrame()
     rows = []
-    for cfg in tuned_cfgs:
+    for cfg, name in zip(tuned_cfgs, tuned_runs or [c.run_name for c in tuned_cfgs]):
         task, M, profile = cfg.task, cfg.map_size, cfg.profile
-        zero = score(f"transfer:{src.run_name}", task, M, profile)["metrics"]
-        tuned = store.run(cfg)
+        zero = score(f"transfer:{src}", task, M, profile)["metrics"]
+        tuned = store.run(name)
         euclid = score("euclidean", task, M, profile)["metrics"]
         peer = peer_score(task, M, profile)
         done = tuned is not None and tuned.complete

@@ -14,6 +14,7 @@ from pathlib import Path
 from ..errors import SPTError
 from ..fileio import FILE_MODE, ROOT, data_dir, read_json
 from ..names import check_name
+from .aliases import current_name
 from .records import RunRecord, Status
 
 
@@ -119,15 +120,18 @@ class RunStore:
 
     def checkpoint(self, name: str) -> Path:
         """Where the run called ``name`` keeps its best weights, ``best.pt`` (whether or not it exists)."""
-        return self.root / check_name("run name", name) / "best.pt"
+        folder = self.root / check_name("run name", name)
+        return (folder if folder.exists() else self.root / current_name(self.root, name)) / "best.pt"
 
     def record(self, cfg):
         """The stored record of ``cfg``'s run, or None; a ``run.json`` that is not a run record is a one-line error."""
         return self.record_by_name(cfg.run_name)
 
     def record_by_name(self, name: str):
-        """The stored record of the run called ``name`` exactly, or None."""
+        """The stored record of the run called ``name`` exactly (or once, before a rename: ``aliases``), or None."""
         folder = self.root / check_name("run name", name)
+        if not folder.exists():
+            folder = self.root / check_name("run name", current_name(self.root, name))
         recover_swap(folder)
         path = folder / "run.json"
         return check_record(read_json(path), path) if path.is_file() else None
@@ -170,6 +174,8 @@ class RunStore:
         could hold anything (the store is what this project trusts; see SECURITY.md)."""
         check_name("run name", name)
         recover_swap(self.root / name)
+        if not (self.root / name / "run.json").is_file() and (self.root / current_name(self.root, name)).is_dir():
+            return self.root / current_name(self.root, name)  # a name from before a rename (``aliases``)
         hits = [d for d in self.root.glob(name + "*") if (d / "run.json").is_file()] if self.root.is_dir() else []
         exact = [d for d in hits if d.name == name]
         hits = exact or hits
