@@ -238,7 +238,7 @@ def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
     """maps/s of the cpu profile's configuration under levers that did not become the recipe, each against a
     fresh baseline measured just before it: the math (unfused) attention kernel, ``torch.compile`` (first-call
     compile time reported apart), bfloat16 autocast, fewer heads of a larger dimension (the same FLOPs in
-    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/detour_heads.yaml``'s), and
+    fewer, larger attention matrix products; what it costs in accuracy is ``sweeps/archive/detour_heads.yaml``'s), and
     the profile without its attention bias (what the bias costs), and twice the batch (larger products; fewer
     optimiser steps per map, so it too must learn as well per map). The levers that change the model are measured
     ``lever_repeats`` times, in turn with the baseline: their speed-up is the median ratio, and they record their own

@@ -212,7 +212,7 @@ RECIPE_DEFAULTS = {
                   batch_size=20, grad_clip=1.0, loss="mse_all", dropout=0.1, attn_dropout=0.1),
     "fast": dict(optimizer="adamw", lr=1e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
                  weight_decay=0.0, batch_size=32, grad_clip=1.0, loss="mse_free", dropout=0.0, attn_dropout=0.0),
-    # "lean": the fast recipe plus the levers that won on validation in sweeps/fast_levers.yaml (the models
+    # "lean": the fast recipe plus the levers that won on validation in sweeps/archive/fast_levers.yaml (the models
     # chapter's "what made it fast"): 4 heads of dimension 16, feed-forward 256, pre-norm, the goal-relative
     # 2-D encoding (size-agnostic), learning rate 2e-3, hard cells weighted 5x more in the loss.
     "lean": dict(optimizer="adamw", lr=2e-3, lr_schedule="cosine", lr_decay=1.0, warmup_steps=300,
@@ -227,45 +227,45 @@ RECIPE_DEFAULTS = {
 }
 
 # "local": the lean recipe with the fixed 2-D ALiBi attention bias (each head penalises attention by the distance
-# between two cells), which won on validation in sweeps/attn_bias_levers.yaml.
+# between two cells), which won on validation in sweeps/archive/attn_bias_levers.yaml.
 RECIPE_DEFAULTS["local"] = dict(RECIPE_DEFAULTS["lean"], attn_bias="alibi_2d")
 # "local2": the local recipe with the two changes that beat it on validation hard-cell accuracy in
-# sweeps/bias_shape_levers.yaml (20 000 maps, 3 seeds): the unit-step distance in the bias, and 2 heads of dimension 32
-# (ALiBi slopes 1 and 1/16; the training benchmark's fastest model lever, about 1.26x per step). sweeps/fast_goal.yaml
+# sweeps/archive/bias_shape_levers.yaml (20 000 maps, 3 seeds): the unit-step distance in the bias, and 2 heads of dimension 32
+# (ALiBi slopes 1 and 1/16; the training benchmark's fastest model lever, about 1.26x per step). sweeps/archive/fast_goal.yaml
 # tests the combination at the cpu profile's budget.
 RECIPE_DEFAULTS["local2"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1", heads=2)
 # "local_l1": the local recipe with the unit-step (city-block) distance in its bias and nothing else changed; the
-# point sweeps/fast_goal.yaml chose on validation hard-cell accuracy at the cpu profile's budget (local2's 2 heads
+# point sweeps/archive/fast_goal.yaml chose on validation hard-cell accuracy at the cpu profile's budget (local2's 2 heads
 # fell behind there), and the smoke and cpu profiles' SPT recipe until the detour recipe.
 RECIPE_DEFAULTS["local_l1"] = dict(RECIPE_DEFAULTS["local"], attn_bias="alibi_l1")
 # "detour": the local_l1 recipe whose decoder predicts only the detour beyond each cell's unit-step distance to the
-# goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/detour_levers.yaml;
-# the smoke and cpu profiles' SPT recipe after local_l1 and until detour_2head (its cells: sweeps/detour_sizes.yaml and
+# goal (output_scale goal_l1), the lever that carried an M=15 run to larger maps unchanged in sweeps/archive/detour_levers.yaml;
+# the smoke and cpu profiles' SPT recipe after local_l1 and until detour_2head (its cells: sweeps/archive/detour_sizes.yaml and
 # the 4-head manipulation cells, other runs now).
 RECIPE_DEFAULTS["detour"] = dict(RECIPE_DEFAULTS["local_l1"], output_scale="goal_l1")
 # "detour_1head": the detour recipe with 1 head of dimension 64 instead of 4 of dimension 16 (its unit-step bias then
-# has the one slope 1). As accurate per map at M=15 and unchanged at M=30 and M=50 in sweeps/detour_heads.yaml (three
+# has the one slope 1). As accurate per map at M=15 and unchanged at M=30 and M=50 in sweeps/archive/detour_heads.yaml (three
 # seeds), with about 1.5x the maps per CPU-second there; the head count the training benchmark measures closest to
 # the fp32 matmul peak (the fused CPU attention kernel is slowest at small head dimensions).
 RECIPE_DEFAULTS["detour_1head"] = dict(RECIPE_DEFAULTS["detour"], heads=1)
 # "detour_layers": the one-head recipe whose head takes the slopes 1 and 1/16 in turn over the layers (attn_bias
 # alibi_l1_layers), the two-head recipe's pair of slopes at one head's cost: one head alone cannot both stay local at
-# M=15 and reach across M=50 (sweeps/detour_1head_reach.yaml), two heads can (sweeps/detour_2head_sizes.yaml) but
-# train slower. sweeps/detour_1head_layers.yaml trains it across sizes as the profile's cells would train; its M=15
+# M=15 and reach across M=50 (sweeps/archive/detour_1head_reach.yaml), two heads can (sweeps/archive/detour_2head_sizes.yaml) but
+# train slower. sweeps/archive/detour_1head_layers.yaml trains it across sizes as the profile's cells would train; its M=15
 # run lost the hard cells on validation (87.09 %, against about 91 % for one head and for two), so the chain stopped.
 RECIPE_DEFAULTS["detour_layers"] = dict(RECIPE_DEFAULTS["detour_1head"], attn_bias="alibi_l1_layers")
 # "detour_wide": the detour recipe with 2 heads (slopes 1 and 1/16) and a feed-forward of 512 instead of 256. Two
-# heads meet every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml) but measure about 0.48 of the fp32
+# heads meet every accuracy goal across sizes (sweeps/archive/detour_2head_sizes.yaml) but measure about 0.48 of the fp32
 # matmul peak; the wider feed-forward adds work in larger products (the training benchmark's heads_2_ff_512 lever
 # measures what it reaches), at about a third fewer maps/s at M=15 (at M=50 attention dominates and it costs less).
-# sweeps/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train; the lever measured 0.51
+# sweeps/archive/detour_wide_sizes.yaml trains it across sizes as the profile's cells would train; the lever measured 0.51
 # against two heads' 0.57 in the same benchmark, no gain, so the chain stopped after M=15.
 RECIPE_DEFAULTS["detour_wide"] = dict(RECIPE_DEFAULTS["detour"], heads=2, ff=512)
 # "detour_2head": the detour recipe with 2 heads of dimension 32 (the unit-step bias's slopes 1 and 1/16). Trained as
-# the profile's cells train it meets every accuracy goal across sizes (sweeps/detour_2head_sizes.yaml, under the
+# the profile's cells train it meets every accuracy goal across sizes (sweeps/archive/detour_2head_sizes.yaml, under the
 # detour recipe's name with heads 2); the training benchmark has measured it at 0.48 and 0.57 of the fp32 matmul peak
-# (medians of 3 turns, two sittings). sweeps/detour_2head_manip.yaml trains its manipulation cells and
-# sweeps/detour_2head_cells.yaml its navigation cells under its own name: the smoke and cpu profiles' SPT recipe since.
+# (medians of 3 turns, two sittings). sweeps/archive/detour_2head_manip.yaml trains its manipulation cells and
+# sweeps/archive/detour_2head_cells.yaml its navigation cells under its own name: the smoke and cpu profiles' SPT recipe since.
 RECIPE_DEFAULTS["detour_2head"] = dict(RECIPE_DEFAULTS["detour"], heads=2)
 
 # Profiles: smoke (CI, seconds to a minute), cpu (the committed results), paper (the seed's full settings).
@@ -432,14 +432,14 @@ _GPPN = dict(hidden=64)
 PROFILE_PER_SETTING: dict = {
     # SPT, detour_2head recipe (the detour recipe with 2 heads; the detour recipe: ~115 maps/s at M=15 and ~19 at M=30
     # on 2 cores in a fast sitting, ~1 at M=50, where the attention bias, heads x 2500 x 2500 per layer, makes a step
-    # about 1.5x slower than without it). The detour output was chosen on validation in sweeps/detour_levers.yaml (three
-    # seeds, at M=15 and unchanged at M=30 and M=50), two heads in sweeps/detour_2head_sizes.yaml; every cell is
+    # about 1.5x slower than without it). The detour output was chosen on validation in sweeps/archive/detour_levers.yaml (three
+    # seeds, at M=15 and unchanged at M=30 and M=50), two heads in sweeps/archive/detour_2head_sizes.yaml; every cell is
     # trained to the budget issue 10 sets for it: nav M=15 from scratch to 19 minutes (the 20-minute goal, leaving the
     # last validation's margin), the fine-tunes at M=30 and M=50 to 29 of the 30 CPU-minutes per size, so that the
     # budget holds in a slow sitting too (sittings have differed 2x in maps per CPU-second). These are the runs of
-    # sweeps/detour_2head_cells.yaml and sweeps/detour_2head_manip.yaml. The 4-head detour cells they replace
-    # (sweeps/detour_sizes.yaml) and the local_l1 cells before them (nav M=15 on 70 000 maps x 2 epochs, 40 minutes;
-    # sweeps/local_l1_sizes.yaml) stay in the store as other runs.
+    # sweeps/archive/detour_2head_cells.yaml and sweeps/archive/detour_2head_manip.yaml. The 4-head detour cells they replace
+    # (sweeps/archive/detour_sizes.yaml) and the local_l1 cells before them (nav M=15 on 70 000 maps x 2 epochs, 40 minutes;
+    # sweeps/archive/local_l1_sizes.yaml) stay in the store as other runs.
     # The detour recipe's own sizing is in RECIPE_PER_SETTING below, so that sweeps naming another recipe keep theirs.
     ("cpu", "spt", "nav", 15): dict(train_maps=70_000, epochs=2, val_maps=1_000),
     ("cpu", "spt", "nav", 30): dict(train_maps=60_000, epochs=1, val_maps=200, batch_size=16, budget_minutes=29.0,
@@ -472,7 +472,7 @@ PROFILE_PER_SETTING: dict = {
 
 # Sizing of one recipe at one setting, over PROFILE_PER_SETTING's; key: (profile, model, task, map_size, recipe).
 # The cpu profile's detour cells: nav M=15 from scratch to 19 minutes of the 20-minute goal, and the M=30 fine-tune's
-# warm-up a tenth of its budget, as sweeps/detour_sizes.yaml trained them (budget_minutes 19 is an int, as the sweep
+# warm-up a tenth of its budget, as sweeps/archive/detour_sizes.yaml trained them (budget_minutes 19 is an int, as the sweep
 # file gave it: the hash reads 19 and 19.0 as different runs).
 # Every recipe of the detour family is sized the same way, so that its sweep's runs are the profile's cells.
 DETOUR_RECIPES = ("detour", "detour_1head", "detour_layers", "detour_2head", "detour_wide")
@@ -480,5 +480,5 @@ RECIPE_PER_SETTING: dict = {}
 for _recipe in DETOUR_RECIPES:
     RECIPE_PER_SETTING[("cpu", "spt", "nav", 15, _recipe)] = dict(budget_minutes=19)
     RECIPE_PER_SETTING[("cpu", "spt", "nav", 30, _recipe)] = dict(warmup_frac=0.1)
-# the learning rate the one-head M=50 fine-tune chose on validation (sweeps/detour_1head_m50_lr.yaml)
+# the learning rate the one-head M=50 fine-tune chose on validation (sweeps/archive/detour_1head_m50_lr.yaml)
 RECIPE_PER_SETTING[("cpu", "spt", "nav", 50, "detour_layers")] = dict(lr=0.001)

@@ -29,7 +29,10 @@ import pandas as pd
 import yaml
 
 from .errors import SPTError
+from .fileio import ROOT
 from .names import check_name
+
+SWEEPS = ROOT / "sweeps"  # the project's sweep files; sweeps/archive/ holds the recipe search
 
 IDENTITY = ("task", "map_size", "profile", "model", "seed")
 LABEL = "label"  # a point's optional description: kept in the CSV, not passed to the trainer
@@ -141,7 +144,7 @@ def results_path(path, spec: dict, out=None) -> Path:
         folder = Path(out).is_dir() or str(out).endswith("/")
         return Path(out) / f"{spec['name']}.csv" if folder else Path(out)
     path = Path(path).resolve()
-    if path.parent == (ROOT / "sweeps").resolve():
+    if path.parent in (SWEEPS.resolve(), (SWEEPS / "archive").resolve()):
         return sweep_folder() / f"{spec['name']}.csv"
     return path.with_suffix(".csv")
 
@@ -238,7 +241,7 @@ def load_results(name: str):
     of it has run."""
     from .fileio import ROOT
     from .store import sweep_folder
-    frame = stored_results(ROOT / "sweeps" / f"{name}.yaml")
+    frame = stored_results(sweep_file(name))
     if frame is not None:
         return frame
     path = sweep_folder() / f"{name}.csv"
@@ -268,6 +271,16 @@ def frozen_runs(spec: dict, configs: list) -> list[str]:
         if same and isinstance(row["run"], str) and row["run"]:
             names[i] = row["run"]
     return names
+
+
+def sweep_file(name: str) -> Path:
+    """The project's sweep file called ``name``: ``sweeps/<name>.yaml``, or ``sweeps/archive/<name>.yaml`` for a
+    recipe-search sweep that feeds no claim (``sweeps/archive/README.md`` says what each answered)."""
+    check_name("sweep name", name)
+    for folder in (SWEEPS, SWEEPS / "archive"):
+        if (folder / f"{name}.yaml").is_file():
+            return folder / f"{name}.yaml"
+    return SWEEPS / f"{name}.yaml"
 
 
 def sweep_points(path) -> list:

@@ -3,7 +3,7 @@
 # training maps for one epoch, validated on the first 500 validation maps, three seeds each, scored on the test
 # split of its own data. Under the lean recipe the same budget leaves every point at the obstacle-blind heuristic
 # (sweeps/ablations.yaml); under this one the default point is past it (98.5 % validation action, 61 % hard cells,
-# sweeps/attn_bias_levers.yaml), so an axis can show what it buys once SPT plans. The two paper-recipe points are
+# sweeps/archive/attn_bias_levers.yaml), so an axis can show what it buys once SPT plans. The two paper-recipe points are
 # sweeps/ablations.yaml's runs, reused.
 # Run: spt sweep --workers 2 sweeps/ablations_local.yaml   (about 2.5 hours on 2 cores, resumable; writes data/sweeps/ablations_local.csv)
 train: {task: nav, map_size: 15, profile: cpu}

@@ -52,8 +52,21 @@ def test_sweep_rejects_unknown_override_before_training(tmp_data, tmp_path):
 
 
 def test_repo_sweep_files_parse():
-    for p in (SRC.parents[1] / "sweeps").glob("*.yaml"):
+    files = list((SRC.parents[1] / "sweeps").glob("*.yaml")) + list((SRC.parents[1] / "sweeps" / "archive").glob("*.yaml"))
+    assert len(files) > 30
+    for p in files:
         assert load_spec(p)["points"]
+
+
+def test_archived_sweeps_resolve_by_name_and_each_has_a_line_in_the_archive_readme():
+    from spt.sweep import SWEEPS, results_path, sweep_file
+    readme = (SWEEPS / "archive" / "README.md").read_text()
+    for p in (SWEEPS / "archive").glob("*.yaml"):
+        assert sweep_file(p.stem) == p and f"| `{p.stem}` |" in readme
+        assert results_path(p, load_spec(p)).parent.name == "sweeps"  # its CSV stays in data/sweeps
+    assert sweep_file("ablations") == SWEEPS / "ablations.yaml"
+    with pytest.raises(SPTError, match="not a valid name"):
+        sweep_file("../secrets")
 
 
 def test_a_mistyped_chapter_parameter_is_an_error_listing_the_real_ones():

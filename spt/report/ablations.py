@@ -22,11 +22,10 @@ def _parameters(cfg) -> int:
 def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.DataFrame:
     """Every planned point of the sweep, one row per seed: its axis and value, and its run's results if stored
     (``minutes``: the run's CPU-minutes, which a busy machine does not inflate as it does wall-clock time)."""
-    from .matched import SWEEP_DIR
-    from ..sweep import sweep_points
+    from ..sweep import sweep_file, sweep_points
     store = store or RunStore()
     rows = []
-    for point, cfg, run in sweep_points(SWEEP_DIR / f"{name}.yaml"):  # the runs its CSV names
+    for point, cfg, run in sweep_points(sweep_file(name)):  # the runs its CSV names
         label = point.get("label", "")
         axis = next((k for k in REPRO_ABLATIONS if label.startswith(k)), None)  # labels name their axis
         rec = store.run(run)

@@ -285,11 +285,11 @@ STUCK_BELOW = 60.0  # validation action % under which a manipulation run has not
 
 
 def manip_lever_findings(levers: pd.DataFrame | None) -> str:
-    """What the manipulation lever sweep (``sweeps/manip_levers.yaml``: the lean recipe, then one lever reverted per
+    """What the manipulation lever sweep (``sweeps/archive/manip_levers.yaml``: the lean recipe, then one lever reverted per
     point) says, on validation accuracy: which single reversions leave the run stuck near the mean-distance
     solution (validation action accuracy below ``STUCK_BELOW``) and what each other reversion costs."""
     if levers is None or not len(levers) or levers["val_action_accuracy"].isna().all():
-        return "The manipulation lever sweep has not run yet (`spt sweep sweeps/manip_levers.yaml`)."
+        return "The manipulation lever sweep has not run yet (`spt sweep sweeps/archive/manip_levers.yaml`)."
     done = levers.dropna(subset=["val_action_accuracy"])
     base = done.iloc[0]
     stuck, costs = [], []

@@ -22,11 +22,10 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
 
 
 def sweep_transfer(name: str) -> pd.DataFrame:
-    """``size_transfer`` for a sweep that chains sizes (``sweeps/detour_sizes.yaml``): its smallest map size's run
+    """``size_transfer`` for a sweep that chains sizes (``sweeps/archive/detour_sizes.yaml``): its smallest map size's run
     unchanged at each larger point's size, and that point's run, fine-tuned."""
-    from ..fileio import ROOT
-    from ..sweep import sweep_points
-    points = sorted(((c, n) for _, c, n in sweep_points(ROOT / "sweeps" / f"{name}.yaml")), key=lambda p: p[0].map_size)
+    from ..sweep import sweep_file, sweep_points
+    points = sorted(((c, n) for _, c, n in sweep_points(sweep_file(name))), key=lambda p: p[0].map_size)
     return transfer_frame(points[0][1], [c for c, _ in points[1:]], [n for _, n in points[1:]])
 
 

@@ -1,9 +1,9 @@
 # The detour_2head recipe's navigation cells, under the recipe's name, as the cpu profile trains them: M=15 from scratch
 # to the fast goal's 19 minutes, then 29 CPU-minutes at M=30 (a tenth of it warmup) and at M=50, each from the size
-# below. sweeps/detour_2head_sizes.yaml trained the same configuration under the detour recipe's name with heads 2
+# below. sweeps/archive/detour_2head_sizes.yaml trained the same configuration under the detour recipe's name with heads 2
 # (names include the recipe), so this is a second sitting of it; should the recipe become the cpu profile's, these
 # runs are its navigation cells (config.RECIPE_PER_SETTING sizes them).
-# Run alone (the budgets are minutes of both cores): spt sweep sweeps/detour_2head_cells.yaml   (about 20 + 30 + 30 minutes)
+# Run alone (the budgets are minutes of both cores): spt sweep sweeps/archive/detour_2head_cells.yaml   (about 20 + 30 + 30 minutes)
 train: {task: nav, profile: cpu}
 seeds: [0]
 points:

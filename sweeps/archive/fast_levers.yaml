@@ -1,7 +1,7 @@
 # What made SPT fast on two cores: navigation M=15, every point trained on the same first 20 000 cpu-profile
 # training maps for one epoch and chosen on the first 500 validation maps (the test split only scores).
 # Points 1-6 add one lever each to the one before; points 7-11 each add one more lever to point 6.
-# Run: spt sweep sweeps/fast_levers.yaml   (about 35 minutes on 2 cores; writes data/sweeps/fast_levers.csv)
+# Run: spt sweep sweeps/archive/fast_levers.yaml   (about 35 minutes on 2 cores; writes data/sweeps/fast_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 points:
   - {label: "old fast recipe (8 heads of dim 8, ff 512, post-norm, 1-D encoding)", recipe: fast, train_maps: 20000, epochs: 1, val_maps: 500}

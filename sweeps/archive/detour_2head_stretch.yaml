@@ -1,7 +1,7 @@
 # Issue 10's stretch goal: navigation M=15 from scratch to >= 99 % action and >= 90 % hard-cell accuracy on the test
 # split within 10 minutes of training on 2 cores. The profile's recipe (detour_2head) with its cosine schedule sized to
 # a 9-minute budget (the last validation's margin, as the 19-minute cell leaves for its 20), one seed; chosen on validation.
-# Run it alone: spt sweep sweeps/detour_2head_stretch.yaml   (about 11 minutes a point; writes data/sweeps/detour_2head_stretch.csv)
+# Run it alone: spt sweep sweeps/archive/detour_2head_stretch.yaml   (about 11 minutes a point; writes data/sweeps/detour_2head_stretch.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0]
 points:

@@ -2,7 +2,7 @@
 # every point trains from scratch on the same first 10 000 cpu-profile training maps for one epoch and is chosen on
 # the first 500 validation maps; point 1 is the lean recipe, each later point reverts one of its levers to the fast
 # recipe's choice, and the last reverts them all.
-# Run: spt sweep --workers 2 sweeps/manip_levers.yaml   (about 15 minutes on 2 cores; writes data/sweeps/manip_levers.csv)
+# Run: spt sweep --workers 2 sweeps/archive/manip_levers.yaml   (about 15 minutes on 2 cores; writes data/sweeps/manip_levers.csv)
 train: {task: manip, map_size: 18, profile: cpu, model: spt}
 points:
   - {label: "lean recipe", recipe: lean, train_maps: 10000, epochs: 1, val_maps: 500}

@@ -3,7 +3,7 @@
 # trained in different sittings, the second about 1.5x faster in maps per second; the later seeds of both points
 # train one after the other in one sitting, so that they are compared at about the same speed.
 # Chosen on the same 1 000 validation maps as the fast goal.
-# Run alone (the budgets are minutes of both cores): spt sweep sweeps/detour_lr.yaml   (about 20 minutes a run)
+# Run alone (the budgets are minutes of both cores): spt sweep sweeps/archive/detour_lr.yaml   (about 20 minutes a run)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1]
 points:

@@ -5,7 +5,7 @@
 # CPU attention kernel. Each point trains as the ablation grid's default point does (the lean recipe on the first
 # 20 000 navigation M=15 training maps for one epoch, chosen on the first 500 validation maps; three seeds), so the
 # grid's default runs are its reference.
-# Run: spt sweep --workers 2 sweeps/attn_bias_levers.yaml   (about 15 minutes on 2 cores; writes data/sweeps/attn_bias_levers.csv)
+# Run: spt sweep --workers 2 sweeps/archive/attn_bias_levers.yaml   (about 15 minutes on 2 cores; writes data/sweeps/attn_bias_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:

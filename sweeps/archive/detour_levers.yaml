@@ -6,7 +6,7 @@
 # distance" point does (the local recipe with the unit-step bias, i.e. local_l1: the first 20 000 navigation M=15
 # training maps for one epoch, chosen on the first 500 validation maps; three seeds), whose runs are reused.
 # The models chapter scores each run on the validation maps at M=15, and unchanged at M=30 and M=50.
-# Run: spt sweep --workers 2 sweeps/detour_levers.yaml   (about 10 minutes on 2 cores; writes data/sweeps/detour_levers.csv)
+# Run: spt sweep --workers 2 sweeps/archive/detour_levers.yaml   (about 10 minutes on 2 cores; writes data/sweeps/detour_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:

@@ -3,7 +3,7 @@
 # spt-manip18-cpu-708a6dcd3526 and spt-manip36-cpu-b0a33525b57b). One head was not tried on the torus before; these are
 # the cells the profile would train if the one-head recipe became its recipe. Sized in maps, so the machine's load
 # changes how long they take, not what they learn.
-# Run: spt sweep sweeps/detour_1head_manip.yaml   (about 12 + 7 minutes on 2 cores, as they ran)
+# Run: spt sweep sweeps/archive/detour_1head_manip.yaml   (about 12 + 7 minutes on 2 cores, as they ran)
 train: {task: manip, profile: cpu}
 seeds: [0]
 points:

@@ -7,7 +7,7 @@
 # - 2 heads of dimension 32 (slopes 1 and 1/16): the benchmark's fastest model lever (about 1.3x per step),
 #   worth having only if it learns as well per map with the bias;
 # - a batch of 64 maps: larger matrix products per step, half the optimiser steps per map.
-# Run: spt sweep --workers 2 sweeps/bias_shape_levers.yaml   (about 35 minutes on 2 cores; writes data/sweeps/bias_shape_levers.csv)
+# Run: spt sweep --workers 2 sweeps/archive/bias_shape_levers.yaml   (about 35 minutes on 2 cores; writes data/sweeps/bias_shape_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:

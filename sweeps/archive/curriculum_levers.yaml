@@ -4,7 +4,7 @@
 # (100 tokens against 225: attention about 5 times cheaper), then carry them to M=15. Both arms get the same
 # 20 CPU-minutes of one core (threads 1, process CPU time, validation included), seed 0, chosen on the first
 # 500 validation maps of their own size; the test split only scores.
-# Run: spt sweep --workers 2 sweeps/curriculum_levers.yaml   (about 25 minutes on 2 cores; writes data/sweeps/curriculum_levers.csv)
+# Run: spt sweep --workers 2 sweeps/archive/curriculum_levers.yaml   (about 25 minutes on 2 cores; writes data/sweeps/curriculum_levers.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 points:
   - {label: "M=15 from scratch, 20 CPU-minutes", recipe: lean, budget_minutes: 20, threads: 1, train_maps: 0, epochs: 3, val_maps: 500}

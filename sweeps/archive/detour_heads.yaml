@@ -6,7 +6,7 @@
 # detour point does (the first 20 000 navigation M=15 training maps for one epoch, chosen on the first 500 validation
 # maps; three seeds), whose runs are reused as the 4-head point.
 # The models chapter scores each run on the validation maps at M=15, and unchanged at M=30 and M=50.
-# Run: spt sweep --workers 2 sweeps/detour_heads.yaml   (about 25 minutes on 2 cores; writes data/sweeps/detour_heads.csv)
+# Run: spt sweep --workers 2 sweeps/archive/detour_heads.yaml   (about 25 minutes on 2 cores; writes data/sweeps/detour_heads.csv)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [0, 1, 2]
 points:
