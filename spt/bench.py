@@ -171,7 +171,7 @@ PROFILE_FIELDS = ("map_size", "d_model", "heads", "layers", "ff", "attn_bias", "
 
 def profile_config():
     """The configuration the cpu profile trains SPT with at navigation M=15, its model and its optimizer."""
-    from .config import make_config
+    from .recipes import make_config
     from .models import build_model, model_kwargs
     from .loop import make_optimizer
     cfg = make_config("nav", 15, "cpu")
@@ -315,7 +315,7 @@ def single_thread_fraction(model, cfg, opt, flops_per_map: float, steps: int, re
                 fraction_of_peak=paired["fraction_of_peak"])
 
 
-# The variants the cpu profile chooses between (see config.PROFILE_PER_SETTING).
+# The variants the cpu profile chooses between (see recipes.PROFILE_PER_SETTING).
 PLANNER_VARIANTS = [("spt", {}), ("vin", {}), ("vin", {"q_channels": 10}),
                     ("gppn", {}), ("gppn", {"hidden": 64})]
 

@@ -53,7 +53,7 @@ def planned_training(chapter: str, parameters: dict) -> list:
     """The configs a chapter will train because the store lacks them (only the models chapter trains)."""
     if chapter != "models":
         return []
-    from .config import make_config
+    from .recipes import make_config
     from .store import FINISHED, RunStore
     p = {**chapter_parameters(chapter), **parameters}
     if not p.get("TRAIN_MISSING", True):

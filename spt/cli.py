@@ -76,7 +76,7 @@ def cmd_score(a):
 
 
 def cmd_train(a):
-    from .config import make_config
+    from .recipes import make_config
     from .store import FINISHED, RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
     stored = RunStore().record(cfg)

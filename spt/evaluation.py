@@ -70,7 +70,7 @@ def _tag(spec: str) -> str:
 
 def score_path(spec: str, task: str, map_size: int, profile: str = "cpu") -> Path:
     """Where the evaluation store keeps predictor ``spec``'s score on the setting's test split at ``profile``."""
-    from .config import make_config
+    from .recipes import make_config
     return _score_file(spec, make_config(task, map_size, profile).data)
 
 
@@ -81,7 +81,7 @@ def _score_file(spec: str, dcfg) -> Path:
 
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
-    from .config import make_config
+    from .recipes import make_config
     dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
     return score_on(spec, dcfg, force=force, profile=profile)
 

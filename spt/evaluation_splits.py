@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from .config import make_config
+from .recipes import make_config
 from .datasets import DataConfig, generate, load_or_make_splits, map_keys
 from .fileio import data_dir
 from .metrics import hard_cells

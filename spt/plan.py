@@ -8,7 +8,7 @@ from .names_choices import TABLE1_MODELS  # noqa: F401
 
 def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) -> list:
     """The Table 1 configurations of ``profile``, each after the run it is fine-tuned from."""
-    from .config import make_config
+    from .recipes import make_config
     pending = [make_config(task, size, profile, model, seed) for model in models for task, size in SETTINGS]
     by_name = {c.run_name: c for c in pending}
     ordered, placed = [], set()

@@ -81,7 +81,8 @@ RESULT_COLUMNS = ("run", "status", "train_seconds", "cpu_seconds", "action_accur
 
 def sweep_configs(spec: dict) -> list:
     """The TrainConfig of every point of a trainer sweep, all checked before anything trains."""
-    from .config import coerce, make_config
+    from .config import coerce
+    from .recipes import make_config
     if not isinstance(spec["train"], dict):
         raise SPTError(f"'train' must be a mapping of {', '.join(IDENTITY)}, got {spec['train']!r}")
     base = dict(spec["train"])
@@ -248,29 +249,35 @@ def load_results(name: str):
     return pd.read_csv(path) if path.is_file() else None
 
 
-def frozen_runs(spec: dict, configs: list) -> list[str]:
-    """The run that answers each point: the name the sweep's committed CSV (``data/sweeps/<name>.csv``) recorded for
-    it when the CSV has that point (same position, same label and seed), otherwise the name today's code gives its
-    config. A sweep's CSV is its manifest: changing a profile or a recipe never renames or orphans a stored result."""
+def frozen_names(spec: dict) -> list:
+    """Per point, the run the sweep's committed CSV (``data/sweeps/<name>.csv``) recorded for it (same position,
+    same label and seed), or None where the CSV lacks it. A sweep's CSV is its manifest: changing a profile or a
+    recipe never renames or orphans a stored result."""
     from .store import sweep_folder
-    names = [c.run_name for c in configs]
-    if not spec.get("name"):
-        return names  # a sweep built in code, with no stored CSV
-    path = sweep_folder() / f"{spec['name']}.csv"
-    if not path.is_file():
-        return names
+    names = [None] * len(spec["points"])
+    path = sweep_folder() / f"{spec['name']}.csv" if spec.get("name") else None
+    if path is None or not path.is_file():
+        return names  # a sweep built in code, or not run yet
     try:
         df = pd.read_csv(path)
     except (OSError, ValueError, pd.errors.ParserError):
         return names
     if "run" not in df.columns:
         return names
+    runs = [r if isinstance(r, str) and r else None for r in df["run"]]
+    if LABEL in df.columns:  # by label and seed: a chapter may read a subset of the points
+        seeds = df["seed"] if "seed" in df.columns else [0] * len(df)
+        by_label = {(str(label), int(seed)): run for label, seed, run in zip(df[LABEL], seeds, runs)}
+        return [by_label.get((str(p[LABEL]), int(p.get("seed", 0)))) if LABEL in p else None for p in spec["points"]]
     for i, point in enumerate(spec["points"][:len(df)]):
-        row = df.iloc[i]
-        same = all(str(row.get(k)) == str(point[k]) for k in (LABEL, "seed") if k in point and k in df.columns)
-        if same and isinstance(row["run"], str) and row["run"]:
-            names[i] = row["run"]
+        if all(str(df.iloc[i].get(k)) == str(point[k]) for k in ("seed",) if k in point and k in df.columns):
+            names[i] = runs[i]
     return names
+
+
+def frozen_runs(spec: dict, configs: list) -> list[str]:
+    """The run that answers each point: the CSV's (``frozen_names``), else the name today's code gives its config."""
+    return [name or cfg.run_name for name, cfg in zip(frozen_names(spec), configs)]
 
 
 def sweep_file(name: str) -> Path:
@@ -283,19 +290,25 @@ def sweep_file(name: str) -> Path:
     return SWEEPS / f"{name}.yaml"
 
 
-def sweep_points(path) -> list:
-    """``(point, config, run name)`` for every point of the sweep file at ``path``: the run its committed CSV
-    names (``frozen_runs``), and that run's stored config where it is stored (what trained), else today's."""
+def sweep_points(path, store=None) -> list:
+    """``(point, config, run name)`` for every point of the sweep file at ``path``: the run its committed CSV names
+    (``frozen_names``) with that run's stored config (what trained), else today's config and name. Today's configs
+    are made only when some point is not frozen, so a sweep under a history recipe still reads back."""
     from .config import TrainConfig
     from .store import RunStore
     spec = load_spec(Path(path))
-    configs = sweep_configs(spec)
-    store = RunStore()
-    out = []
-    for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
-        rec = store.record_by_name(name)
-        out.append((point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else name))
-    return out
+    store = store or RunStore()
+    frozen = frozen_names(spec)
+    records = [store.record_by_name(n) if n else None for n in frozen]
+    try:
+        configs = sweep_configs(spec) if not all(records) else [None] * len(records)
+    except SPTError:
+        if Path(path).resolve().parent != (SWEEPS / "archive").resolve():
+            raise
+        # an archived sweep stopped under a history recipe: its unrun points will not run, only its runs read back
+        return [(point, TrainConfig(**rec["config"]), rec["name"]) for point, rec in zip(spec["points"], records) if rec]
+    return [(point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else (name or cfg.run_name))
+            for point, cfg, name, rec in zip(spec["points"], configs, frozen, records)]
 
 
 def stored_results(path, store=None):
@@ -310,8 +323,7 @@ def stored_results(path, store=None):
         return None
     store = store or RunStore()
     rows = []
-    configs = sweep_configs(spec)
-    for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
+    for point, cfg, name in sweep_points(path, store):
         rec = store.record_by_name(name)
         if rec and rec["status"] in FINISHED:
             rows.append(point_row(point, rec))

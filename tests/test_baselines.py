@@ -138,7 +138,7 @@ def test_every_planner_overfits_64_maps_of_every_task(name, task):
 def test_the_trainer_reports_a_constant_policy(tmp_data, capsys):
     """GPPN at PyTorch's initialisation on the torus, with many steps and a learning rate too small to escape,
     answers every map the same: the run's history says so and the trainer warns."""
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.store import RunStore
     from spt.train import train
     cfg = make_config("manip", 8, "smoke", "gppn", overrides=dict(

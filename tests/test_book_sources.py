@@ -123,12 +123,14 @@ def test_every_verdict_names_runs_that_can_be_re_scored_or_says_it_cannot():
 def test_every_recipe_a_chapter_names_exists_and_the_profiles_recipe_is_named_right():
     import re
 
-    from spt.config import PROFILES, RECIPES, profile_recipe
+    from spt.config import PROFILES
+    from spt.recipes import HISTORY_RECIPES, RECIPES, profile_recipe
+    known = set(RECIPES) | set(HISTORY_RECIPES)  # the lab notebook tells the history recipes' story
     for path in SRC.glob("*.md"):
         text = path.read_text()
         named = set(re.findall(r"(?<![}\w])`(\w+)` recipe", text)) | set(re.findall(r"recipe `(\w+)`", text))
         named -= set(PROFILES)  # "the `smoke` and `cpu` recipe": a profile's, not a recipe's name
-        assert named <= set(RECIPES), f"{path.name} names recipes that do not exist: {named - set(RECIPES)}"
+        assert named <= known, f"{path.name} names recipes that do not exist: {named - known}"
         for said in re.findall(r"profiles train `(\w+)`", text.replace("\n", " ")):
             assert said == profile_recipe("cpu"), f"{path.name}: the profiles train {profile_recipe('cpu')}, not {said}"
 

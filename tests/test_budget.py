@@ -2,7 +2,8 @@
 import pytest
 import torch
 
-from spt.config import PROFILE_PER_SETTING, effective_train_maps, make_config
+from spt.config import effective_train_maps
+from spt.recipes import PROFILE_PER_SETTING, make_config
 from spt.report.curves import Trend, trend_of
 from spt.errors import SPTError
 from spt.fileio import save_torch
@@ -185,7 +186,7 @@ def test_a_budgeted_runs_time_estimate_is_capped_by_its_budget():
     """The cost warning before a run reads the stored benchmark; a CPU-minute budget ends a run before its map cap."""
     import pytest
 
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.plan import estimate_training_hours
     capped = make_config("nav", 50, "cpu", overrides=dict(budget_minutes=0.0))
     hours = estimate_training_hours(capped)

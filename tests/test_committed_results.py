@@ -7,7 +7,8 @@ import json
 
 import pytest
 
-from spt.config import TrainConfig, make_config
+from spt.config import TrainConfig
+from spt.recipes import make_config
 from spt.paper import SETTINGS
 from spt.store import ROOT
 

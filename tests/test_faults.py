@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from spt.cli import main
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.datasets import generate, load, save
 from spt.errors import SPTError
 from spt.store import RunLock, RunStore, write_json

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.datasets import generate
 from spt.mapper import Mapper, plan_on_map, project_depth, sample_positions
 from spt.mapper_train import path_cells
@@ -137,7 +137,7 @@ def test_mapper_cost_of_an_empty_store_says_so(tmp_data):
 
 
 def test_the_mapper_chapter_names_its_planner_and_the_table_1_cell(tmp_data):
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.mapping import planner_md
     from spt.store import RunStore
     store = RunStore(tmp_data / "runs")

@@ -4,7 +4,7 @@ import math
 import pandas as pd
 import pytest
 
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.report.matched import curve_bands, differences, matched_summary, verdict, welch_interval
 
 
@@ -258,7 +258,7 @@ def test_a_benchmark_reads_as_one_row_per_figure():
 
 def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
     from spt.bench import PROFILE_FIELDS
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.analysis import bench_config_md
     cfg = make_config("nav", 15, "cpu")
     same = {k: getattr(cfg, k) for k in PROFILE_FIELDS}
@@ -298,7 +298,7 @@ def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
 
 
 def test_a_sweeps_recipes_are_named_per_planner_from_its_configs():
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.matched import recipes_md
     points = [dict(label="SPT"), dict(label="SPT"), dict(label="VIN")]
     configs = [make_config("maze", 15, "cpu", "spt", seed=s, overrides=dict(recipe="lean")) for s in (0, 1)]
@@ -323,7 +323,7 @@ def test_matched_sweeps_under_an_older_spt_recipe_are_named(tmp_path, monkeypatc
     import yaml
 
     import spt.report.matched as matched
-    from spt.config import profile_recipe
+    from spt.recipes import profile_recipe
     base = dict(train=dict(task="nav", map_size=15, profile="cpu"), seeds=[0])
     vin = dict(label="VIN", model="vin", budget_minutes=1)
     (tmp_path / "now.yaml").write_text(yaml.safe_dump(dict(base, points=[

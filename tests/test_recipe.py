@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from spt.augment import augment_batch
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.datasets import generate
 from spt.labels import distance_labels
 from spt.models import build_model

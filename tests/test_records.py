@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import RunRecord, RunStore, Status
 from spt.loop import Interrupted

@@ -3,7 +3,8 @@ import json
 
 import pytest
 
-from spt.config import TrainConfig, make_config
+from spt.config import TrainConfig
+from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import ROOT, RunStore, read_json, write_json
 from spt.store.aliases import current_name, load_aliases, rename_store
@@ -12,8 +13,8 @@ from spt.store.aliases import current_name, load_aliases, rename_store
 def test_equal_configurations_hash_alike_however_written():
     assert make_config(overrides={"budget_minutes": 19}).run_name == make_config(overrides={"budget_minutes": 19.0}).run_name
     assert make_config(overrides=["budget_minutes=19"]).run_name == make_config(overrides={"budget_minutes": 19.0}).run_name
-    # the recipe label is provenance: detour with two heads is detour_2head
-    assert make_config(overrides={"recipe": "detour", "heads": 2}).run_name == \
+    # the recipe label is provenance: local_l1 with the detour output and two heads is detour_2head
+    assert make_config(overrides={"recipe": "local_l1", "output_scale": "goal_l1", "heads": 2}).run_name == \
         make_config(overrides={"recipe": "detour_2head"}).run_name
     assert make_config(overrides={"lr": 0.1}).run_name != make_config().run_name
 
@@ -76,7 +77,7 @@ def test_rename_store_renames_children_aliases_and_text(tmp_path):
 
 def test_replicates_of_one_configuration_keep_both(tmp_path):
     root = tmp_path / "runs"
-    _store_run(root, make_config(overrides={"recipe": "detour", "heads": 2}), name="spt-nav15-cpu-aaaaaaaaaaaa",
+    _store_run(root, make_config(overrides={"recipe": "local_l1", "output_scale": "goal_l1", "heads": 2}), name="spt-nav15-cpu-aaaaaaaaaaaa",
                commit="0000000")
     _store_run(root, make_config(overrides={"recipe": "detour_2head"}), name="spt-nav15-cpu-bbbbbbbbbbbb",
                commit="1111111")

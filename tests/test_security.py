@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from spt.cli import main
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.datasets import generate, load, save
 from spt.errors import SPTError
 from spt.store import RunStore, write_json

@@ -39,7 +39,7 @@ def test_strata_of_the_true_distances_are_all_right():
 def test_obstacle_transfer_scores_each_trained_run_on_each_test_split(tmp_data):
     import pandas as pd
 
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.store import RunStore
     from spt.report.strata import obstacle_transfer
     from spt.train import train
@@ -125,7 +125,7 @@ def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
 def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     import pandas as pd
 
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.analysis import at_size, fast_goal_choice, fast_goal_md
     from spt.store import RunStore
     from spt.train import train
@@ -222,8 +222,8 @@ def test_a_fine_tune_lever_is_chosen_on_validation_and_judged_on_test():
 
 
 def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chosen_point(tmp_data, monkeypatch):
-    import spt.config as config
-    from spt.config import make_config
+    import spt.recipes as config
+    from spt.recipes import make_config
     from spt.report.analysis import cell_goal_md
     from spt.report.tables import recipe_label
     from spt.store import RunStore
@@ -306,18 +306,18 @@ def _replicate(store, name, commit="1234567", **config):
 def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_data):
     import pandas as pd
 
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.analysis import repeated_sittings, repeated_sittings_md
     from spt.store import RunStore
     from spt.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=1, layers=1, ff=32, batch_size=16, epochs=1)
     store = RunStore()
-    a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour")), store, progress=False)
+    a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="local_l1")), store, progress=False)
     # one name per configuration: training it again under another recipe name finds the stored run
-    assert train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="detour_1head")), store,
+    assert train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="local", attn_bias="alibi_l1")), store,
                  progress=False)["name"] == a["name"]
-    b = _replicate(store, a["name"], recipe="detour_1head")  # a replicate from another sitting, as history holds
-    c = train(make_config("nav", 7, "smoke", seed=1, overrides=dict(tiny, recipe="detour")), store, progress=False)
+    b = _replicate(store, a["name"], recipe="local")  # a replicate from another sitting, as history holds
+    c = train(make_config("nav", 7, "smoke", seed=1, overrides=dict(tiny, recipe="local_l1")), store, progress=False)
     assert len({a["name"], b["name"], c["name"]}) == 3
     rows = repeated_sittings([a["name"], b["name"], c["name"], "not-a-run"], store)
     assert sorted(rows["run"]) == sorted([a["name"], b["name"]]) and set(rows["configuration"]) == {1}
@@ -326,6 +326,6 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     from spt.report.tables import runs_side_by_side
     side = runs_side_by_side([b["name"], "not-a-run", a["name"]], store)
     assert list(side["run"]) == [b["name"], a["name"]] and list(side["heads"]) == [1, 1]
-    assert list(side["recipe"]) == ["detour_1head", "detour"] and set(side["setting"]) == {"nav M=7"}
+    assert list(side["recipe"]) == ["local", "local_l1"] and set(side["setting"]) == {"nav M=7"}
     assert side["action %"].between(0, 100).all() and list(side["ff"]) == [32, 32]
     assert list(side["val action %"]) == [store.run(n).best_point["val_action_accuracy"] for n in side["run"]]

@@ -86,7 +86,7 @@ def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
 
 def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
     import spt.train
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.executor import run_configs
     order = []
     monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
@@ -294,9 +294,9 @@ def test_a_sweeps_csv_is_its_manifest_when_todays_code_would_name_a_point_otherw
     first = run_configs(configs[:1], "local", progress=False)[0]  # the first point, trained under today's names
     (tmp_data / "sweeps").mkdir(parents=True, exist_ok=True)
     pd.DataFrame([dict(spec["points"][0], run=first["name"])]).to_csv(tmp_data / "sweeps" / "tiny.csv", index=False)
-    import spt.config
-    recipe = spt.config.profile_recipe("smoke")
-    monkeypatch.setitem(spt.config.RECIPE_DEFAULTS, recipe, dict(spt.config.RECIPE_DEFAULTS[recipe], weight_decay=0.01))
+    import spt.recipes
+    recipe = spt.recipes.profile_recipe("smoke")
+    monkeypatch.setitem(spt.recipes.RECIPE_DEFAULTS, recipe, dict(spt.recipes.RECIPE_DEFAULTS[recipe], weight_decay=0.01))
     renamed = sweep_configs(spec)
     assert renamed[0].run_name != first["name"]  # today's code would name the point otherwise
     assert frozen_runs(spec, renamed) == [first["name"], renamed[1].run_name]

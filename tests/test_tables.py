@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from spt.config import make_config
+from spt.recipes import make_config
 from spt.evaluation import score
 from spt.store import eval_folder
 from spt.store import RunStore
@@ -17,7 +17,7 @@ TINY = dict(TINY_MODEL, epochs=1, hidden=8, q_channels=4)
 
 @pytest.fixture
 def store(tmp_data, monkeypatch):
-    import spt.config as C
+    import spt.recipes as C
     # a tiny "smoke" Table 1 cell at nav M=7: the profile's defaults, shrunk
     monkeypatch.setitem(C.PROFILE_PER_SETTING, ("smoke", "spt", "nav", 7), dict(TINY))
     monkeypatch.setitem(C.DATA_PER_SETTING, ("smoke", "nav", 7), dict(num_train=48, num_val=16, num_test=16))
@@ -71,13 +71,17 @@ def test_sanity_table_scores_any_task(tmp_data):
 def test_recipe_label_names_only_the_fields_a_run_changed_in_its_recipe():
     from types import SimpleNamespace
 
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.report.tables import recipe_label
     plain = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local")))
     assert recipe_label(plain) == "local"
     changed = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1")))
     assert recipe_label(changed) == "local (attn_bias=alibi_l1)"
-    assert recipe_label(SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local2")))) == "local2"
+    # a stored run of a history recipe reads back under its label
+    from spt.config import TrainConfig
+    history = TrainConfig(**dict(make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1",
+                                                                            heads=2)).to_dict(), recipe="local2"))
+    assert recipe_label(SimpleNamespace(config=history)) == "local2"
 
 
 def test_whole_number_columns_render_without_decimals():

@@ -4,7 +4,8 @@ import math
 import pytest
 import torch
 
-from spt.config import make_config, parse_overrides
+from spt.config import parse_overrides
+from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import RunStore
 from spt.loop import Interrupted, lr_at
@@ -67,23 +68,22 @@ def test_overrides_are_type_checked():
     assert a.hash != b.hash and a.run_name.startswith("spt-nav15-cpu-")
 
 
-def test_config_hash_is_stable():
-    # the committed cpu-profile SPT cells are stored under these names; a changed default would orphan them
-    assert make_config("nav", 15, "cpu").run_name == "spt-nav15-cpu-0960a5afcab0"
-    assert make_config("nav", 50, "cpu").run_name == "spt-nav50-cpu-7bf1d8ff7d84"
-    assert make_config("manip", 36, "cpu").run_name == "spt-manip36-cpu-63ba8ecd9376"
-    # the earlier 4-head detour cells keep their names when a sweep names their recipe, fine-tunes included: a
-    # fine-tune's parent is the run of the same recipe one size down
-    assert make_config("nav", 15, "cpu", overrides={"recipe": "detour"}).run_name == "spt-nav15-cpu-206f1af3b9fb"
-    assert make_config("nav", 50, "cpu", overrides={"recipe": "detour"}).run_name == "spt-nav50-cpu-97f748764d16"
-    assert make_config("manip", 36, "cpu", overrides={"recipe": "detour"}).init_from == "spt-manip18-cpu-708a6dcd3526"
-    # the earlier local_l1 cell keeps its name when a sweep names its fields (the detour recipe's budget is its own)
-    assert make_config("nav", 15, "cpu", overrides={"recipe": "local", "attn_bias": "alibi_l1"}).run_name == \
-        "spt-nav15-cpu-4ecdd51ce00a"
-    # the earlier local-recipe cell keeps its name when a sweep names its recipe
-    assert make_config("nav", 15, "cpu", overrides={"recipe": "local"}).run_name == "spt-nav15-cpu-1bb6f4e491e9"
-    # the earlier lean-recipe cell keeps its name when a sweep names its recipe
-    assert make_config("nav", 15, "cpu", overrides={"recipe": "lean"}).run_name == "spt-nav15-cpu-58950de522e2"
+def test_todays_profile_cells_are_the_runs_table1_freezes():
+    # a changed default or sizing would give the profile's cells other names than the runs Table 1's manifest holds
+    from spt.report.tables import table1_runs
+    frozen = table1_runs("cpu")
+    assert len(frozen) == 15
+    for (model, task, size), name in frozen.items():
+        assert make_config(task, size, "cpu", model).run_name == name, (model, task, size)
+
+
+def test_a_history_recipe_is_refused_for_training_with_where_its_runs_are():
+    from spt.recipes import HISTORY_RECIPES, recipe_fields
+    with pytest.raises(SPTError, match="recipe 'detour' is history"):
+        make_config(overrides={"recipe": "detour"})
+    assert recipe_fields("detour") == HISTORY_RECIPES["detour"]  # still readable for a stored run's label
+    with pytest.raises(SPTError, match="unknown recipe"):
+        make_config(overrides={"recipe": "detur"})
 
 
 def test_a_second_trainer_is_refused(tmp_data):
@@ -158,7 +158,7 @@ def test_a_budget_spent_inside_the_warmup_is_reported(tmp_data, capsys):
 
 def test_a_cpu_run_records_its_cores_speed_at_every_validation_and_keeps_the_median(tmp_data):
     import numpy as np
-    from spt.config import make_config
+    from spt.recipes import make_config
     from spt.train import train
     cfg = make_config("nav", 7, "smoke", overrides=dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2,
                                                         layers=1, ff=32, batch_size=16, epochs=2, evals_per_epoch=2))

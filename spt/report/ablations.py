@@ -45,14 +45,14 @@ def grid_recipe(points: pd.DataFrame) -> str:
     default = points[points.label == "default"]
     if len(default):
         return str(default["recipe"].iloc[0])
-    from ..config import make_config
+    from ..recipes import make_config
     return make_config("nav", 15, "cpu").recipe
 
 
 def grid_base(points: pd.DataFrame):
     """The configuration the grid's axes vary from: navigation M=15 under the grid's own recipe (its default
     point's), not the profile's recipe of today (a grid run under an older recipe keeps its head count, say)."""
-    from ..config import make_config
+    from ..recipes import make_config
     return make_config("nav", 15, "cpu", overrides={"recipe": grid_recipe(points)})
 
 
@@ -104,7 +104,7 @@ def bars(max_obstacles: int, profile: str = "cpu") -> dict:
     the obstacle-blind Euclidean heuristic's action accuracy and the random valid action's hard-cell accuracy."""
     import dataclasses
 
-    from ..config import make_config
+    from ..recipes import make_config
     from ..evaluation import score_on
     data = dataclasses.replace(make_config("nav", 15, profile).data, max_obstacles=max_obstacles)
     return dict(heuristic=score_on("euclidean", data, profile=profile)["metrics"]["action_accuracy"],

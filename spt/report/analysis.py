@@ -167,13 +167,14 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     """SPT on manipulation M=18 trained from scratch (each recipe's stored run) beside the fine-tuned Table 1 cell,
     with the squared error of always predicting the mean distance: a run whose test MSE sits there has learned
     nothing about the map."""
-    from ..config import effective_train_maps, make_config
+    from ..config import effective_train_maps, field_defaults
+    from ..recipes import make_config, recipe_fields
     from ..datasets import load_or_make_splits
     from ..store import RunStore, data_dir
     store = RunStore()
     def as_defined(c):  # the recipe's own levers (a lever sweep's variants are shown by the sweep)
-        ref = make_config("manip", 18, profile, overrides=dict(recipe=c.recipe))
-        return all(getattr(c, k) == getattr(ref, k) for k in ("heads", "ff", "norm", "pos_encoding", "hard_weight", "lr"))
+        ref = {**field_defaults(), **recipe_fields(c.recipe)}
+        return all(getattr(c, k) == ref[k] for k in ("heads", "ff", "norm", "pos_encoding", "hard_weight", "lr"))
     runs = [r for r in store.runs(model="spt", task="manip", map_size=18, profile=profile)
             if r.complete and not r.config.budget_minutes and as_defined(r.config)]  # matched runs: results chapter
     if not runs:
@@ -265,7 +266,7 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
 def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu", n: int = 2):
     """The Table 1 planners of a setting on its ``n`` test maps with the most hard cells (``plot_hard_maps``),
     or None when no planner of the setting has a checkpoint."""
-    from ..config import make_config
+    from ..recipes import make_config
     from ..datasets import load_or_make_splits
     from .figures import hardest_maps, plot_hard_maps
     from ..inference import load_run_model, predict
@@ -493,7 +494,7 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
 def cell_goal_md(chosen: str | None, profile: str = "cpu", goal: dict = FAST_GOAL, store=None) -> str:
     """The profile's navigation M=15 SPT cell against the goal: its test accuracy and minutes, and how its
     configuration differs from the point the fast-goal choice took (run ``chosen``), the recipe's name aside."""
-    from ..config import make_config
+    from ..recipes import make_config
     from ..store import RunStore
     store = store or RunStore()
     cfg = make_config("nav", 15, profile, "spt")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..config import make_config
+from ..recipes import make_config
 from ..mapper import PROJECTION_VERSION, gather_views, map_scores, plan_on_map, project_depth, sample_positions
 from ..mapper_train import EVAL_POSITIONS_SEED
 
@@ -330,7 +330,7 @@ def mapper_cost(profile: str = "cpu", store=None) -> dict:
 
 def mapper_cost_md(profile: str = "cpu", store=None) -> str:
     """``mapper_cost`` as the chapter's sentence, with the paper profile's mapper budget beside it."""
-    from ..config import MAPPER_PER_PROFILE
+    from ..recipes import MAPPER_PER_PROFILE
     c = mapper_cost(profile, store)
     paper = MAPPER_PER_PROFILE["paper"]
     if c["runs"]:

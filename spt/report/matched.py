@@ -385,7 +385,7 @@ def longest_available(reports: list) -> dict:
 def outdated_recipes_md(profile: str = "cpu", subject: str = "spt") -> str:
     """The matched-compute sweeps (Claim 1's and Claim 2's, every budget) whose ``subject`` does not train under the
     profile's recipe, as a sentence ("" when every one does)."""
-    from ..config import profile_recipe
+    from ..recipes import profile_recipe
     wanted = profile_recipe(profile, subject)
     names = [*MATCHED.values(), *(n for budgets in CLAIM2_MATCHED.values() for n in budgets)]
     old = {}

@@ -73,7 +73,7 @@ def strata_rows(name: str, pred: np.ndarray, data) -> list[dict]:
 
 def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> pd.DataFrame:
     """The setting's Table 1 runs and the Euclidean heuristic, stratified; from the evaluation store if current."""
-    from ..config import make_config
+    from ..recipes import make_config
     from ..datasets import load_or_make_splits
     from ..evaluation import load_predictor
     from ..store import cached_json, data_dir, eval_folder
@@ -112,7 +112,7 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     "not scored" instead of failing the chapter."""
     import dataclasses
 
-    from ..config import make_config
+    from ..recipes import make_config
     base = make_config("nav", 15, profile)
     trained = {5: points[points.label == "default"]}
     trained.update({k: points[(points.axis == "max_obstacles") & (points.value == k)] for k in tested_on if k != 5})

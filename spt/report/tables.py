@@ -61,7 +61,7 @@ def table1_runs(profile: str) -> dict:
 def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore | None = None, seed: int = 0):
     """The typed record (``RunRecord``) of a setting's run at a profile with the profile's default config, else
     of any matching run (a complete one first); None when the store holds none."""
-    from ..config import make_config
+    from ..recipes import make_config
     store = store or RunStore()
     frozen = table1_runs(profile).get((model, task, map_size)) if seed == 0 else None
     if frozen and store.run(frozen):
@@ -157,7 +157,8 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
 
 def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
     """Per Table 1 cell: what the run was given (maps, epochs, width, start) and whether it had converged."""
-    from ..config import effective_train_maps, make_config
+    from ..config import effective_train_maps
+    from ..recipes import make_config
     rows = []
     for model in models:
         for task, M in SETTINGS:
@@ -202,7 +203,8 @@ def _start(cfg, parent, rec, store) -> str:
 
 def _paper_samples(model: str, task: str, map_size: int) -> int:
     """Map presentations the paper profile gives a cell (its maps x its epochs): the budget's one source."""
-    from ..config import effective_train_maps, make_config
+    from ..config import effective_train_maps
+    from ..recipes import make_config
     paper = make_config(task, map_size, "paper", model)
     return effective_train_maps(paper) * paper.epochs
 
@@ -210,7 +212,7 @@ def _paper_samples(model: str, task: str, map_size: int) -> int:
 def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
     """Stored runs of a profile that are not its Table 1 cells (sweeps, abandoned budgets), with what differs.
     Budgeted runs (the matched-compute sweeps) and tasks outside Table 1 have their own sections and are left out."""
-    from ..config import make_config
+    from ..recipes import make_config
     rows = []
     for r in (store or RunStore()).runs(profile=profile):
         c = r.config
@@ -280,7 +282,7 @@ def runs_side_by_side(names, store=None) -> pd.DataFrame:
 
 def recipe_label(rec) -> str:
     """A run's recipe and the recipe fields it overrides, for a legend: ``local (attn_bias=alibi_l1)``."""
-    from ..config import recipe_fields
+    from ..recipes import recipe_fields
     changed = {k: getattr(rec.config, k) for k, v in recipe_fields(rec.config.recipe).items()
                if getattr(rec.config, k) != v}
     return rec.config.recipe + (f" ({', '.join(f'{k}={v}' for k, v in changed.items())})" if changed else "")

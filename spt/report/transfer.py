@@ -16,7 +16,7 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     """The source setting's run at larger sizes: unchanged (zero-shot, its weights rebuilt for the size),
     and the profile's run there (fine-tuned from it), beside the Euclidean heuristic and the reproduction's
     checkpoint where one exists. Every number is a score on the target setting's test split."""
-    from ..config import make_config
+    from ..recipes import make_config
     return transfer_frame(make_config(*source, profile, model).run_name,
                           [make_config(t, M, profile, model) for t, M in targets])
 
@@ -26,6 +26,8 @@ def sweep_transfer(name: str) -> pd.DataFrame:
     unchanged at each larger point's size, and that point's run, fine-tuned."""
     from ..sweep import sweep_file, sweep_points
     points = sorted(((c, n) for _, c, n in sweep_points(sweep_file(name))), key=lambda p: p[0].map_size)
+    if not points:
+        return pd.DataFrame()  # an archived chain with none of its runs in this store
     return transfer_frame(points[0][1], [c for c, _ in points[1:]], [n for _, n in points[1:]])
 
 
@@ -110,7 +112,7 @@ def accuracy_by_distance(pred, data, bands=DISTANCE_BANDS) -> dict:
 def zero_shot_validation(run: str, task: str, map_size: int, maps: int = ZERO_SHOT_MAPS, profile: str = "cpu") -> dict:
     """A stored run's weights rebuilt for ``map_size`` and scored on the first ``maps`` validation maps of that
     setting (a lever is chosen on validation maps, never the test split), cached in the evaluation store."""
-    from ..config import make_config
+    from ..recipes import make_config
     from ..datasets import load_or_make_splits
     from ..evaluation import evaluate_predictions
     from ..inference import load_run_model, predict
