@@ -14,12 +14,12 @@ The public API, for notebooks and scripts (imported on first use, so ``import sp
 __version__ = "0.1.0"
 
 _API = {
-    "generate": "datasets", "load": "datasets", "PlanningData": "datasets",
-    "make_config": "config", "TrainConfig": "config",
-    "train_run": ("train", "train"),   # spt.train is the module
+    "generate": "data.datasets", "load": "data.datasets", "PlanningData": "data.datasets",
+    "make_config": "recipes", "TrainConfig": "config",
+    "train_run": ("training.train", "train"),
     "RunStore": "store", "Status": "store", "RunRecord": "store",
-    "evaluate_predictions": "evaluation", "evaluate_model": "evaluation", "load_predictor": "evaluation",
-    "score": "evaluation",
+    "evaluate_predictions": "evaluation.scoring", "evaluate_model": "evaluation.scoring",
+    "load_predictor": "evaluation.scoring", "score": "evaluation.scoring",
     "build_model": "models",
     "load_run": "runs_api", "plot_history": "runs_api",
     "table1": "report.tables", "metrics_table": "report.tables",

@@ -9,10 +9,12 @@ from collections import deque
 import numpy as np
 import torch
 
-from .datasets import generate, task_wraps
-from .maps import arm_obstacles, arm_joints
+from spt.machine import matmul_gflops, one_thread_gflops  # noqa: F401  (re-exported: spt.bench's figures)
 
-from .paper import SETTINGS  # noqa: E402  (the five settings, written once)
+from spt.data.datasets import generate, task_wraps
+from spt.data.maps import arm_obstacles, arm_joints
+
+from spt.paper import SETTINGS  # noqa: E402  (the five settings, written once)
 
 
 def plain_python_map(task: str, M: int, rng) -> tuple:
@@ -88,31 +90,6 @@ def spt_flops_per_map(M: int, d=64, layers=5, ff=512) -> float:
     return 2.0 * (L * (2 * d + d * d) + layers * per_layer + L * d)
 
 
-def matmul_gflops(n: int = 1024, reps: int = 10, dtype=torch.float32, clock=time.perf_counter) -> float:
-    """Measured GFLOP/s of an n x n matrix product (fp32 by default; bf16 uses AMX where the CPU has it).
-    Its random matrices come from a generator of its own, so measuring leaves the global random stream alone."""
-    g = torch.Generator().manual_seed(0)
-    a, b = torch.randn(n, n, dtype=dtype, generator=g), torch.randn(n, n, dtype=dtype, generator=g)
-    a @ b
-    t = clock()
-    for _ in range(reps):
-        a @ b
-    return reps * 2 * n ** 3 / max(1e-9, clock() - t) / 1e9
-
-
-def one_thread_gflops(n: int = 512, reps: int = 20) -> float:
-    """The fp32 matmul GFLOP/s of one thread per CPU-second of that thread, now. A run records it at its start
-    and at every validation (the median is the run's figure), so runs compared at a CPU-time budget can be checked
-    for having had cores of the same speed: CPU time does not say how fast a core was. Timed on the thread's own
-    CPU clock, so time the thread spent descheduled does not count (a CPU-time budget does not count it either)."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        return matmul_gflops(n, reps, clock=time.thread_time)
-    finally:
-        torch.set_num_threads(before)
-
-
 def train_throughput(model, M: int, batch: int, steps: int, warmup: int = 2, optimizer=None,
                      bf16: bool = False) -> float:
     """Training samples/second (forward, MSE against random targets, backward, optimizer step) on random inputs.
@@ -171,9 +148,9 @@ PROFILE_FIELDS = ("map_size", "d_model", "heads", "layers", "ff", "attn_bias", "
 
 def profile_config():
     """The configuration the cpu profile trains SPT with at navigation M=15, its model and its optimizer."""
-    from .recipes import make_config
-    from .models import build_model, model_kwargs
-    from .loop import make_optimizer
+    from spt.recipes import make_config
+    from spt.models import build_model, model_kwargs
+    from spt.training.loop import make_optimizer
     cfg = make_config("nav", 15, "cpu")
     model = build_model("spt", 15, **model_kwargs(cfg))
     return cfg, model, make_optimizer(cfg, model)
@@ -205,7 +182,7 @@ def training_flops_per_map(cfg) -> float:
 def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     """Training throughput of our SPT against the reference, and of the cpu profile's configuration
     against the machine's measured fp32 matmul peak (``fraction_of_peak``: the median of paired measurements)."""
-    from .models import ReproSPT, SPT
+    from spt.models import ReproSPT, SPT
     steps = 5 if quick else 20
     ref = train_throughput(ReproSPT(M, dropout=0.1), M, batch, steps)
     ours = train_throughput(SPT(M, dropout=0.1), M, batch, steps)
@@ -245,8 +222,8 @@ def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
     ``fraction_of_peak``."""
     from torch.nn.attention import SDPBackend, sdpa_kernel
 
-    from .loop import make_optimizer
-    from .models import build_model, model_kwargs
+    from spt.training.loop import make_optimizer
+    from spt.models import build_model, model_kwargs
 
     def fresh():
         model = build_model("spt", cfg.map_size, **model_kwargs(cfg))
@@ -333,7 +310,7 @@ def inference_throughput(model, M: int, batch: int, reps: int) -> float:
 
 def bench_planners(quick: bool = False) -> list[dict]:
     """Training and inference maps/s of every planner variant on every setting (random inputs)."""
-    from .models import build_model
+    from spt.models import build_model
     rows = []
     for task, M in SETTINGS:
         for name, extra in PLANNER_VARIANTS:

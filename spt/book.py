@@ -9,11 +9,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from .errors import SPTError
-from .store import ROOT
+from spt.errors import SPTError
+from spt.store import ROOT
 
 BOOK = ROOT / "book"
-from .book_args import CHAPTERS, add_book_arguments  # noqa: E402  (the chapters, and the options of `spt book execute`)
+from spt.book_args import CHAPTERS, add_book_arguments  # noqa: E402  (the chapters, and the options of `spt book execute`)
 # The summary pastes numbers the other chapters produce (e.g. the models chapter trains its run), so it runs last.
 EXECUTION_ORDER = CHAPTERS[1:] + CHAPTERS[:1]
 
@@ -53,8 +53,8 @@ def planned_training(chapter: str, parameters: dict) -> list:
     """The configs a chapter will train because the store lacks them (only the models chapter trains)."""
     if chapter != "models":
         return []
-    from .recipes import make_config
-    from .store import FINISHED, RunStore
+    from spt.recipes import make_config
+    from spt.store import FINISHED, RunStore
     p = {**chapter_parameters(chapter), **parameters}
     if not p.get("TRAIN_MISSING", True):
         return []
@@ -145,7 +145,7 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
     what its chapters need; chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built
     book is untouched, and train nothing unless ``train`` (a chapter that would is refused first, with its cost).
     ``html`` also renders each executed chapter as an HTML page beside its notebook."""
-    from .plan import estimate_training_hours
+    from spt.runs.plan import estimate_training_hours
     parameters = dict(parameters or {})
     params = dict(PROFILE=profile, **parameters)
     whole_book = not chapters

@@ -9,7 +9,7 @@ import signal
 import sys
 import threading
 
-from .errors import SPTError
+from spt.errors import SPTError
 
 
 def _positive(kind):
@@ -36,7 +36,7 @@ def _clean(obj):
 
 
 def cmd_generate(a):
-    from .datasets import check_generation, check_writable, generate, save
+    from spt.data.datasets import check_generation, check_writable, generate, save
     if a.num < 1:
         raise SPTError(f"--num must be >= 1, got {a.num}")
     check_generation(a.task, a.map_size, a.num, a.max_obstacles, go_ahead=a.yes)
@@ -56,7 +56,7 @@ def warn_dataset_size(num: int, map_size: int) -> None:
 
 
 def cmd_evaluate(a):
-    from .evaluation import evaluate_model
+    from spt.evaluation.scoring import evaluate_model
     result = evaluate_model(a.model, a.data)
     if a.json:
         print(json.dumps(_clean(result)))
@@ -66,7 +66,7 @@ def cmd_evaluate(a):
 
 
 def cmd_score(a):
-    from .evaluation import score
+    from spt.evaluation.scoring import score
     rec = score(a.model, a.task, a.map_size, a.profile, force=a.force)
     m = rec["metrics"]
     print(json.dumps(_clean(m)) if a.json else
@@ -76,8 +76,8 @@ def cmd_score(a):
 
 
 def cmd_train(a):
-    from .recipes import make_config
-    from .store import FINISHED, RunStore, Status
+    from spt.recipes import make_config
+    from spt.store import FINISHED, RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
     stored = RunStore().record(cfg)
     if stored and stored["status"] in FINISHED and not a.force:
@@ -97,16 +97,16 @@ def cmd_train(a):
 
 
 def _start_training(cfg, a) -> dict:
-    from .train import train
+    from spt.training.train import train
     return train(cfg, force=a.force, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
 
 
 def check_training_cost(cfg, go_ahead: bool = False) -> None:
     """Before a run: refuse, unless ``go_ahead``, one whose maps would take more than a few minutes to generate or
     that the stored planner benchmark says will take over two hours on this machine; say what it costs."""
-    from .datasets import check_generation, splits_stored
-    from .fileio import data_dir
-    from .plan import estimate_training_hours
+    from spt.data.datasets import check_generation, splits_stored
+    from spt.fileio import data_dir
+    from spt.runs.plan import estimate_training_hours
     d = cfg.data
     if not splits_stored(d, data_dir() / "datasets"):
         check_generation(d.task, d.map_size, d.num_train + d.num_val + d.num_test, d.max_obstacles, go_ahead)
@@ -131,7 +131,7 @@ def _metric(r, key):
 
 
 def cmd_runs(a):
-    from .store import RunStore
+    from spt.store import RunStore
     runs = RunStore().list()
     match = dict(model=a.model, task=a.task, map_size=a.size, profile=a.profile, recipe=a.recipe)
     runs = [r for r in runs if all(v is None or r["config"].get(k) == v for k, v in match.items())
@@ -157,8 +157,8 @@ def cmd_runs(a):
 
 
 def cmd_bench(a):
-    from . import bench
-    from .store import save_bench
+    from spt import bench
+    from spt.store import save_bench
     out = bench.run(a.what, quick=a.quick)
     if a.save:
         save_bench(a.what, out)
@@ -167,9 +167,9 @@ def cmd_bench(a):
 
 def cmd_table1(a):
     """Train (or resume, or skip when stored) every Table 1 run of a profile, parents first."""
-    from .plan import table1_configs
-    from .store import RunStore, Status
-    from .train import train
+    from spt.runs.plan import table1_configs
+    from spt.store import RunStore, Status
+    from spt.training.train import train
     configs = table1_configs(a.profile, models=a.models, seed=a.seed)
     store = RunStore()
     for i, cfg in enumerate(configs, 1):
@@ -189,16 +189,16 @@ def cmd_table1(a):
 
 def cmd_scores(a):
     """Fill the evaluation store: the reference predictors on every setting, and the reproduction's checkpoints."""
-    from .evaluation import PEER_CHECKPOINTS, peer_checkpoint, score
-    from .paper import SETTINGS
-    from .predictors import REFERENCE
+    from spt.evaluation.scoring import PEER_CHECKPOINTS, peer_checkpoint, score
+    from spt.paper import SETTINGS
+    from spt.evaluation.predictors import REFERENCE
     for task, size in SETTINGS:
         for spec in REFERENCE:
             m = score(spec, task, size, a.profile, force=a.force)["metrics"]
             print(f"{spec:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
     if a.runs:  # the Table 1 runs whose records predate intervals: re-scored from their checkpoints
-        from .plan import table1_configs
-        from .store import RunStore
+        from spt.runs.plan import table1_configs
+        from spt.store import RunStore
         for cfg in table1_configs(a.profile):
             rec = RunStore().record(cfg)
             if rec and rec["status"] == "complete" and "ci95" not in rec.get("metrics", {}):
@@ -214,7 +214,7 @@ def cmd_scores(a):
 
 
 def cmd_sweep(a):
-    from .sweep import run_sweep, summary
+    from spt.runs.sweep import run_sweep, summary
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
                         scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
                         out=a.out)
@@ -223,13 +223,13 @@ def cmd_sweep(a):
 
 
 def cmd_book(a):
-    from .book import run_from_arguments
+    from spt.book import run_from_arguments
     run_from_arguments(a)
 
 
 def cmd_verify(a):
-    from .store import RunStore
-    from .verify import committed_checkpoints, format_rows, headline_runs, verify
+    from spt.store import RunStore
+    from spt.runs.verify import committed_checkpoints, format_rows, headline_runs, verify
     store = RunStore()
     names = a.run or (committed_checkpoints(store) if a.all else headline_runs())
     progress = None if a.quiet or a.json else (lambda n: print(f"re-scoring {n} ...", file=sys.stderr, flush=True))
@@ -261,8 +261,8 @@ class _HelpFormatter(argparse.HelpFormatter):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
-    from .names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
+    from spt import __version__
+    from spt.names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
     p = argparse.ArgumentParser(prog="spt", description="Differentiable spatial planning: data, models, runs.")
     p.add_argument("--version", action="version", version=f"spt {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -355,7 +355,7 @@ def build_parser() -> argparse.ArgumentParser:
     bk_sub = bk.add_subparsers(dest="book_command", required=True)
     bx = bk_sub.add_parser("execute", help="run chapters: the whole book into book/*.ipynb, or chosen chapters "
                                          "into book/_executed/", formatter_class=_HelpFormatter)
-    from .book_args import add_book_arguments
+    from spt.book_args import add_book_arguments
     add_book_arguments(bx)
     bx.set_defaults(func=cmd_book)
 

@@ -9,12 +9,12 @@ import json
 import math
 from dataclasses import dataclass, fields
 
-from .datasets import DataConfig, check_map_size, check_task
-from .errors import SPTError
-from .names import check_name
-from .models.spt import ATTN_BIASES, NORMS, OUTPUT_SCALES, POS_ENCODINGS
+from spt.data.datasets import DataConfig, check_map_size, check_task
+from spt.errors import SPTError
+from spt.names import check_name
+from spt.models.spt import ATTN_BIASES, NORMS, OUTPUT_SCALES, POS_ENCODINGS
 
-from .names_choices import MODELS, PROFILES  # noqa: E402
+from spt.names_choices import MODELS, PROFILES  # noqa: E402
 MAPPER_LOSSES = ("planning", "map", "sparse", "noisy")
 AUGMENTS = ("none", "d8")
 PRECISIONS = ("fp32", "bf16")

@@ -8,7 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from .errors import SPTError
+from spt.errors import SPTError
 
 ROOT = Path(__file__).resolve().parent.parent
 FILE_MODE = 0o644  # run stores are shared: files readable by everyone (mkstemp alone gives 0600)

@@ -8,9 +8,9 @@ uses moves to ``HISTORY_RECIPES`` (its runs keep every field in their stored con
 """
 from __future__ import annotations
 
-from .config import TrainConfig, coerce, parse_overrides
-from .errors import SPTError
-from .names_choices import PROFILES
+from spt.config import TrainConfig, coerce, parse_overrides
+from spt.errors import SPTError
+from spt.names_choices import PROFILES
 
 # Recipes: the field values a run is written with (the label is provenance; spt.config.TrainConfig.identity).
 # "paper": what the reproduction reports the paper used (its code also clipped at 1.0).

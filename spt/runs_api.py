@@ -8,8 +8,8 @@
 """
 from __future__ import annotations
 
-from .errors import SPTError
-from .store import RunRecord, RunStore
+from spt.errors import SPTError
+from spt.store import RunRecord, RunStore
 
 
 def load_run(run, store: RunStore | None = None) -> RunRecord:
@@ -26,7 +26,7 @@ def load_run(run, store: RunStore | None = None) -> RunRecord:
 
 def plot_history(*runs, metrics=("val_action_accuracy", "val_hard_action_accuracy", "val_loss"), store=None):
     """Validation curves of one or more stored runs (names, dicts or records) against training minutes."""
-    from .report.figures import plot_learning_curves
+    from spt.report.figures import plot_learning_curves
     if not runs:
         raise SPTError("plot_history needs at least one run")
     recs = [load_run(r, store) for r in runs]

@@ -1,5 +1,5 @@
 # Table 1 of the cpu profile as a sweep like the rest: the three planners at the five settings, each sized by the
-# profile (spt/config.py, PROFILE_PER_SETTING) and fine-tuned from its own run one size down where the profile says
+# profile (spt/recipes.py, PROFILE_PER_SETTING) and fine-tuned from its own run one size down where the profile says
 # so (the executor trains parents first). Its CSV, data/sweeps/table1_cpu.csv, freezes which run answers each cell.
 # Run: spt sweep sweeps/table1_cpu.yaml   (every cell is stored: it writes the CSV; `make table1` trains the same runs)
 train: {profile: cpu}

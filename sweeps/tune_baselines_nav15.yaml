@@ -4,7 +4,7 @@
 # (GPPN's code: RMSprop lr 1e-3, eps 1e-6, batch 32, clip 40; VIN 150 hidden and 600 Q-maps, K 30, F 3; GPPN an LSTM
 # of 150, K 30, F 11) and its levers: width, learning rate, K and F, and for GPPN the LSTM's forget-gate bias at
 # initialisation (at PyTorch's 0 the map washes out of the state over K steps: the output is the same at every cell
-# of a torus and no gradient reaches the input; spt.models.checks). The choice reads validation hard-cell accuracy;
+# of a torus and no gradient reaches the input; spt.training.checks). The choice reads validation hard-cell accuracy;
 # the best two points of each baseline then train 3 seeds (sweeps/tune_baselines_nav15_seeds.yaml).
 # `epochs` only caps the data a run could reach: the budget ends every run first.
 # Run: spt sweep --workers 2 sweeps/tune_baselines_nav15.yaml   (16 runs x 40 CPU-minutes: about 5.5 hours on 2 cores,

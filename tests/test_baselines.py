@@ -2,12 +2,12 @@ import numpy as np
 import pytest
 import torch
 
-from spt.datasets import generate
-from spt.inference import model_inputs
-from spt.metrics import evaluate
+from spt.data.datasets import generate
+from spt.models.inference import model_inputs
+from spt.evaluation.metrics import evaluate
 from spt.models import build_model
 from spt.models.gppn import GPPN
-from spt.loop import loss_fn
+from spt.training.loop import loss_fn
 
 SMALL = dict(hidden=16, q_channels=16, iterations=6, kernel=3)
 
@@ -55,7 +55,7 @@ def test_overfits_a_tiny_batch(name):
 
 def test_cross_entropy_targets_every_optimal_action():
     d = generate("nav", 7, 2, 1, progress=False)
-    from spt.metrics import optimal_actions
+    from spt.evaluation.metrics import optimal_actions
     opt = torch.from_numpy(optimal_actions(d.labels, False))
     perfect = torch.where(opt, 0.0, -1e4)  # uniform over optimal actions, nothing elsewhere
     loss = loss_fn("ce_action", perfect, torch.from_numpy(d.labels))
@@ -83,9 +83,9 @@ def test_fast_gppn_equals_the_authors_layer_by_layer_computation(wrap, kernel):
 def test_forget_bias_keeps_the_map_in_the_state_on_a_torus():
     """At PyTorch's initialisation K steps wash the map out of GPPN's state on a torus (no border to tell cells
     apart): the output is the same everywhere. The forget-gate bias keeps it."""
-    from spt.datasets import generate
-    from spt.inference import model_inputs
-    from spt.loop import output_spread
+    from spt.data.datasets import generate
+    from spt.models.inference import model_inputs
+    from spt.training.loop import output_spread
     d = generate("manip", 18, 4, 0, progress=False)
     x = model_inputs(d.obstacles, d.goals)
     spreads = {}
@@ -140,7 +140,7 @@ def test_the_trainer_reports_a_constant_policy(tmp_data, capsys):
     answers every map the same: the run's history says so and the trainer warns."""
     from spt.recipes import make_config
     from spt.store import RunStore
-    from spt.train import train
+    from spt.training.train import train
     cfg = make_config("manip", 8, "smoke", "gppn", overrides=dict(
         num_train=32, num_val=8, num_test=8, hidden=8, iterations=60, kernel=3, lr=1e-9, epochs=1,
         evals_per_epoch=1, batch_size=16))

@@ -9,7 +9,7 @@ from spt.bench import paired_fraction, training_flops_per_map
 def test_the_fraction_of_peak_is_the_median_of_its_paired_measurements(monkeypatch):
     import spt.bench as bench
     from spt.recipes import make_config
-    from spt.loop import make_optimizer
+    from spt.training.loop import make_optimizer
     from spt.models import build_model, model_kwargs
     cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
     model = build_model("spt", 5, **model_kwargs(cfg))
@@ -26,7 +26,7 @@ def test_the_fraction_of_peak_is_the_median_of_its_paired_measurements(monkeypat
 
 def test_a_real_paired_measurement_runs_and_stays_inside_its_range():
     from spt.recipes import make_config
-    from spt.loop import make_optimizer
+    from spt.training.loop import make_optimizer
     from spt.models import build_model, model_kwargs
     cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
     torch.manual_seed(0)

@@ -6,7 +6,7 @@ import pytest
 
 from spt.book import CHAPTERS, EXECUTION_ORDER
 from spt.errors import SPTError
-from spt.sweep import load_spec
+from spt.runs.sweep import load_spec
 
 SRC = Path(__file__).resolve().parents[1] / "book" / "src"
 CELL = re.compile(r"```\{code-cell\} ipython3\n(.*?)```", re.S)
@@ -43,7 +43,7 @@ def test_bad_sweep_files(tmp_path, text, needle):
 
 
 def test_sweep_rejects_unknown_override_before_training(tmp_data, tmp_path):
-    from spt.sweep import run_sweep
+    from spt.runs.sweep import run_sweep
     p = tmp_path / "s.yaml"
     p.write_text("train: {task: nav, map_size: 7, profile: smoke}\npoints:\n  - {epochs: 1}\n  - {learning_rate: 1}\n")
     with pytest.raises(SPTError, match="unknown config key"):
@@ -59,7 +59,7 @@ def test_repo_sweep_files_parse():
 
 
 def test_archived_sweeps_resolve_by_name_and_each_has_a_line_in_the_archive_readme():
-    from spt.sweep import SWEEPS, results_path, sweep_file
+    from spt.runs.sweep import SWEEPS, results_path, sweep_file
     readme = (SWEEPS / "archive" / "README.md").read_text()
     for p in (SWEEPS / "archive").glob("*.yaml"):
         assert sweep_file(p.stem) == p and f"| `{p.stem}` |" in readme
@@ -109,7 +109,7 @@ def test_the_readme_findings_are_the_stores_verdicts():
     r = load_run("spt-nav15-cpu-0960a5afcab0")
     assert f"{r.metric('action_accuracy'):.2f} % action accuracy" in readme
     assert f"{r.metric('hard_action_accuracy'):.2f} % on the cells" in readme
-    from spt.evaluation import score
+    from spt.evaluation.scoring import score
     assert f"{score('oracle', 'nav', 15, 'cpu')['metrics']['repro_accuracy']:.2f} % on\nour maps" in readme
 
 

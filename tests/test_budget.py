@@ -11,8 +11,8 @@ from spt.models import build_model
 from spt.models.spt import repro_1d_encoding
 from spt.paper import SETTINGS
 from spt.store import ROOT, RunStore
-from spt.loop import init_weights
-from spt.train import train
+from spt.training.loop import init_weights
+from spt.training.train import train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, epochs=1, evals_per_epoch=1, hidden=8, q_channels=4)
@@ -187,7 +187,7 @@ def test_a_budgeted_runs_time_estimate_is_capped_by_its_budget():
     import pytest
 
     from spt.recipes import make_config
-    from spt.plan import estimate_training_hours
+    from spt.runs.plan import estimate_training_hours
     capped = make_config("nav", 50, "cpu", overrides=dict(budget_minutes=0.0))
     hours = estimate_training_hours(capped)
     if hours is None:

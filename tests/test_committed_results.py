@@ -30,7 +30,7 @@ def test_table1_cell_is_committed_and_matches_its_config(model, task, size):
 
 
 def test_committed_peer_scores_are_used_without_the_checkpoints(tmp_path):
-    from spt.evaluation import peer_score
+    from spt.evaluation.scoring import peer_score
     rec = peer_score("nav", 15, "cpu", peer_dir=tmp_path)  # an empty folder: no checkpoint files
     assert rec is not None and 90 < rec["metrics"]["action_accuracy"] <= 100
     assert peer_score("nav", 50, "cpu", peer_dir=tmp_path) is None  # no checkpoint was released for M=50

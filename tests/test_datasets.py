@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from spt.datasets import DataConfig, generate, load, make_splits, save
+from spt.data.datasets import DataConfig, generate, load, make_splits, save
 from spt.errors import SPTError
 
 

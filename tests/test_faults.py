@@ -9,12 +9,12 @@ import torch
 
 from spt.cli import main
 from spt.recipes import make_config
-from spt.datasets import generate, load, save
+from spt.data.datasets import generate, load, save
 from spt.errors import SPTError
 from spt.store import RunLock, RunStore, write_json
 from spt.store.runs import _process_start
-from spt.loop import Interrupted
-from spt.train import retrain_folder, train
+from spt.training.loop import Interrupted
+from spt.training.train import retrain_folder, train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, epochs=2, evals_per_epoch=2, warmup_steps=2)
@@ -79,7 +79,7 @@ def test_manifest_missing_keys_and_bad_goals_are_named(tmp_path):
         load(tmp_path / "nokey.npz")
     data = generate("nav", 9, 10, seed=3, progress=False)
     data.goals[0] = 999
-    from spt.datasets import array_hash
+    from spt.data.datasets import array_hash
     data.manifest["sha256"] = array_hash(data.obstacles, data.goals, data.labels)
     save(data, tmp_path / "goal.npz")
     with pytest.raises(SPTError, match="goal of map 0 lies outside"):
@@ -131,10 +131,10 @@ def test_an_unwritable_store_is_one_line(tmp_path, monkeypatch, capsys):
 
 def test_paper_profile_on_a_cpu_asks_before_hours_of_training(tmp_data, capsys, monkeypatch):
     from spt import cli
-    from spt.datasets import DataConfig
+    from spt.data.datasets import DataConfig
     monkeypatch.setattr(cli, "_start_training", lambda cfg, a: {"name": cfg.run_name, "status": "complete"})
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    monkeypatch.setattr("spt.datasets.splits_stored", lambda cfg, root: True)  # the maps are not the question here
+    monkeypatch.setattr("spt.data.datasets.splits_stored", lambda cfg, root: True)  # the maps are not the question here
     code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb")
     assert code == 2 and "hours" in err and "--yes" in err and len(err.strip().splitlines()) == 1
     code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb", "--yes")
@@ -168,7 +168,7 @@ def test_a_failed_start_leaves_no_empty_folder(tmp_data):
 
 
 def test_a_failure_after_the_record_is_written_is_recorded(tmp_data, monkeypatch):
-    from spt import loop as loop_module
+    from spt.training import loop as loop_module
     cfg, store = tiny(), RunStore(tmp_data / "runs")
 
     def broken(self, p, clock):

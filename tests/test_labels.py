@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from spt.labels import OBSTACLE, UNREACHABLE, distance_labels
+from spt.data.labels import OBSTACLE, UNREACHABLE, distance_labels
 
 
 def brute_force(blocked, goal, wrap):

@@ -5,11 +5,11 @@ import pytest
 import torch
 
 from spt.recipes import make_config
-from spt.datasets import generate
-from spt.mapper import Mapper, plan_on_map, project_depth, sample_positions
-from spt.mapper_train import path_cells
-from spt.sim import Camera, make_simulator
-from spt.train import train
+from spt.data.datasets import generate
+from spt.models.mapper import Mapper, plan_on_map, project_depth, sample_positions
+from spt.training.mapper_train import path_cells
+from spt.data.sim import Camera, make_simulator
+from spt.training.train import train
 
 pytest.importorskip("pybullet")
 
@@ -78,7 +78,7 @@ def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
     assert 0 <= m["action_accuracy"] <= 100 and 0 <= m["obstacle_iou"] <= 100 and "ci95" in m
     assert train(cfg, progress=False, wandb_mode="disabled")["name"] == rec["name"]  # stored: not retrained
     # one more step in memory: the mapper's weights move, the SPT's do not
-    from spt.mapper_train import MapperRun
+    from spt.training.mapper_train import MapperRun
     from spt.store import RunStore
     run = MapperRun(cfg, RunStore(), tmp_data / "scratch", None, False, "disabled")
     run.setup()
@@ -151,7 +151,7 @@ def test_the_mapper_chapter_names_its_planner_and_the_table_1_cell(tmp_data):
 
 
 def test_classical_mapping_recovers_a_known_map_exactly_from_noise_free_depth():
-    from spt.datasets import generate
+    from spt.data.datasets import generate
     data = generate("nav", 15, 1, seed=0)
     obstacles = data.obstacles[0].astype(bool)
     with make_simulator("pybullet", Camera(image_size=16)) as sim:

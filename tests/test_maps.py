@@ -1,8 +1,8 @@
 import numpy as np
 from matplotlib.path import Path
 
-from spt.datasets import generate
-from spt.maps import arm_joints, arm_obstacles, configuration_space, maze_maps, navigation_maps
+from spt.data.datasets import generate
+from spt.data.maps import arm_joints, arm_obstacles, configuration_space, maze_maps, navigation_maps
 
 
 def test_same_seed_same_bytes_and_hash():
@@ -65,7 +65,7 @@ def test_manipulation_obstacles_never_cover_the_base():
 
 
 def test_mazes_connect_every_room_and_keep_their_border():
-    from spt.labels import distance_labels
+    from spt.data.labels import distance_labels
     M = 15
     mazes = maze_maps(60, M, np.random.default_rng(3))
     assert mazes.shape == (60, M, M) and mazes.dtype == bool

@@ -150,8 +150,8 @@ def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_
     import spt.report.matched as matched
     from spt.report.matched import finished_points, matched_curves, matched_runs
     from spt.store import RunStore
-    from spt.sweep import sweep_configs
-    from spt.train import train
+    from spt.runs.sweep import sweep_configs
+    from spt.training.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1,
                 budget_minutes=0.05, threads=1)
     spec = dict(train=dict(task="nav", map_size=9, profile="smoke"),

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from spt.datasets import generate
-from spt.labels import ACTIONS, distance_labels
-from spt.metrics import evaluate, greedy_actions, optimal_actions, repro_accuracy, steps_to_goal
-from spt.predictors import euclidean, oracle
+from spt.data.datasets import generate
+from spt.data.labels import ACTIONS, distance_labels
+from spt.evaluation.metrics import evaluate, greedy_actions, optimal_actions, repro_accuracy, steps_to_goal
+from spt.evaluation.predictors import euclidean, oracle
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,7 @@ def test_wraparound_is_used_on_the_torus():
     act = greedy_actions(pred, blocked, True)
     assert act[0, 0, M - 1] == 1  # "right" wraps to the goal
     # the torus-aware heuristic: Euclidean on the torus is perfect on an empty torus
-    from spt.datasets import PlanningData
+    from spt.data.datasets import PlanningData
     d = PlanningData(blocked.astype(np.uint8), np.array([0]), labels, dict(wrap=True))
     assert evaluate(euclidean(d), labels, np.array([0]), True)["action_accuracy"] == 100.0
 
@@ -173,7 +173,7 @@ def test_shape_errors_are_clear(nav):
 
 
 def test_bootstrap_interval_holds_the_estimate_and_narrows_with_more_maps():
-    from spt.predictors import random_policy
+    from spt.evaluation.predictors import random_policy
     small, large = generate("nav", 15, 40, seed=5, progress=False), generate("nav", 15, 400, seed=5, progress=False)
     widths = []
     for d in (small, large):
@@ -188,8 +188,8 @@ def test_bootstrap_interval_holds_the_estimate_and_narrows_with_more_maps():
 
 
 def test_chance_policies_choose_valid_actions_and_are_reproducible():
-    from spt.metrics import greedy_actions
-    from spt.predictors import constant_policy, random_policy
+    from spt.evaluation.metrics import greedy_actions
+    from spt.evaluation.predictors import constant_policy, random_policy
     d = generate("nav", 15, 50, seed=6, progress=False)
     assert np.array_equal(random_policy(d), random_policy(d))
     blocked = d.labels == -1
@@ -206,7 +206,7 @@ def test_chance_policies_choose_valid_actions_and_are_reproducible():
 
 
 def test_strict_scores_do_not_forgive_ties():
-    from spt.metrics import strict_scores
+    from spt.evaluation.metrics import strict_scores
     # open 3x3 map, goal in the bottom-right corner: from the top-left corner up/left are invalid,
     # right and down are both optimal (a tie); the first optimal action in order is "right"
     labels = np.array([[[4, 3, 2], [3, 2, 1], [2, 1, 0]]], dtype=np.int16)
@@ -223,7 +223,7 @@ def test_strict_scores_do_not_forgive_ties():
 
 
 def test_rollout_follows_actions_and_stops_at_a_loop():
-    from spt.metrics import rollout
+    from spt.evaluation.metrics import rollout
     act = np.full((3, 3), 1)  # always step right
     assert rollout(act, start=0, goal=2, wrap=False) == [(0, 0), (0, 1), (0, 2)]
     act[0, 1] = 3  # right, then left: a loop between (0, 0) and (0, 1)
@@ -235,7 +235,7 @@ def test_rollout_follows_actions_and_stops_at_a_loop():
 
 
 def test_hard_map_panels_draw_every_planner(rng):
-    from spt.datasets import generate
+    from spt.data.datasets import generate
     from spt.report.figures import hardest_maps, plot_hard_maps
     d = generate("nav", 9, 12, seed=2, progress=False)
     idx = hardest_maps(d, 2)

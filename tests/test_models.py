@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from spt.errors import SPTError
-from spt.inference import load_repro_checkpoint
+from spt.models.inference import load_repro_checkpoint
 from spt.models import ReproSPT, build_model
 from spt.models.spt import SPT
 

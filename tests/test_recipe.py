@@ -5,18 +5,18 @@ import numpy as np
 import pytest
 import torch
 
-from spt.augment import augment_batch
+from spt.data.augment import augment_batch
 from spt.recipes import make_config
-from spt.datasets import generate
-from spt.labels import distance_labels
+from spt.data.datasets import generate
+from spt.data.labels import distance_labels
 from spt.models import build_model
 from spt.errors import SPTError
-from spt.inference import load_weights
-from spt.metrics import evaluate
+from spt.models.inference import load_weights
+from spt.evaluation.metrics import evaluate
 from spt.models.spt import SPT, alibi_2d_bias, alibi_slopes, goal_l1_distance, goal_offset_encoding
 from spt.store import RunStore
-from spt.loop import init_weights
-from spt.train import train
+from spt.training.loop import init_weights
+from spt.training.train import train
 
 
 @pytest.mark.parametrize("task,M", [("nav", 9), ("manip", 10)])
@@ -206,7 +206,7 @@ def test_fine_tune_across_sizes_loads_every_learned_weight(tmp_data):
 
 
 def test_hard_weighted_loss_and_augmented_run_resume_identically(tmp_data):
-    from spt.loop import Interrupted
+    from spt.training.loop import Interrupted
     cfg = make_config("nav", 7, "smoke", overrides=dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=4,
                                                          layers=1, ff=32, batch_size=16, epochs=2, evals_per_epoch=2,
                                                          augment="d8", hard_weight=4.0, pos_encoding="goal_2d"))
@@ -219,7 +219,7 @@ def test_hard_weighted_loss_and_augmented_run_resume_identically(tmp_data):
 
 def test_a_run_evaluated_zero_shot_at_another_size(tmp_data):
     from spt.errors import SPTError
-    from spt.evaluation import load_predictor
+    from spt.evaluation.scoring import load_predictor
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
     rec = train(make_config("nav", 7, "smoke", overrides=dict(tiny, pos_encoding="goal_2d", norm="pre")),
                 progress=False, wandb_mode="disabled")

@@ -5,8 +5,8 @@ import pytest
 from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import RunRecord, RunStore, Status
-from spt.loop import Interrupted
-from spt.train import train
+from spt.training.loop import Interrupted
+from spt.training.train import train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, num_train=32, epochs=1)

@@ -8,11 +8,11 @@ import torch
 
 from spt.cli import main
 from spt.recipes import make_config
-from spt.datasets import generate, load, save
+from spt.data.datasets import generate, load, save
 from spt.errors import SPTError
 from spt.store import RunStore, write_json
 from spt.store.runs import recover_swap
-from spt.train import retrain_folder, train
+from spt.training.train import retrain_folder, train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, epochs=1, evals_per_epoch=1, warmup_steps=2)
@@ -124,7 +124,7 @@ def test_a_string_metric_is_a_one_line_error(tmp_data, capsys):
 def test_a_kill_inside_the_swap_of_a_retrain_loses_nothing(tmp_data, monkeypatch, killed_after):
     """``--force`` swaps the complete retrain in with two renames; a kill after either leaves the store readable
     with a complete run, the new one where the retrain had finished."""
-    import spt.train as train_module
+    import spt.training.train as train_module
     cfg, store = tiny(), RunStore(tmp_data / "runs")
     train(cfg, store, progress=False)
     real, real_swap, real_rmtree = os.replace, train_module._replace, train_module.shutil.rmtree
@@ -178,7 +178,7 @@ def test_nan_infinite_and_negative_values_are_refused_before_anything_is_made(tm
 
 def _edited(path, edit):
     """Save ``path``'s dataset after ``edit(data)`` with its hash recomputed (an edit the hash cannot catch)."""
-    from spt.datasets import array_hash
+    from spt.data.datasets import array_hash
     d = load(path)
     edit(d)
     d.manifest["sha256"] = array_hash(d.obstacles, d.goals, d.labels)
@@ -195,10 +195,10 @@ def test_every_map_of_a_dataset_is_checked(tmp_path, edit, needle):
     path = tmp_path / "d.npz"
     data = generate("nav", 9, 100, seed=2, progress=False)
     data.obstacles[70, 2:5, 2:5] = 1  # make sure map 70 has obstacles whose removal changes its labels
-    from spt.labels import distance_labels
+    from spt.data.labels import distance_labels
     data.obstacles[70].reshape(-1)[data.goals[70]] = 0
     data.labels[70] = distance_labels(data.obstacles[70:71].astype(bool), data.goals[70:71])[0]
-    from spt.datasets import array_hash
+    from spt.data.datasets import array_hash
     data.manifest["sha256"] = array_hash(data.obstacles, data.goals, data.labels)
     save(data, path)
     load(path)
@@ -239,7 +239,7 @@ def test_bad_sweep_values_are_refused_in_one_line(tmp_data, tmp_path, capsys, po
 
 
 def test_typed_sweep_values_are_coerced():
-    from spt.sweep import sweep_configs
+    from spt.runs.sweep import sweep_configs
     spec = {"train": {"task": "nav", "map_size": 7, "profile": "smoke"}, "points": [dict(TINY, lr="1e-3", epochs=2.0)]}
     cfg = sweep_configs(spec)[0]
     assert cfg.lr == 0.001 and cfg.epochs == 2 and isinstance(cfg.epochs, int)

@@ -6,10 +6,10 @@ import types
 import numpy as np
 import pytest
 
-from spt.datasets import generate
+from spt.data.datasets import generate
 from spt.errors import SPTError
-from spt.observations import load_observations, load_or_render, save_observations
-from spt.sim import Camera, make_simulator
+from spt.data.observations import load_observations, load_or_render, save_observations
+from spt.data.sim import Camera, make_simulator
 
 pytest.importorskip("pybullet")
 

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from spt.datasets import generate
+from spt.data.datasets import generate
 from spt.report.strata import detour_ratio, obstacle_counts, strata_rows, strata_table
 
 
@@ -42,7 +42,7 @@ def test_obstacle_transfer_scores_each_trained_run_on_each_test_split(tmp_data):
     from spt.recipes import make_config
     from spt.store import RunStore
     from spt.report.strata import obstacle_transfer
-    from spt.train import train
+    from spt.training.train import train
     cfg = make_config("nav", 15, "smoke", overrides=dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2,
                                                          layers=1, ff=32, epochs=1, batch_size=16))
     rec = train(cfg, RunStore(), progress=False)
@@ -78,7 +78,7 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     import pandas as pd
 
     from spt.report import ablations
-    monkeypatch.setattr("spt.evaluation.score", lambda *a, **k: {"metrics": {"action_accuracy": 51.9}})
+    monkeypatch.setattr("spt.evaluation.scoring.score", lambda *a, **k: {"metrics": {"action_accuracy": 51.9}})
     rows = [dict(label="default", axis=None, value=None, recipe="lean", action_accuracy=a, val_loss=0.1, minutes=4.0)
             for a in (98.0, 98.2)]
     rows += [dict(label="layers 12, paper", axis="layers", value=12, recipe="paper", action_accuracy=a, val_loss=40.0,
@@ -128,7 +128,7 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     from spt.recipes import make_config
     from spt.report.analysis import at_size, fast_goal_choice, fast_goal_md
     from spt.store import RunStore
-    from spt.train import train
+    from spt.training.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
     store = RunStore()
     small = train(make_config("nav", 7, "smoke", overrides=tiny), store, progress=False)
@@ -227,7 +227,7 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     from spt.report.analysis import cell_goal_md
     from spt.report.tables import recipe_label
     from spt.store import RunStore
-    from spt.train import train
+    from spt.training.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
     monkeypatch.setitem(config.PROFILE_PER_SETTING, ("smoke", "spt", "nav", 15), tiny)
     store = RunStore()
@@ -250,7 +250,7 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
 
 
 def test_accuracy_by_distance_bands_count_every_counted_cell_once():
-    from spt.metrics import heuristic_distance
+    from spt.evaluation.metrics import heuristic_distance
     from spt.report.transfer import accuracy_by_distance
     d = generate("nav", 15, 8, seed=3, progress=False)
     bands = ((1, 5), (6, 12), (13, 28))
@@ -309,7 +309,7 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     from spt.recipes import make_config
     from spt.report.analysis import repeated_sittings, repeated_sittings_md
     from spt.store import RunStore
-    from spt.train import train
+    from spt.training.train import train
     tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=1, layers=1, ff=32, batch_size=16, epochs=1)
     store = RunStore()
     a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="local_l1")), store, progress=False)

@@ -1,9 +1,9 @@
 """Sweeps: stable results on re-run, a printed summary, and the same runs through a real Dask cluster."""
 import pytest
 
-from spt.executor import local_layout, run_configs
+from spt.runs.executor import local_layout, run_configs
 from spt.store import RunStore
-from spt.sweep import list_sweeps, run_sweep, summary
+from spt.runs.sweep import list_sweeps, run_sweep, summary
 
 POINT = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers: 1, ff: 32, batch_size: 16, epochs: 1"
 
@@ -29,7 +29,7 @@ def test_rerunning_a_finished_sweep_leaves_its_csv_untouched(tmp_data, tmp_path)
 
 def test_sweep_results_go_where_asked_and_the_project_sweeps_to_the_store(tmp_data, tmp_path):
     from spt.fileio import ROOT
-    from spt.sweep import load_spec, results_path
+    from spt.runs.sweep import load_spec, results_path
     spec = write_sweep(tmp_path / "tiny.yaml")
     out, _ = run_sweep(spec, progress=False, out=f"{tmp_path}/results/")
     assert out == tmp_path / "results" / "tiny.csv" and out.is_file()
@@ -45,7 +45,7 @@ def test_local_layout_uses_every_core():
 
 def test_a_sweep_on_a_dask_cluster_fills_the_shared_store(tmp_data, tmp_path, monkeypatch):
     distributed = pytest.importorskip("dask.distributed")
-    from spt.sweep import load_spec, sweep_configs
+    from spt.runs.sweep import load_spec, sweep_configs
     configs = sweep_configs(load_spec(write_sweep(tmp_path / "tiny.yaml")))
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
                                   processes=True) as cluster:
@@ -66,7 +66,7 @@ def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
     import pandas as pd
 
     from spt.errors import SPTError
-    from spt.sweep import load_spec, seed_summary, sweep_configs
+    from spt.runs.sweep import load_spec, seed_summary, sweep_configs
     path = tmp_path / "grid.yaml"
     path.write_text("train: {task: nav, map_size: 7, profile: smoke}\nseeds: [0, 1, 2]\n"
                     "points:\n  - {label: a, layers: 1}\n  - {label: b, layers: 2}\n")
@@ -85,11 +85,11 @@ def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
 
 
 def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
-    import spt.train
+    import spt.training.train
     from spt.recipes import make_config
-    from spt.executor import run_configs
+    from spt.runs.executor import run_configs
     order = []
-    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
+    monkeypatch.setattr(spt.training.train, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
                         {"name": cfg.run_name})
     configs = [make_config("nav", 7, "smoke", seed=s, overrides=dict(lr=lr)) for lr in (1e-3, 2e-3) for s in (0, 1)]
     records = run_configs(configs, workers=1, progress=False)
@@ -98,9 +98,9 @@ def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
 
 
 def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monkeypatch):
-    import spt.train
+    import spt.training.train
     from spt.errors import SPTError
-    from spt.sweep import load_spec, sweep_configs
+    from spt.runs.sweep import load_spec, sweep_configs
     path = tmp_path / "curriculum.yaml"
     path.write_text("train: {task: nav, map_size: 9, profile: smoke}\nseeds: [0, 1]\npoints:\n"
                     "  - {label: then nine, init_from: {point: small}, lr: 0.002}\n"
@@ -115,14 +115,14 @@ def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monk
     assert [c.init_from for c in nine] == [c.run_name for c in small]  # the same seed's parent
     assert [c.map_size for c in configs] == [7, 7, 9, 9]
     order = []
-    monkeypatch.setattr(spt.train, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
+    monkeypatch.setattr(spt.training.train, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
     records = run_configs(list(reversed(configs)), workers=1, progress=False)
     assert order[:2] == [c.run_name for c in small] and set(order[2:]) == {c.run_name for c in nine}
     assert [r["name"] for r in records] == [c.run_name for c in reversed(configs)]
 
 
 def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_data, tmp_path):
-    from spt.sweep import load_spec, sweep_configs
+    from spt.runs.sweep import load_spec, sweep_configs
     path = tmp_path / "curriculum.yaml"
     path.write_text(f"train: {{task: nav, map_size: 9, profile: smoke}}\npoints:\n"
                     f"  - {POINT}, label: small, map_size: 7}}\n"
@@ -130,7 +130,7 @@ def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_da
     configs = sweep_configs(load_spec(path))
     records = run_configs(configs, workers=2, progress=False)
     assert [r["status"] for r in records] == ["complete", "complete"]
-    from spt.sweep import point_row
+    from spt.runs.sweep import point_row
     assert point_row(load_spec(path)["points"][1], records[1])["init_from"] == configs[0].run_name
     child = RunStore(tmp_data / "runs").run(configs[1].run_name)
     assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
@@ -140,7 +140,7 @@ def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, 
     import time
     from datetime import timedelta
     from spt.cli import main
-    from spt.train import parse_utc
+    from spt.training.train import parse_utc
     spec = write_sweep(tmp_path / "tiny.yaml")
     _, first = run_sweep(spec, progress=False)
     store = RunStore()
@@ -161,8 +161,8 @@ def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, 
 
 
 def test_a_half_run_sweep_shows_its_stored_runs_and_names_the_missing_ones(tmp_data, tmp_path):
-    from spt.sweep import load_spec, stored_results, sweep_configs
-    from spt.train import train
+    from spt.runs.sweep import load_spec, stored_results, sweep_configs
+    from spt.training.train import train
     spec = write_sweep(tmp_path / "tiny.yaml")
     assert stored_results(spec) is None  # nothing stored: the chapter says "not run yet"
     first, second = sweep_configs(load_spec(spec))
@@ -250,7 +250,7 @@ def test_a_pool_worker_ignores_further_signals_once_its_first_one_has_it_unwindi
     what releases its run lock: the first signal unwinds, the later ones are ignored."""
     import subprocess
     import sys
-    code = ("import os, signal\nfrom spt.executor import _pool_worker_init\n_pool_worker_init()\n"
+    code = ("import os, signal\nfrom spt.runs.executor import _pool_worker_init\n_pool_worker_init()\n"
             "try:\n    os.kill(os.getpid(), signal.SIGTERM)\n    signal.pause()\nexcept KeyboardInterrupt:\n"
             "    os.kill(os.getpid(), signal.SIGTERM); os.kill(os.getpid(), signal.SIGINT)\n"
             "    print('unwound', signal.getsignal(signal.SIGTERM) is signal.SIG_IGN)\n")
@@ -263,8 +263,8 @@ def test_a_dask_worker_with_four_threads_trains_one_point_at_a_time(tmp_data, tm
     import threading
     import time
 
-    import spt.executor as executor
-    from spt.sweep import load_spec, sweep_configs
+    import spt.runs.executor as executor
+    from spt.runs.sweep import load_spec, sweep_configs
     configs = sweep_configs(load_spec(write_sweep(tmp_path / "tiny.yaml")))
     spans, guard = [], threading.Lock()
 
@@ -287,7 +287,7 @@ def test_a_sweeps_csv_is_its_manifest_when_todays_code_would_name_a_point_otherw
     cannot rename or orphan them; points the CSV lacks are named by today's code."""
     import pandas as pd
 
-    from spt.sweep import frozen_runs, load_spec, stored_results, sweep_configs
+    from spt.runs.sweep import frozen_runs, load_spec, stored_results, sweep_configs
     spec_path = write_sweep(tmp_path / "tiny.yaml")
     spec = load_spec(spec_path)
     configs = sweep_configs(spec)
@@ -306,7 +306,7 @@ def test_a_sweeps_csv_is_its_manifest_when_todays_code_would_name_a_point_otherw
 
 def test_table1_is_a_sweep_whose_points_are_the_profiles_cells():
     from spt.fileio import ROOT
-    from spt.plan import table1_configs
-    from spt.sweep import load_spec, sweep_configs
+    from spt.runs.plan import table1_configs
+    from spt.runs.sweep import load_spec, sweep_configs
     configs = sweep_configs(load_spec(ROOT / "sweeps" / "table1_cpu.yaml"))
     assert sorted(c.run_name for c in configs) == sorted(c.run_name for c in table1_configs("cpu"))

@@ -5,11 +5,10 @@ import json
 import pytest
 
 from spt.recipes import make_config
-from spt.evaluation import score
-from spt.store import eval_folder
-from spt.store import RunStore
+from spt.evaluation.scoring import score
+from spt.store import eval_folder, RunStore
 from spt.report.tables import metrics_table, other_runs
-from spt.train import train
+from spt.training.train import train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, epochs=1, hidden=8, q_channels=4)

@@ -8,8 +8,8 @@ from spt.config import parse_overrides
 from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import RunStore
-from spt.loop import Interrupted, lr_at
-from spt.train import train
+from spt.training.loop import Interrupted, lr_at
+from spt.training.train import train
 from helpers import TINY_MODEL
 
 TINY = dict(TINY_MODEL, epochs=2, evals_per_epoch=2, dropout=0.1, warmup_steps=2)
@@ -101,7 +101,7 @@ def test_a_second_trainer_is_refused(tmp_data):
 
 
 def test_wandb_sees_only_the_fields_of_the_runs_model():
-    from spt.loop import logged_config
+    from spt.training.loop import logged_config
     spt_fields = logged_config(make_config("nav", 15, "smoke"))
     vin_fields = logged_config(make_config("nav", 15, "smoke", "vin"))
     assert "heads" in spt_fields and "q_channels" not in spt_fields and "mapper_loss" not in spt_fields
@@ -150,7 +150,7 @@ def test_warmup_frac_is_checked():
 
 
 def test_a_budget_spent_inside_the_warmup_is_reported(tmp_data, capsys):
-    from spt.train import train
+    from spt.training.train import train
     cfg = tiny(lr_schedule="cosine", epochs=5000, warmup_steps=10_000, budget_minutes=0.005, budget_evals=1, threads=1)
     train(cfg, progress=False)
     assert "spent its budget inside its warmup" in capsys.readouterr().err
@@ -159,7 +159,7 @@ def test_a_budget_spent_inside_the_warmup_is_reported(tmp_data, capsys):
 def test_a_cpu_run_records_its_cores_speed_at_every_validation_and_keeps_the_median(tmp_data):
     import numpy as np
     from spt.recipes import make_config
-    from spt.train import train
+    from spt.training.train import train
     cfg = make_config("nav", 7, "smoke", overrides=dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2,
                                                         layers=1, ff=32, batch_size=16, epochs=2, evals_per_epoch=2))
     rec = train(cfg, progress=False)

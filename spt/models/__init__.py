@@ -1,12 +1,12 @@
 """Model registry: every planner is built as ``build_model(name, map_size, **hparams)``."""
 from __future__ import annotations
 
-from ..datasets import task_wraps
-from ..errors import SPTError
-from .reference import ReproSPT  # noqa: F401
-from .gppn import GPPN
-from .spt import SPT
-from .vin import VIN
+from spt.data.datasets import task_wraps
+from spt.errors import SPTError
+from spt.models.reference import ReproSPT  # noqa: F401
+from spt.models.gppn import GPPN
+from spt.models.spt import SPT
+from spt.models.vin import VIN
 
 REGISTRY = {"spt": SPT, "repro_spt": ReproSPT, "vin": VIN, "gppn": GPPN}
 
@@ -38,7 +38,7 @@ def model_kwargs(cfg) -> dict:
 
 def build_model(name: str, map_size: int, **hparams):
     if name == "mapper" and name not in REGISTRY:
-        from ..mapper import Mapper
+        from spt.models.mapper import Mapper
         REGISTRY["mapper"] = Mapper
     if name not in REGISTRY:
         raise SPTError(f"unknown model {name!r}; choose one of {', '.join(sorted(REGISTRY))}")

@@ -9,7 +9,7 @@ cells-by-channels layout the LSTM works in: one matrix product per step, of the 
 recurrent weights and the FxF kernel side by side, and the kernel's spatial sum as F*F shifted views.
 ``forget_bias`` is added to the LSTM's forget-gate bias at initialisation (0: PyTorch's initialisation,
 as the authors ran it): with it at 0, K steps of a forget gate near 1/2 wash the map out of the state, so
-the output is the same at every cell of a torus and no gradient reaches the input (``spt.models.checks``).
+the output is the same at every cell of a torus and no gradient reaches the input (``spt.training.checks``).
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from .vin import iterations_for, pad
+from spt.models.vin import iterations_for, pad
 
 
 def _pad_cells(t: torch.Tensor, r: int, wrap: bool) -> torch.Tensor:

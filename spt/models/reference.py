@@ -6,7 +6,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from .spt import repro_1d_encoding
+from spt.models.spt import repro_1d_encoding
 
 
 class ReproSPT(nn.Module):

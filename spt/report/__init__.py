@@ -5,4 +5,4 @@ the numbers chapters glue), ``matched`` (Claim 1 at matched compute), ``strata``
 ``mapping`` (Claim 3), ``verdicts`` (each claim's verdict as a record), ``effort`` (tuning effort),
 ``splits`` (the test splits), ``figures``; ``glue`` pastes numbers into prose and sets how tables render.
 """
-from .glue import book_display, fmt, glue_md, glue_pct, metric_of, show, table_html, table_number  # noqa: F401
+from spt.report.glue import book_display, fmt, glue_md, glue_pct, metric_of, show, table_html, table_number  # noqa: F401

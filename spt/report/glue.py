@@ -99,6 +99,6 @@ def seeds_cell(values, missing: str = "not run") -> str:
     """Values over seeds as one table cell: mean ± 95 % t-interval half-width (``missing`` when there are none)."""
     import numpy as np
 
-    from ..metrics import t_half_width
+    from spt.evaluation.metrics import t_half_width
     v = np.asarray(values, dtype=float)
     return missing if not len(v) else mean_pm(float(v.mean()), t_half_width(v))

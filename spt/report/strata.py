@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 from scipy import ndimage
 
-from ..metrics import heuristic_distance, right_cells
-from .glue import seeds_cell
+from spt.evaluation.metrics import heuristic_distance, right_cells
+from spt.report.glue import seeds_cell
 
 COUNT_BINS = (0, 1, 2, 3, 4, 5)          # the last bin is "5 or more"
 DETOUR_EDGES = (1.0, 1.0001, 1.2, 1.5, np.inf)
@@ -73,11 +73,11 @@ def strata_rows(name: str, pred: np.ndarray, data) -> list[dict]:
 
 def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> pd.DataFrame:
     """The setting's Table 1 runs and the Euclidean heuristic, stratified; from the evaluation store if current."""
-    from ..recipes import make_config
-    from ..datasets import load_or_make_splits
-    from ..evaluation import load_predictor
-    from ..store import cached_json, data_dir, eval_folder
-    from .tables import MODEL_LABELS, find_run
+    from spt.recipes import make_config
+    from spt.data.datasets import load_or_make_splits
+    from spt.evaluation.scoring import load_predictor
+    from spt.store import cached_json, data_dir, eval_folder
+    from spt.report.tables import MODEL_LABELS, find_run
     recs = {MODEL_LABELS.get(m, m): find_run(m, task, map_size, profile) for m in ("spt", "vin", "gppn")}
     runs = {label: rec.name for label, rec in recs.items() if rec and rec.complete}
     signatures = {label: rec.signature for label, rec in recs.items() if rec and rec.complete}
@@ -112,7 +112,7 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     "not scored" instead of failing the chapter."""
     import dataclasses
 
-    from ..recipes import make_config
+    from spt.recipes import make_config
     base = make_config("nav", 15, profile)
     trained = {5: points[points.label == "default"]}
     trained.update({k: points[(points.axis == "max_obstacles") & (points.value == k)] for k in tested_on if k != 5})
@@ -169,9 +169,9 @@ def _transfer_score(run: str, data_cfg) -> dict | None:
     the score is not stored and the run's checkpoint is not here to compute it."""
     import dataclasses
 
-    from ..datasets import load_or_make_splits
-    from ..evaluation import evaluate_model
-    from ..store import RunStore, cached_json, data_dir, eval_folder
+    from spt.data.datasets import load_or_make_splits
+    from spt.evaluation.scoring import evaluate_model
+    from spt.store import RunStore, cached_json, data_dir, eval_folder
 
     path = eval_folder() / f"obstacles-{run}-{data_cfg.key}.json"
     if not path.is_file() and not RunStore().checkpoint(run).is_file():

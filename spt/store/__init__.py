@@ -11,9 +11,9 @@ Under ``data/`` (or ``$SPT_DATA``)::
 Every file is written atomically (``spt.fileio``, the primitives below this package, which the datasets use too); runs are locked while trained (``runs.RunLock``) and read
 back as typed records (``records.RunRecord``, ``records.Status``).
 """
-from ..fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, read_json,  # noqa: F401
+from spt.fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, read_json,  # noqa: F401
                      remove_stale_temporaries, save_torch, write_json)
-from .records import FINISHED, RunRecord, Status  # noqa: F401
-from .results import (cached_json, eval_folder, load_bench, save_bench, sweep_folder,  # noqa: F401
+from spt.store.records import FINISHED, RunRecord, Status  # noqa: F401
+from spt.store.results import (cached_json, eval_folder, load_bench, save_bench, sweep_folder,  # noqa: F401
                       write_if_changed)
-from .runs import RunLock, RunStore, code_version  # noqa: F401
+from spt.store.runs import RunLock, RunStore, code_version  # noqa: F401

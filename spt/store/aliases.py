@@ -14,9 +14,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ..errors import SPTError
-from ..fileio import ROOT, read_json, write_json
-from ..names import check_name
+from spt.errors import SPTError
+from spt.fileio import ROOT, read_json, write_json
+from spt.names import check_name
 
 ALIASES_FILE = "aliases.json"
 
@@ -45,7 +45,7 @@ def current_name(root, name: str) -> str:
 def planned_names(root) -> dict:
     """``{folder name: its configuration's name now}`` for every stored run. A child's name hashes its parent's
     (``init_from``, ``planner_run``), so names are recomputed with the parents' new names until none changes."""
-    from ..config import TrainConfig
+    from spt.config import TrainConfig
 
     root = Path(root)
     records = {p.parent.name: read_json(p) for p in sorted(root.glob("*/run.json")) if not p.parent.name.startswith(".")}
@@ -145,8 +145,8 @@ def rewrite_names(folder: Path, plan: dict) -> int:
 
 
 def main(argv=None) -> int:
-    from .results import eval_folder, sweep_folder
-    from .runs import RunStore
+    from spt.store.results import eval_folder, sweep_folder
+    from spt.store.runs import RunStore
 
     root = RunStore().root
     plan = rename_store(root, text_folders=(eval_folder(), sweep_folder()))

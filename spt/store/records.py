@@ -10,8 +10,8 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..config import TrainConfig, effective_train_maps, warmup_steps
-from ..errors import SPTError
+from spt.config import TrainConfig, effective_train_maps, warmup_steps
+from spt.errors import SPTError
 
 
 class Status(str, Enum):
@@ -127,7 +127,7 @@ class RunRecord:
         """For a fine-tuned run: True when its parent's checkpoint is no longer the one this run started from
         (the parent was retrained), False when it is, None when that cannot be told (no parent, parent
         checkpoint not here, or a record older than this field)."""
-        from ..fileio import file_sha256
+        from spt.fileio import file_sha256
         started = self.parent.get("checkpoint_sha256")
         if not self.config.init_from or not started:
             return None

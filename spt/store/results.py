@@ -7,8 +7,8 @@ import platform
 from pathlib import Path
 from typing import Callable
 
-from ..fileio import ROOT, atomic_write, data_dir, read_json, write_json
-from .runs import code_version
+from spt.fileio import ROOT, atomic_write, data_dir, read_json, write_json
+from spt.store.runs import code_version
 
 
 def eval_folder() -> Path:

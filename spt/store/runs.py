@@ -11,18 +11,18 @@ import socket
 import subprocess
 from pathlib import Path
 
-from ..errors import SPTError
-from ..fileio import FILE_MODE, ROOT, data_dir, read_json
-from ..names import check_name
-from .aliases import current_name
-from .records import RunRecord, Status
+from spt.errors import SPTError
+from spt.fileio import FILE_MODE, ROOT, data_dir, read_json
+from spt.names import check_name
+from spt.store.aliases import current_name
+from spt.store.records import RunRecord, Status
 
 
 def code_version() -> dict:
     """What made a result: package version, git commit, whether ``spt/`` had uncommitted changes, torch."""
     import torch
 
-    from .. import __version__
+    from spt import __version__
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 timeout=5).stdout.strip()
@@ -208,7 +208,7 @@ def check_record(rec: dict, path) -> dict:
 
 
 def recover_swap(folder: Path) -> None:
-    """Finish or undo a retrain's swap that a kill interrupted (``spt.train.replace_run``): with the stored run moved
+    """Finish or undo a retrain's swap that a kill interrupted (``spt.training.train.replace_run``): with the stored run moved
     aside to ``.old-NAME`` and nothing at ``NAME``, the complete retrain ``.retrain-NAME`` takes its place if it is
     there, otherwise the old run moves back. Runs with the run's lock only when nobody holds it."""
     old = folder.with_name(f".old-{folder.name}")

@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from ..errors import SPTError
-from .base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
+from spt.errors import SPTError
+from spt.data.sim.base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
 
 
 def _import_pybullet():

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..datasets import generate
-from ..inference import model_inputs
-from ..loop import loss_fn, output_spread
-from .gppn import GPPN
+from spt.data.datasets import generate
+from spt.models.inference import model_inputs
+from spt.training.loop import loss_fn, output_spread
+from spt.models.gppn import GPPN
 
 
 def state_washout(task: str = "manip", map_size: int = 18, forget_bias: float = 0.0, hidden: int = 16,

@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from . import __version__
-from .datasets import PlanningData
-from .errors import SPTError
-from .fileio import atomic_write, data_dir
-from .sim import Camera, make_simulator
+from spt import __version__
+from spt.data.datasets import PlanningData
+from spt.errors import SPTError
+from spt.fileio import atomic_write, data_dir
+from spt.data.sim import Camera, make_simulator
 
 FORMAT = "spt-observations-1"
 

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .datasets import PlanningData
-from .errors import SPTError
-from .metrics import heuristic_distance
+from spt.data.datasets import PlanningData
+from spt.errors import SPTError
+from spt.evaluation.metrics import heuristic_distance
 
 
 def oracle(data: PlanningData) -> np.ndarray:

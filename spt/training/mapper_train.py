@@ -5,14 +5,14 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from .errors import SPTError
-from .inference import load_run_model
-from .mapper import gather_views, map_scores, planner_input, sample_positions
-from .metrics import evaluate
-from .observations import load_or_render
-from .store import RunStore, data_dir
-from .sim import Camera
-from .loop import Run, lr_at
+from spt.errors import SPTError
+from spt.models.inference import load_run_model
+from spt.models.mapper import gather_views, map_scores, planner_input, sample_positions
+from spt.evaluation.metrics import evaluate
+from spt.data.observations import load_or_render
+from spt.store import RunStore, data_dir
+from spt.data.sim import Camera
+from spt.training.loop import Run, lr_at
 
 # Fixed view positions for scoring: the same for every mapper run of a split.
 EVAL_POSITIONS_SEED = 12345
@@ -20,7 +20,7 @@ EVAL_POSITIONS_SEED = 12345
 
 def path_cells(labels: np.ndarray, goals: np.ndarray, paths: int, rng: np.random.Generator) -> np.ndarray:
     """``(N, M, M)`` bool: the cells of ``paths`` optimal paths per map, each from a random reachable start."""
-    from .labels import ACTIONS
+    from spt.data.labels import ACTIONS
     N, M, _ = labels.shape
     out = np.zeros(labels.shape, bool)
     for i in range(N):

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import SPTError
-from .base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
+from spt.errors import SPTError
+from spt.data.sim.base import HEADINGS, Camera, Simulator, Views, checked_map, quantise_depth
 
 INSTALL_HINT = ("habitat-sim is not installed (it has no PyPI wheel for this Python): install it with conda, "
                 "`conda install habitat-sim headless -c conda-forge -c aihabitat`, or use the pybullet backend")

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import SPTError
-from .labels import ACTIONS, neighbour_values
+from spt.errors import SPTError
+from spt.data.labels import ACTIONS, neighbour_values
 
 METRICS = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse")
 

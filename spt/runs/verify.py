@@ -9,13 +9,13 @@ from __future__ import annotations
 import math
 import subprocess
 
-from .config import TrainConfig
-from .datasets import load_or_make_splits
-from .errors import SPTError
-from .fileio import ROOT, data_dir
-from .inference import load_run_model
-from .loop import evaluate_split
-from .store import RunStore
+from spt.config import TrainConfig
+from spt.data.datasets import load_or_make_splits
+from spt.errors import SPTError
+from spt.fileio import ROOT, data_dir
+from spt.models.inference import load_run_model
+from spt.training.loop import evaluate_split
+from spt.store import RunStore
 
 COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
             "hard_cell_share", "num_maps", "num_cells", "test_loss")
@@ -34,7 +34,7 @@ def committed_checkpoints(store: RunStore) -> list[str]:
 
 def headline_runs() -> list[str]:
     """The runs behind the book's headline cells: the cpu profile's Table 1 SPT cells."""
-    from .plan import table1_configs
+    from spt.runs.plan import table1_configs
     return [c.run_name for c in table1_configs("cpu", models=("spt",))]
 
 

@@ -5,10 +5,10 @@ import os
 import shutil
 from datetime import datetime, timezone
 
-from .config import TrainConfig
-from .errors import SPTError
-from .loop import Interrupted, Run
-from .store import FINISHED, RunLock, RunStore, Status
+from spt.config import TrainConfig
+from spt.errors import SPTError
+from spt.training.loop import Interrupted, Run
+from spt.store import FINISHED, RunLock, RunStore, Status
 
 
 def retrain_folder(store: RunStore, cfg: TrainConfig):
@@ -55,7 +55,7 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
 def run_class(cfg):
     """The training loop a config's model needs: planners share ``Run``; the mapper has its own."""
     if cfg.model == "mapper":
-        from .mapper_train import MapperRun
+        from spt.training.mapper_train import MapperRun
         return MapperRun
     return Run
 

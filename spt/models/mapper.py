@@ -15,8 +15,8 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from .labels import distance_labels
-from .sim.base import HEADINGS
+from spt.data.labels import distance_labels
+from spt.data.sim.base import HEADINGS
 
 MAPPER_INPUTS = ("rgbd", "rgb", "depth")
 

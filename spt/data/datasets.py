@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
-from . import __version__
-from .errors import SPTError
-from .fileio import atomic_write
-from .labels import distance_labels, label_faults
-from .maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, maze_maps, navigation_maps, random_goals
+from spt import __version__
+from spt.errors import SPTError
+from spt.fileio import atomic_write
+from spt.data.labels import distance_labels, label_faults
+from spt.data.maps import MAX_MAP_SIZE, MIN_MAP_SIZE, manipulation_maps, maze_maps, navigation_maps, random_goals
 
-from .names_choices import TASKS  # noqa: E402  (nav, manip, maze)
+from spt.names_choices import TASKS  # noqa: E402  (nav, manip, maze)
 FORMAT = "spt-dataset/1"
 LABEL_ENCODING = "steps to goal >= 0; -1 obstacle; -2 free but cannot reach the goal"
 _GEN_CHUNK = 10_000
@@ -259,7 +259,7 @@ MANIFEST_KEYS = ("format", "task", "map_size", "num", "wrap", "sha256")
 def check_manifest(path, manifest: dict, obs, goals, labels) -> None:
     """The arrays must be what the manifest says, map by map (vectorised, so a whole file costs milliseconds):
     binary obstacles, goals on free cells inside the map, labels equal to the shortest paths of the stated task
-    (``spt.labels.label_faults``, with the task's wraparound), and maps of the stated generator's family (a maze's
+    (``spt.data.labels.label_faults``, with the task's wraparound), and maps of the stated generator's family (a maze's
     border is blocked and its rooms, the cells at odd coordinates, are free; open navigation maps are not mazes)."""
     if manifest["task"] not in TASKS:
         raise SPTError(f"{path}: manifest task {manifest['task']!r} is not one of {', '.join(TASKS)}")

@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .datasets import PlanningData, check_map_size
-from .errors import SPTError
-from .fileio import load_torch
-from .models import build_model
-from .models.spt import SPT
+from spt.data.datasets import PlanningData, check_map_size
+from spt.errors import SPTError
+from spt.fileio import load_torch
+from spt.models import build_model
+from spt.models.spt import SPT
 
 
 def default_device() -> torch.device:

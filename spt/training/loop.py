@@ -1,5 +1,5 @@
 """The training loop: one run in named parts (set-up, resume, step, evaluate, checkpoint, finish), its
-losses, optimiser, learning-rate schedule and clock. ``spt.train.train`` picks the loop a config needs."""
+losses, optimiser, learning-rate schedule and clock. ``spt.training.train.train`` picks the loop a config needs."""
 from __future__ import annotations
 
 import math
@@ -15,15 +15,15 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
-from .config import TrainConfig, warmup_steps
-from .datasets import load_or_make_splits
-from .errors import SPTError
-from .fileio import file_sha256
-from .inference import default_device, load_weights, model_inputs, predict
-from .augment import augment_batch
-from .metrics import evaluate, hard_cells, optimal_actions
-from .models import build_model, model_kwargs
-from .store import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
+from spt.config import TrainConfig, warmup_steps
+from spt.data.datasets import load_or_make_splits
+from spt.errors import SPTError
+from spt.fileio import file_sha256
+from spt.models.inference import default_device, load_weights, model_inputs, predict
+from spt.data.augment import augment_batch
+from spt.evaluation.metrics import evaluate, hard_cells, optimal_actions
+from spt.models import build_model, model_kwargs
+from spt.store import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
                    save_torch, write_json)
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
@@ -360,10 +360,10 @@ class Run:
         self.write_record(Status.RUNNING, p)
 
     def core_speed(self) -> float | None:
-        """One core's matmul GFLOP/s now (``spt.bench.one_thread_gflops``), on a CPU run; None on an accelerator."""
+        """One core's matmul GFLOP/s now (``spt.machine.one_thread_gflops``), on a CPU run; None on an accelerator."""
         if self.device.type != "cpu":
             return None
-        from .bench import one_thread_gflops
+        from spt.machine import one_thread_gflops
         return round(one_thread_gflops(), 1)
 
     def write_record(self, status: Status, p: _Progress, **extra) -> dict:
@@ -378,7 +378,7 @@ class Run:
     def mark_failed(self, error: Exception) -> None:
         """An unexpected error after the record was written: say so instead of "running" forever."""
         if self.base and (self.folder / "run.json").is_file():
-            from .store import read_json
+            from spt.store import read_json
             try:
                 rec = read_json(self.folder / "run.json")
                 rec.update(status=Status.FAILED.value, error=f"{type(error).__name__}: {error}"[:300])

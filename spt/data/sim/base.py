@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SPTError
-from ..labels import ACTIONS
+from spt.errors import SPTError
+from spt.data.labels import ACTIONS
 
 # The four headings follow the actions' order (up, right, down, left): heading k looks along ACTIONS[k].
 HEADINGS = ACTIONS
