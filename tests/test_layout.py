@@ -21,7 +21,7 @@ FLOORS = [
     ("training", ("spt.training",)),
     ("runs", ("spt.runs", "spt.bench")),  # experiments and the benchmarks that size them
     ("report", ("spt.report", "spt.runs_api")),
-    ("tools", ("spt.cli", "spt.book", "spt.book_glue", "spt.__main__")),
+    ("tools", ("spt.cli", "spt.commands", "spt.book", "spt.book_glue", "spt.__main__")),
 ]
 # imports that run up a floor, each on purpose (function-level, named here with the reason)
 UPWARD_ON_PURPOSE = {
@@ -106,3 +106,19 @@ def test_the_public_api_resolves_and_every_module_imports():
     for info in pkgutil.walk_packages(spt.__path__, "spt."):
         if info.name not in ("spt.__main__", "spt.data.sim.habitat_backend"):  # habitat-sim is optional
             importlib.import_module(info.name)
+
+
+def test_the_parser_and_the_commands_agree():
+    from spt import cli, commands
+    assert set(cli.RUN_SORT_KEYS) == set(commands.RUN_SORTS)
+    def handlers(parser):
+        for action in parser._actions:
+            if action.__class__.__name__ == "_SubParsersAction":
+                for name, sub in action.choices.items():
+                    func = sub.get_default("func")
+                    yield from ([(name, func)] if func else handlers(sub))
+
+    found = list(handlers(cli.build_parser()))
+    assert len(found) >= 10
+    for name, func in found:
+        assert hasattr(commands, f"cmd_{func}"), name
