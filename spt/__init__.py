@@ -30,7 +30,7 @@ __all__ = sorted(_API)
 
 def __getattr__(name):
     if name in _API:
-        import importlib
+        import importlib  # the API loads on first use: `import spt` stays quick
         module, attr = _API[name] if isinstance(_API[name], tuple) else (_API[name], name)
         return getattr(importlib.import_module(f".{module}", __name__), attr)
     raise AttributeError(f"module 'spt' has no attribute {name!r}")

@@ -12,9 +12,14 @@ import torch
 from spt.machine import matmul_gflops, one_thread_gflops  # noqa: F401  (re-exported: spt.bench's figures)
 
 from spt.data.datasets import generate, task_wraps
-from spt.data.maps import arm_obstacles, arm_joints
+from spt.data.maps import arm_joints, arm_obstacles
 
 from spt.paper import SETTINGS  # noqa: E402  (the five settings, written once)
+from torch.profiler import ProfilerActivity, profile
+from spt.recipes import make_config
+from spt.models import ReproSPT, SPT, build_model, model_kwargs
+from spt.training.loop import make_optimizer
+from torch.nn.attention import SDPBackend, sdpa_kernel
 
 
 def plain_python_map(task: str, M: int, rng) -> tuple:
@@ -128,7 +133,6 @@ STEP_PARTS = {"attention": ("attention", "flash", "sdpa", "softmax"),
 
 def step_breakdown(model, M: int, batch: int, optimizer, bf16: bool = False) -> dict:
     """Share of one training step's CPU time in attention, the other matrix products and the rest."""
-    from torch.profiler import ProfilerActivity, profile
     _train_step_times(model, M, batch, 1, 1, optimizer, bf16)
     with profile(activities=[ProfilerActivity.CPU]) as prof:
         _train_step_times(model, M, batch, 2, 0, optimizer, bf16)
@@ -148,9 +152,6 @@ PROFILE_FIELDS = ("map_size", "d_model", "heads", "layers", "ff", "attn_bias", "
 
 def profile_config():
     """The configuration the cpu profile trains SPT with at navigation M=15, its model and its optimizer."""
-    from spt.recipes import make_config
-    from spt.models import build_model, model_kwargs
-    from spt.training.loop import make_optimizer
     cfg = make_config("nav", 15, "cpu")
     model = build_model("spt", 15, **model_kwargs(cfg))
     return cfg, model, make_optimizer(cfg, model)
@@ -182,7 +183,6 @@ def training_flops_per_map(cfg) -> float:
 def bench_train(quick: bool = False, M: int = 15, batch: int = 20) -> dict:
     """Training throughput of our SPT against the reference, and of the cpu profile's configuration
     against the machine's measured fp32 matmul peak (``fraction_of_peak``: the median of paired measurements)."""
-    from spt.models import ReproSPT, SPT
     steps = 5 if quick else 20
     ref = train_throughput(ReproSPT(M, dropout=0.1), M, batch, steps)
     ours = train_throughput(SPT(M, dropout=0.1), M, batch, steps)
@@ -220,10 +220,7 @@ def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
     optimiser steps per map, so it too must learn as well per map). The levers that change the model are measured
     ``lever_repeats`` times, in turn with the baseline: their speed-up is the median ratio, and they record their own
     ``fraction_of_peak``."""
-    from torch.nn.attention import SDPBackend, sdpa_kernel
 
-    from spt.training.loop import make_optimizer
-    from spt.models import build_model, model_kwargs
 
     def fresh():
         model = build_model("spt", cfg.map_size, **model_kwargs(cfg))
@@ -310,7 +307,6 @@ def inference_throughput(model, M: int, batch: int, reps: int) -> float:
 
 def bench_planners(quick: bool = False) -> list[dict]:
     """Training and inference maps/s of every planner variant on every setting (random inputs)."""
-    from spt.models import build_model
     rows = []
     for task, M in SETTINGS:
         for name, extra in PLANNER_VARIANTS:

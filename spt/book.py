@@ -10,10 +10,18 @@ import time
 from pathlib import Path
 
 from spt.errors import SPTError
-from spt.store import ROOT
+from spt.store import FINISHED, ROOT, RunStore
 
 BOOK = ROOT / "book"
 from spt.book_args import CHAPTERS, add_book_arguments  # noqa: E402  (the chapters, and the options of `spt book execute`)
+import ast
+from spt.recipes import make_config
+from spt.runs.plan import estimate_training_hours
+import jupytext
+import papermill as pm
+import nbformat
+from nbconvert import HTMLExporter
+from nbconvert.preprocessors import TagRemovePreprocessor
 # The summary pastes numbers the other chapters produce (e.g. the models chapter trains its run), so it runs last.
 EXECUTION_ORDER = CHAPTERS[1:] + CHAPTERS[:1]
 
@@ -27,8 +35,6 @@ def source(chapter: str) -> Path:
 
 def chapter_parameters(chapter: str) -> dict:
     """The chapter's parameters and their defaults: the names its ``parameters`` cell assigns."""
-    import ast
-    import jupytext
     nb = jupytext.read(source(chapter))
     cell = next((c for c in nb.cells if "parameters" in c.get("metadata", {}).get("tags", [])), None)
     if cell is None:
@@ -53,8 +59,6 @@ def planned_training(chapter: str, parameters: dict) -> list:
     """The configs a chapter will train because the store lacks them (only the models chapter trains)."""
     if chapter != "models":
         return []
-    from spt.recipes import make_config
-    from spt.store import FINISHED, RunStore
     p = {**chapter_parameters(chapter), **parameters}
     if not p.get("TRAIN_MISSING", True):
         return []
@@ -68,8 +72,6 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
 
     ``progress`` shows papermill's cell bar and streams the cells' output (a training run's progress
     included) to this terminal."""
-    import jupytext
-    import papermill as pm
     src = source(chapter)
     check_parameters(chapter, parameters)
     output = Path(output or BOOK / f"{chapter}.ipynb")
@@ -92,7 +94,6 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
 def hide_injected_parameters(notebook_json: str) -> str:
     """Tag papermill's injected parameters cell ``remove-cell`` (kept in the executed notebook, not rendered) and
     drop progress-bar noise from the saved outputs (tqdm's stderr lines, simulator banners)."""
-    import nbformat
     nb = nbformat.reads(notebook_json, as_version=4)
     for cell in nb.cells:
         tags = cell.get("metadata", {}).get("tags", [])
@@ -126,9 +127,6 @@ def default_output(chapter: str, parameters: dict, profile: str = "cpu") -> Path
 def to_html(notebook: Path) -> Path:
     """The executed notebook rendered as a standalone HTML page beside it (nbconvert), the cells the book hides
     hidden the same way (``remove-cell``, ``remove-input``, ``hide-input`` tags)."""
-    import nbformat
-    from nbconvert import HTMLExporter
-    from nbconvert.preprocessors import TagRemovePreprocessor
     tags = TagRemovePreprocessor(remove_cell_tags={"remove-cell", "injected-parameters", "parameters"},
                                  remove_input_tags={"remove-input", "hide-input"}, enabled=True)
     exporter = HTMLExporter()
@@ -145,7 +143,6 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
     what its chapters need; chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built
     book is untouched, and train nothing unless ``train`` (a chapter that would is refused first, with its cost).
     ``html`` also renders each executed chapter as an HTML page beside its notebook."""
-    from spt.runs.plan import estimate_training_hours
     parameters = dict(parameters or {})
     params = dict(PROFILE=profile, **parameters)
     whole_book = not chapters

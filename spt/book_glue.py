@@ -15,6 +15,7 @@ from pathlib import Path
 from spt.book_args import CHAPTERS
 from spt.errors import SPTError
 from spt.fileio import ROOT, data_dir, write_json
+from spt.store.aliases import current_name
 
 BOOK = ROOT / "book"
 RUN_NAME = re.compile(r"\b(?:spt|vin|gppn|mapper|repro_spt)-[a-z]+\d+-(?:smoke|cpu|paper)-[0-9a-f]{12}(?:\.[0-9a-f]{7})?")
@@ -42,7 +43,6 @@ def glued_values(notebook: Path) -> dict:
 def snapshot(book: Path = BOOK) -> dict:
     """Every chapter's glued values, run names written as they are called now (old names through the alias
     table, so a rename alone changes nothing)."""
-    from spt.store.aliases import current_name
 
     runs = data_dir() / "runs"
     rename = lambda m: current_name(runs, m.group(0))  # noqa: E731

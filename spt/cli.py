@@ -8,6 +8,9 @@ import sys
 import threading
 
 from spt.errors import SPTError
+from spt import __version__
+from spt.names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
+from spt.book_args import add_book_arguments
 
 
 def _positive(kind):
@@ -44,8 +47,6 @@ class _HelpFormatter(argparse.HelpFormatter):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from spt import __version__
-    from spt.names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
     p = argparse.ArgumentParser(prog="spt", description="Differentiable spatial planning: data, models, runs.")
     p.add_argument("--version", action="version", version=f"spt {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -138,7 +139,6 @@ def build_parser() -> argparse.ArgumentParser:
     bk_sub = bk.add_subparsers(dest="book_command", required=True)
     bx = bk_sub.add_parser("execute", help="run chapters: the whole book into book/*.ipynb, or chosen chapters "
                                          "into book/_executed/", formatter_class=_HelpFormatter)
-    from spt.book_args import add_book_arguments
     add_book_arguments(bx)
     bx.set_defaults(func="book")
 

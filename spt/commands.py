@@ -6,6 +6,18 @@ import math
 import sys
 
 from spt.errors import SPTError
+from spt.data.datasets import check_generation, check_writable, generate, save, splits_stored
+from spt.evaluation.scoring import PEER_CHECKPOINTS, evaluate_model, peer_checkpoint, score
+from spt.recipes import make_config
+from spt.store import FINISHED, RunStore, Status, save_bench
+from spt.training.train import train
+from spt.fileio import data_dir
+from spt.runs.plan import estimate_training_hours, table1_configs
+from spt import bench
+from spt.paper import SETTINGS
+from spt.evaluation.predictors import REFERENCE
+from spt.runs.sweep import run_sweep, summary
+from spt.runs.verify import committed_checkpoints, format_rows, headline_runs, verify
 
 
 def _clean(obj):
@@ -20,7 +32,6 @@ def _clean(obj):
 
 
 def cmd_generate(a):
-    from spt.data.datasets import check_generation, check_writable, generate, save
     if a.num < 1:
         raise SPTError(f"--num must be >= 1, got {a.num}")
     check_generation(a.task, a.map_size, a.num, a.max_obstacles, go_ahead=a.yes)
@@ -40,7 +51,6 @@ def warn_dataset_size(num: int, map_size: int) -> None:
 
 
 def cmd_evaluate(a):
-    from spt.evaluation.scoring import evaluate_model
     result = evaluate_model(a.model, a.data)
     if a.json:
         print(json.dumps(_clean(result)))
@@ -50,7 +60,6 @@ def cmd_evaluate(a):
 
 
 def cmd_score(a):
-    from spt.evaluation.scoring import score
     rec = score(a.model, a.task, a.map_size, a.profile, force=a.force)
     m = rec["metrics"]
     print(json.dumps(_clean(m)) if a.json else
@@ -60,8 +69,6 @@ def cmd_score(a):
 
 
 def cmd_train(a):
-    from spt.recipes import make_config
-    from spt.store import FINISHED, RunStore, Status
     cfg = make_config(a.task, a.map_size, a.profile, a.model, a.seed, a.set)
     stored = RunStore().record(cfg)
     if stored and stored["status"] in FINISHED and not a.force:
@@ -81,16 +88,12 @@ def cmd_train(a):
 
 
 def _start_training(cfg, a) -> dict:
-    from spt.training.train import train
     return train(cfg, force=a.force, progress=not a.quiet, wandb_mode="disabled" if a.no_wandb else "offline")
 
 
 def check_training_cost(cfg, go_ahead: bool = False) -> None:
     """Before a run: refuse, unless ``go_ahead``, one whose maps would take more than a few minutes to generate or
     that the stored planner benchmark says will take over two hours on this machine; say what it costs."""
-    from spt.data.datasets import check_generation, splits_stored
-    from spt.fileio import data_dir
-    from spt.runs.plan import estimate_training_hours
     d = cfg.data
     if not splits_stored(d, data_dir() / "datasets"):
         check_generation(d.task, d.map_size, d.num_train + d.num_val + d.num_test, d.max_obstacles, go_ahead)
@@ -115,7 +118,6 @@ def _metric(r, key):
 
 
 def cmd_runs(a):
-    from spt.store import RunStore
     runs = RunStore().list()
     match = dict(model=a.model, task=a.task, map_size=a.size, profile=a.profile, recipe=a.recipe)
     runs = [r for r in runs if all(v is None or r["config"].get(k) == v for k, v in match.items())
@@ -141,8 +143,6 @@ def cmd_runs(a):
 
 
 def cmd_bench(a):
-    from spt import bench
-    from spt.store import save_bench
     out = bench.run(a.what, quick=a.quick)
     if a.save:
         save_bench(a.what, out)
@@ -151,9 +151,6 @@ def cmd_bench(a):
 
 def cmd_table1(a):
     """Train (or resume, or skip when stored) every Table 1 run of a profile, parents first."""
-    from spt.runs.plan import table1_configs
-    from spt.store import RunStore, Status
-    from spt.training.train import train
     configs = table1_configs(a.profile, models=a.models, seed=a.seed)
     store = RunStore()
     for i, cfg in enumerate(configs, 1):
@@ -173,16 +170,11 @@ def cmd_table1(a):
 
 def cmd_scores(a):
     """Fill the evaluation store: the reference predictors on every setting, and the reproduction's checkpoints."""
-    from spt.evaluation.scoring import PEER_CHECKPOINTS, peer_checkpoint, score
-    from spt.paper import SETTINGS
-    from spt.evaluation.predictors import REFERENCE
     for task, size in SETTINGS:
         for spec in REFERENCE:
             m = score(spec, task, size, a.profile, force=a.force)["metrics"]
             print(f"{spec:>10} {task}{size}: action {m['action_accuracy']:.2f}, hard {m['hard_action_accuracy']:.2f}")
     if a.runs:  # the Table 1 runs whose records predate intervals: re-scored from their checkpoints
-        from spt.runs.plan import table1_configs
-        from spt.store import RunStore
         for cfg in table1_configs(a.profile):
             rec = RunStore().record(cfg)
             if rec and rec["status"] == "complete" and "ci95" not in rec.get("metrics", {}):
@@ -198,7 +190,6 @@ def cmd_scores(a):
 
 
 def cmd_sweep(a):
-    from spt.runs.sweep import run_sweep, summary
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
                         scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
                         out=a.out)
@@ -207,13 +198,11 @@ def cmd_sweep(a):
 
 
 def cmd_book(a):
-    from spt.book import run_from_arguments
+    from spt.book import run_from_arguments  # papermill and jupytext load only to execute chapters
     run_from_arguments(a)
 
 
 def cmd_verify(a):
-    from spt.store import RunStore
-    from spt.runs.verify import committed_checkpoints, format_rows, headline_runs, verify
     store = RunStore()
     names = a.run or (committed_checkpoints(store) if a.all else headline_runs())
     progress = None if a.quiet or a.json else (lambda n: print(f"re-scoring {n} ...", file=sys.stderr, flush=True))

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from spt.errors import SPTError
+import pickle
 
 ROOT = Path(__file__).resolve().parent.parent
 FILE_MODE = 0o644  # run stores are shared: files readable by everyone (mkstemp alone gives 0600)
@@ -103,16 +104,15 @@ def read_json(path) -> dict:
 
 
 def save_torch(path, obj) -> None:
-    import torch
+    import torch  # the data floor writes through fileio and stays torch-free
     atomic_write(path, lambda f: torch.save(obj, f))
 
 
 def load_torch(path):
     """A torch file read as data only (``weights_only=True``: tensors, numbers, strings, lists and dicts; no code
     runs, whoever made the file), or ``SPTError`` naming it when it is missing, damaged or asks for more."""
-    import pickle
 
-    import torch
+    import torch  # the data floor writes through fileio and stays torch-free
     try:
         obj = torch.load(path, map_location="cpu", weights_only=True)
     except FileNotFoundError:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from spt.errors import SPTError
 from spt.store import RunRecord, RunStore
+from spt.report.figures import plot_learning_curves
 
 
 def load_run(run, store: RunStore | None = None) -> RunRecord:
@@ -26,7 +27,6 @@ def load_run(run, store: RunStore | None = None) -> RunRecord:
 
 def plot_history(*runs, metrics=("val_action_accuracy", "val_hard_action_accuracy", "val_loss"), store=None):
     """Validation curves of one or more stored runs (names, dicts or records) against training minutes."""
-    from spt.report.figures import plot_learning_curves
     if not runs:
         raise SPTError("plot_history needs at least one run")
     recs = [load_run(r, store) for r in runs]

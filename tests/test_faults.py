@@ -130,11 +130,11 @@ def test_an_unwritable_store_is_one_line(tmp_path, monkeypatch, capsys):
 
 
 def test_paper_profile_on_a_cpu_asks_before_hours_of_training(tmp_data, capsys, monkeypatch):
-    from spt import cli
+    from spt import cli, commands
     from spt.data.datasets import DataConfig
-    monkeypatch.setattr(cli, "_start_training", lambda cfg, a: {"name": cfg.run_name, "status": "complete"})
+    monkeypatch.setattr(commands, "_start_training", lambda cfg, a: {"name": cfg.run_name, "status": "complete"})
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    monkeypatch.setattr("spt.data.datasets.splits_stored", lambda cfg, root: True)  # the maps are not the question here
+    monkeypatch.setattr("spt.commands.splits_stored", lambda cfg, root: True)  # the maps are not the question here
     code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb")
     assert code == 2 and "hours" in err and "--yes" in err and len(err.strip().splitlines()) == 1
     code, _, err = run_cli(capsys, "train", "--profile", "paper", "--quiet", "--no-wandb", "--yes")

@@ -122,3 +122,17 @@ def test_the_parser_and_the_commands_agree():
     assert len(found) >= 10
     for name, func in found:
         assert hasattr(commands, f"cmd_{func}"), name
+
+
+def test_few_function_level_imports_each_with_its_reason():
+    lazy = []
+    for module, path in modules():
+        src = path.read_text()
+        lines = src.split("\n")
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lazy += [(module, lines[n.lineno - 1]) for n in ast.walk(node)
+                         if isinstance(n, (ast.Import, ast.ImportFrom)) and n is not node]
+    assert len(lazy) <= 20, f"{len(lazy)} function-level imports (at most 20)"
+    unexplained = [f"{m}: {line.strip()}" for m, line in lazy if "#" not in line]
+    assert not unexplained, "function-level imports without a reason: " + "; ".join(unexplained)

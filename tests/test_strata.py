@@ -78,7 +78,7 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     import pandas as pd
 
     from spt.report import ablations
-    monkeypatch.setattr("spt.evaluation.scoring.score", lambda *a, **k: {"metrics": {"action_accuracy": 51.9}})
+    monkeypatch.setattr("spt.report.ablations.score", lambda *a, **k: {"metrics": {"action_accuracy": 51.9}})
     rows = [dict(label="default", axis=None, value=None, recipe="lean", action_accuracy=a, val_loss=0.1, minutes=4.0)
             for a in (98.0, 98.2)]
     rows += [dict(label="layers 12, paper", axis="layers", value=12, recipe="paper", action_accuracy=a, val_loss=40.0,

@@ -85,11 +85,11 @@ def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
 
 
 def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
-    import spt.training.train
+    import spt.runs.executor
     from spt.recipes import make_config
     from spt.runs.executor import run_configs
     order = []
-    monkeypatch.setattr(spt.training.train, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
+    monkeypatch.setattr(spt.runs.executor, "train", lambda cfg, progress=True, **kw: order.append((cfg.lr, cfg.seed)) or
                         {"name": cfg.run_name})
     configs = [make_config("nav", 7, "smoke", seed=s, overrides=dict(lr=lr)) for lr in (1e-3, 2e-3) for s in (0, 1)]
     records = run_configs(configs, workers=1, progress=False)
@@ -98,7 +98,7 @@ def test_a_sweep_starts_every_point_once_before_any_second_seed(monkeypatch):
 
 
 def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monkeypatch):
-    import spt.training.train
+    import spt.runs.executor
     from spt.errors import SPTError
     from spt.runs.sweep import load_spec, sweep_configs
     path = tmp_path / "curriculum.yaml"
@@ -115,7 +115,7 @@ def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monk
     assert [c.init_from for c in nine] == [c.run_name for c in small]  # the same seed's parent
     assert [c.map_size for c in configs] == [7, 7, 9, 9]
     order = []
-    monkeypatch.setattr(spt.training.train, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
+    monkeypatch.setattr(spt.runs.executor, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
     records = run_configs(list(reversed(configs)), workers=1, progress=False)
     assert order[:2] == [c.run_name for c in small] and set(order[2:]) == {c.run_name for c in nine}
     assert [r["name"] for r in records] == [c.run_name for c in reversed(configs)]

@@ -212,7 +212,7 @@ def bootstrap_intervals(per_map: dict, reps: int = 1000, seed: int = 0, level: f
 
 def t_half_width(values, level: float = 0.95) -> float:
     """Half-width of the Student-t interval of the mean of ``values`` (over seeds); NaN for fewer than two."""
-    from scipy import stats
+    from scipy import stats  # scipy.stats costs ~0.3 s to import; only intervals need it
     v = np.asarray(values, dtype=float)
     v = v[~np.isnan(v)]
     if len(v) < 2:

@@ -3,12 +3,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from spt.data.datasets import PlanningData, load
+from spt.data.datasets import PlanningData, load, load_or_make_splits
 from spt.errors import SPTError
 from spt.models.inference import load_repro_checkpoint, load_run_model, predict
 from spt.evaluation.metrics import evaluate
 from spt.evaluation.predictors import REFERENCE, reference_predict
-from spt.store import ROOT, RunStore, eval_folder
+from spt.store import ROOT, RunStore, cached_json, data_dir, eval_folder
+from spt.recipes import make_config
 
 PEER_DIR = ROOT.parent / "shared" / "peer"
 PEER_CHECKPOINTS = {("nav", 15): "dspt15.ckpt", ("nav", 30): "dspt30.ckpt", ("manip", 18): "dspt18.ckpt"}
@@ -70,7 +71,6 @@ def _tag(spec: str) -> str:
 
 def score_path(spec: str, task: str, map_size: int, profile: str = "cpu") -> Path:
     """Where the evaluation store keeps predictor ``spec``'s score on the setting's test split at ``profile``."""
-    from spt.recipes import make_config
     return _score_file(spec, make_config(task, map_size, profile).data)
 
 
@@ -81,7 +81,6 @@ def _score_file(spec: str, dcfg) -> Path:
 
 def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool = False) -> dict:
     """Metrics of predictor ``spec`` on the profile's test split, cached in the evaluation store."""
-    from spt.recipes import make_config
     dcfg = make_config(task, map_size, profile).data  # the split every run of this setting is scored on
     return score_on(spec, dcfg, force=force, profile=profile)
 
@@ -89,8 +88,6 @@ def score(spec: str, task: str, map_size: int, profile: str = "cpu", force: bool
 def score_on(spec: str, dcfg, force: bool = False, profile: str = "") -> dict:
     """Metrics of predictor ``spec`` on the test split of data config ``dcfg`` (e.g. more obstacles than a
     profile's own), cached in the evaluation store under the data's key."""
-    from spt.data.datasets import load_or_make_splits
-    from spt.store import cached_json, data_dir
 
     def compute():
         data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]

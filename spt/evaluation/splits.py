@@ -17,7 +17,8 @@ from spt.data.datasets import DataConfig, generate, load_or_make_splits, map_key
 from spt.fileio import data_dir
 from spt.evaluation.metrics import hard_cells
 from spt.paper import SETTINGS
-from spt.store import cached_json, eval_folder
+from spt.store import RunStore, cached_json, eval_folder
+from spt.evaluation.scoring import evaluate_model
 
 
 def sample_shares(obstacles, goals, labels, wrap: bool) -> dict:
@@ -68,8 +69,6 @@ FRESH_SEED = 20261218  # the seed of the fresh draws the headline cells are also
 def fresh_draw_score(run: str, profile: str = "cpu", force: bool = False) -> dict:
     """Run ``run`` scored on a fresh draw of its setting's generator (the test split's size, no maps removed),
     beside its stored test-split score; stored in the evaluation store."""
-    from spt.evaluation.scoring import evaluate_model
-    from spt.store import RunStore
     rec = RunStore().record_by_name(run)
     cfg = make_config(rec["config"]["task"], rec["config"]["map_size"], profile).data
     n = rec["data_sizes"]["test"] if "data_sizes" in rec else cfg.num_test

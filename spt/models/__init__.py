@@ -7,6 +7,7 @@ from spt.models.reference import ReproSPT  # noqa: F401
 from spt.models.gppn import GPPN
 from spt.models.spt import SPT
 from spt.models.vin import VIN
+from spt.models.mapper import Mapper
 
 REGISTRY = {"spt": SPT, "repro_spt": ReproSPT, "vin": VIN, "gppn": GPPN}
 
@@ -38,7 +39,6 @@ def model_kwargs(cfg) -> dict:
 
 def build_model(name: str, map_size: int, **hparams):
     if name == "mapper" and name not in REGISTRY:
-        from spt.models.mapper import Mapper
         REGISTRY["mapper"] = Mapper
     if name not in REGISTRY:
         raise SPTError(f"unknown model {name!r}; choose one of {', '.join(sorted(REGISTRY))}")

@@ -9,20 +9,23 @@ import pandas as pd
 from spt.paper import REPRO_ABLATIONS
 from spt.store import RunStore
 from spt.report.glue import seeds_cell
-from spt.report.matched import NOT_LEARNED
+from spt.report.matched import NOT_LEARNED, SWEEP_DIR, welch_interval
+from spt.models import build_model, model_kwargs
+from spt.runs.sweep import load_spec, sweep_file, sweep_points
+from spt.recipes import make_config
+import dataclasses
+from spt.evaluation.scoring import score, score_on
 
 SWEEP = "ablations"
 
 
 def _parameters(cfg) -> int:
-    from spt.models import build_model, model_kwargs
     return sum(p.numel() for p in build_model(cfg.model, cfg.map_size, **model_kwargs(cfg)).parameters())
 
 
 def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.DataFrame:
     """Every planned point of the sweep, one row per seed: its axis and value, and its run's results if stored
     (``minutes``: the run's CPU-minutes, which a busy machine does not inflate as it does wall-clock time)."""
-    from spt.runs.sweep import sweep_file, sweep_points
     store = store or RunStore()
     rows = []
     for point, cfg, run in sweep_points(sweep_file(name)):  # the runs its CSV names
@@ -45,21 +48,17 @@ def grid_recipe(points: pd.DataFrame) -> str:
     default = points[points.label == "default"]
     if len(default):
         return str(default["recipe"].iloc[0])
-    from spt.recipes import make_config
     return make_config("nav", 15, "cpu").recipe
 
 
 def grid_base(points: pd.DataFrame):
     """The configuration the grid's axes vary from: navigation M=15 under the grid's own recipe (its default
     point's), not the profile's recipe of today (a grid run under an older recipe keeps its head count, say)."""
-    from spt.recipes import make_config
     return make_config("nav", 15, "cpu", overrides={"recipe": grid_recipe(points)})
 
 
 def grid_budget(name: str = SWEEP) -> str:
     """What every point of a grid trains on, read off its default point: maps, epochs, validation maps."""
-    from spt.report.matched import SWEEP_DIR
-    from spt.runs.sweep import load_spec
     point = next(p for p in load_spec(SWEEP_DIR / f"{name}.yaml")["points"] if p.get("label") == "default")
     maps, epochs = point.get("train_maps", 0), point.get("epochs", 1)
     def n(x):
@@ -102,10 +101,7 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
 def bars(max_obstacles: int, profile: str = "cpu") -> dict:
     """The bars a grid point trained on at most ``max_obstacles`` obstacles must clear, on its own test split:
     the obstacle-blind Euclidean heuristic's action accuracy and the random valid action's hard-cell accuracy."""
-    import dataclasses
 
-    from spt.recipes import make_config
-    from spt.evaluation.scoring import score_on
     data = dataclasses.replace(make_config("nav", 15, profile).data, max_obstacles=max_obstacles)
     return dict(heuristic=score_on("euclidean", data, profile=profile)["metrics"]["action_accuracy"],
                 chance_hard=score_on("random", data, profile=profile)["metrics"]["hard_action_accuracy"])
@@ -159,8 +155,6 @@ def total_cpu_hours(points: pd.DataFrame) -> float:
 def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
     """The 12-layer question from the stored grid: 12 layers under our recipe and under the paper's, each against
     the 5-layer default and the chance policy, and what the difference says."""
-    from spt.evaluation.scoring import score
-    from spt.report.glue import seeds_cell
     ours_recipe = grid_recipe(points)
 
     def group(g):
@@ -208,7 +202,6 @@ def axis_findings(points: pd.DataFrame) -> str:
     """What each axis changes, from the stored seeds: every value against the default on action and hard-cell
     accuracy (Welch's 95 % interval of the difference of means); a value "changes" a metric only where its
     interval excludes zero. Axes with fewer than two seeds on either side are said to be undecided."""
-    from spt.report.matched import welch_interval
     base = grid_base(points)
     default = points[points.label == "default"].dropna(subset=["action_accuracy"])
     ours = points[points.recipe == base.recipe]

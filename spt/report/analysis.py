@@ -7,11 +7,20 @@ import math
 import numpy as np
 import pandas as pd
 
-from spt.data.datasets import generate
-from spt.evaluation.metrics import hard_cells
-from spt.paper import SETTING_LABELS, SETTINGS
+from spt.data.datasets import generate, load_or_make_splits
+from spt.evaluation.metrics import evaluate, hard_cells, strict_scores
+from spt.paper import SETTING_LABELS, SETTINGS, TABLE1
 from spt.report.curves import Trend, curve_trend, is_number, trend_of
-from spt.report.tables import NOT_LEARNED_TEXT, our_rows, find_run, not_learned_mask
+from spt.report.tables import NOT_LEARNED_TEXT, find_run, not_learned_mask, our_rows, recipe_label
+from spt.evaluation.scoring import PEER_CHECKPOINTS, load_predictor, peer_score, score
+from spt.store import RunStore, cached_json, data_dir, eval_folder
+from spt.config import effective_train_maps, field_defaults
+from spt.recipes import make_config, recipe_fields
+from spt.report.figures import hardest_maps, plot_hard_maps
+from spt.models.inference import load_run_model, predict
+from spt.bench import PROFILE_FIELDS
+from spt.report.glue import seeds_cell
+from spt.report.matched import cores_differ, welch_interval
 
 
 def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.DataFrame:
@@ -36,7 +45,6 @@ def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.
 
 def metric_comparison(profile: str = "cpu", settings=SETTINGS, specs=("oracle", "euclidean", "manhattan")) -> pd.DataFrame:
     """Our action accuracy against the reproduction's accuracy function on the same predictions."""
-    from spt.evaluation.scoring import score
     rows = []
     for task, M in settings:
         for spec in specs:
@@ -50,7 +58,6 @@ def metric_comparison(profile: str = "cpu", settings=SETTINGS, specs=("oracle", 
 def peer_rescoring(profile: str = "cpu") -> pd.DataFrame | None:
     """The reproduction's released checkpoints on our test sets (stored scores, or scored now from the
     files); None when neither is there."""
-    from spt.evaluation.scoring import PEER_CHECKPOINTS, peer_score
     rows = []
     for (task, M), name in PEER_CHECKPOINTS.items():
         rec = peer_score(task, M, profile)
@@ -89,7 +96,6 @@ def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None 
                                          f" in the {len(judged)} settings that can be judged")
     verdict = (f"holds here{scope}" if len(wins) == len(judged) else f"does not hold here{scope}" if not wins else
                "holds here in most settings" if 2 * len(wins) > len(judged) else "does not hold here in most settings")
-    from spt.paper import TABLE1
     paper = {lab: TABLE1["SPT (paper)"][i] - max(TABLE1["VIN (paper)"][i], TABLE1["GPPN (paper)"][i])
              for i, lab in enumerate(SETTING_LABELS[s] for s in SETTINGS)}
     out = [f"On action accuracy SPT beats every baseline that learned in {len(wins)} of {len(judged)} "
@@ -143,7 +149,6 @@ def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_har
 
 def warmup_trap_md(profile: str = "cpu", model: str = "spt", store=None) -> str:
     """The profile's stored budgeted runs that spent their whole budget inside a warm-up sized in steps."""
-    from spt.store import RunStore
     trapped = sorted((r for r in (store or RunStore()).runs(profile=profile, model=model)
                       if r.complete and r.config.budget_minutes and r.warmup_share >= 1.0),
                      key=lambda r: (r.config.task, r.config.map_size, r.finished_at, r.name))
@@ -167,10 +172,6 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
     """SPT on manipulation M=18 trained from scratch (each recipe's stored run) beside the fine-tuned Table 1 cell,
     with the squared error of always predicting the mean distance: a run whose test MSE sits there has learned
     nothing about the map."""
-    from spt.config import effective_train_maps, field_defaults
-    from spt.recipes import make_config, recipe_fields
-    from spt.data.datasets import load_or_make_splits
-    from spt.store import RunStore, data_dir
     store = RunStore()
     def as_defined(c):  # the recipe's own levers (a lever sweep's variants are shown by the sweep)
         ref = {**field_defaults(), **recipe_fields(c.recipe)}
@@ -209,8 +210,6 @@ def scale_evidence(map_size: int = 15, num: int = 1000, seed: int = 7, families=
     reading of "accuracy" and each map family: the evidence for the scale question in the results chapter.
     Fresh maps (``seed``), not a training split; every reading from the same predictions. ``run_specs``
     (trained runs, ``run:NAME``) are scored on the first family only, the one they were trained on."""
-    from spt.evaluation.scoring import load_predictor
-    from spt.evaluation.metrics import evaluate, strict_scores
     rows = []
     for label, task, k in families:
         data = generate(task, map_size, num, seed=seed, max_obstacles=k, progress=False)
@@ -230,7 +229,6 @@ def scale_evidence(map_size: int = 15, num: int = 1000, seed: int = 7, families=
 def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
     """``scale_evidence`` with the profile's Table 1 navigation M=15 runs, kept in the evaluation store
     (``data/evals/scale-evidence-<profile>.json``, with the code version) and recomputed when those runs change."""
-    from spt.store import cached_json, eval_folder
     recs = [rec for m in ("spt", "vin", "gppn") if (rec := find_run(m, "nav", 15, profile)) is not None and rec.complete]
     runs, signatures = [r.name for r in recs], [r.signature for r in recs]
 
@@ -245,7 +243,6 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
 
 def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     """The numbers the scale question's prose quotes, by name (``n/a`` where a row is missing)."""
-    from spt.paper import TABLE1
 
     def pick(family: int, predictor: str, column: str):
         rows = scale[(scale["maps"] == SCALE_FAMILIES[family][0]) & (scale["predictor"] == predictor)]
@@ -266,11 +263,6 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
 def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu", n: int = 2):
     """The Table 1 planners of a setting on its ``n`` test maps with the most hard cells (``plot_hard_maps``),
     or None when no planner of the setting has a checkpoint."""
-    from spt.recipes import make_config
-    from spt.data.datasets import load_or_make_splits
-    from spt.report.figures import hardest_maps, plot_hard_maps
-    from spt.models.inference import load_run_model, predict
-    from spt.store import RunStore, data_dir
     test = load_or_make_splits(make_config(task, map_size, profile).data, root=data_dir() / "datasets",
                                progress=False)["test"]
     maps = test.subset(hardest_maps(test, n))
@@ -341,8 +333,6 @@ def bench_config_md(bench: dict | None, cfg) -> str:
     measured = (bench or {}).get("profile_config")
     if not measured:
         return "the cpu profile's configuration (not measured yet)"
-    from spt.bench import PROFILE_FIELDS
-    from spt.config import field_defaults
     text = "the configuration " + ", ".join(f"`{k}={v}`" for k, v in measured.items())
     # a field an older benchmark did not record had the value every run had before the field existed
     changed = {k: getattr(cfg, k) for k in PROFILE_FIELDS
@@ -459,7 +449,6 @@ def fast_goal_choice(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL,
     """The point a validation-based choice takes among one or several lever sweeps' points: the best on validation
     hard cells (then action) among those trained within the goal's minutes, or among all where none is. Minutes are
     part of the goal, not a score, so a point over them cannot be the one that meets it."""
-    from spt.store import RunStore
     done = _goal_points(levers, goal, store or RunStore())
     if done is None:
         return None
@@ -470,7 +459,6 @@ def fast_goal_choice(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL,
 def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, store=None) -> str:
     """The point a validation-based choice takes (``fast_goal_choice``), scored on the test split against the goal:
     action and hard-cell accuracy within the minutes, where the minutes of a curriculum count every stage."""
-    from spt.store import RunStore
     store = store or RunStore()
     best = fast_goal_choice(levers, goal, store)
     if best is None:
@@ -494,14 +482,11 @@ def fast_goal_md(levers: pd.DataFrame | list | None, goal: dict = FAST_GOAL, sto
 def cell_goal_md(chosen: str | None, profile: str = "cpu", goal: dict = FAST_GOAL, store=None) -> str:
     """The profile's navigation M=15 SPT cell against the goal: its test accuracy and minutes, and how its
     configuration differs from the point the fast-goal choice took (run ``chosen``), the recipe's name aside."""
-    from spt.recipes import make_config
-    from spt.store import RunStore
     store = store or RunStore()
     cfg = make_config("nav", 15, profile, "spt")
     cell = store.run(cfg.run_name)
     if cell is None or not cell.complete:
         return f"The {profile} profile's navigation M=15 cell, {cfg.run_name}, is not trained yet."
-    from spt.report.tables import recipe_label
     where = f"The {profile} profile's navigation M=15 cell"
     point = store.run(chosen) if chosen else None
     if point is not None and point.name == cell.name:  # its scores are the sentence before
@@ -528,7 +513,6 @@ def repeated_sittings(runs, store=None) -> pd.DataFrame:
     """The complete runs among ``runs`` whose configurations agree on every field but the recipe's name (the same
     fields and seed trained again, in another sitting), one row each, grouped: for a budgeted run its maps and
     accuracy depend on how fast its sitting was, and these rows show by how much."""
-    from spt.store import RunStore
     store = store or RunStore()
     recs = [r for r in (store.run(n) for n in dict.fromkeys(runs) if isinstance(n, str)) if r is not None and r.complete]
     key = lambda r: json.dumps({k: v for k, v in r.config.to_dict().items() if k != "recipe"}, sort_keys=True)
@@ -566,7 +550,6 @@ LEVER_COLUMNS = {"val_action_accuracy": "validation action accuracy (%)",
 def seeded_lever_table(levers: pd.DataFrame | None) -> pd.DataFrame | None:
     """A lever sweep with seeds for reading: per point, its seeds, validation action and hard-cell accuracy
     (mean ± 95 % t-interval half-width) and training minutes (CPU-minutes where the sweep recorded them)."""
-    from spt.report.glue import seeds_cell
     if levers is None:
         return None
     clock = lever_clock(levers.dropna(subset=["val_action_accuracy"]))
@@ -584,8 +567,6 @@ def lever_cores(runs, store=None, spread: float = 0.15) -> str:
     """Whether the stored runs' minutes compare: one core's matmul speed per run, as recorded (a lever's minutes
     are only the same work on equally fast cores; points trained in other sittings may not be). Figures timed once
     on the wall clock (runs stored before the thread's CPU clock was used) are too coarse to judge."""
-    from spt.store import RunStore
-    from spt.report.matched import cores_differ
     store = store or RunStore()
     records = [r for r in map(store.run, runs) if r is not None]
     timed = [r for r in records if r.core_clock]
@@ -610,7 +591,6 @@ def _seeds(n: int) -> str:
 def seeded_lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     """A lever sweep with seeds whose first point is the reference: each other point against it on validation
     action and hard-cell accuracy (Welch's 95 % interval of the difference of means) and in training minutes."""
-    from spt.report.matched import welch_interval
     if levers is None or levers["val_action_accuracy"].isna().all():
         return f"The sweep on {what} has not run yet."
     done = levers.dropna(subset=["val_action_accuracy"])

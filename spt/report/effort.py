@@ -6,6 +6,7 @@ import math
 import pandas as pd
 
 from spt.store import RunStore
+from spt.runs.sweep import load_results
 
 PLANNERS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
 TUNING_SWEEP = "tune_baselines_nav15"
@@ -38,7 +39,6 @@ def tuning_effort(store: RunStore | None = None, profile: str = "cpu") -> pd.Dat
 
 def tuning_sweep_table() -> pd.DataFrame | None:
     """The baselines' tuning sweep as it stands (points not yet trained say so): validation scores only."""
-    from spt.runs.sweep import load_results
     df = load_results(TUNING_SWEEP)
     if df is None:
         return None

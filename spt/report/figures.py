@@ -6,7 +6,10 @@ import numpy as np
 
 from spt.data.datasets import PlanningData, generate
 from spt.data.maps import arm_joints, arm_obstacles, configuration_space
-from spt.paper import SETTING_LABELS
+from spt.paper import REPRO_ABLATIONS, SETTING_LABELS
+from spt.evaluation.metrics import _pick, greedy_actions, hard_cells, optimal_actions, rollout, t_half_width
+from spt.report.matched import METRICS, curve_bands
+from spt.report.ablations import grid_base
 
 
 def _done(fig):
@@ -95,7 +98,6 @@ def plot_learning_curves(frames: dict, metrics=("val_action_accuracy", "val_loss
 def plot_prediction(pred: np.ndarray, data: PlanningData, index: int = 0, title: str = "prediction"):
     """True distances, predicted distances (one colour scale, with a bar) and the cells where the greedy
     policy on the prediction is not optimal; the goal is a red star in every panel."""
-    from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions
     lab = data.labels[index:index + 1]
     p = pred[index:index + 1]
     act = greedy_actions(p, lab == -1, data.wrap)
@@ -147,7 +149,6 @@ PLANNER_COLOURS = {"SPT": "tab:blue", "VIN": "tab:orange", "GPPN": "tab:green"}
 def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
     """Validation accuracy against CPU-minutes at matched compute: per planner the mean over seeds and its 95 %
     t-band; ``bars`` maps a metric to the Euclidean heuristic's score, drawn as a dashed line."""
-    from spt.report.matched import METRICS, curve_bands
     fig, axes = plt.subplots(1, len(METRICS), figsize=(5 * len(METRICS), 3.8))
     for ax, (m, label) in zip(axes, METRICS.items()):
         for planner in dict.fromkeys(curves["planner"]):
@@ -170,7 +171,6 @@ def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
 def plot_headline(curves, title: str = ""):
     """The summary's figure: validation hard-cell accuracy against CPU-minutes for each planner at matched compute,
     the mean over seeds with its 95 % t-band; the y-axis follows the data; text large enough at page width."""
-    from spt.report.matched import curve_bands
     fig, ax = plt.subplots(figsize=(7.5, 3.6))
     low, high = 100.0, 0.0
     for planner in dict.fromkeys(curves["planner"]):
@@ -232,7 +232,6 @@ def plot_table1_dots(table, zoom=(90, 100)):
 
 def hardest_maps(data: PlanningData, n: int = 2) -> list:
     """Indices of the ``n`` maps with the most hard cells (where walking straight at the goal is wrong)."""
-    from spt.evaluation.metrics import hard_cells
     counts = hard_cells(data.labels, data.goals, data.wrap).sum(axis=(1, 2))
     return [int(i) for i in np.argsort(-counts, kind="stable")[:n]]
 
@@ -241,7 +240,6 @@ def plot_hard_maps(preds: dict, data: PlanningData, indices):
     """One row per map, one panel per planner: its predicted distances (planners that predict action scores
     show the map), the greedy path (red) against the optimal one (white, dashed) from the hard cell farthest
     from the goal, and the cells whose greedy action is not optimal (orange crosses)."""
-    from spt.evaluation.metrics import _pick, greedy_actions, hard_cells, optimal_actions, rollout
     fig, axes = plt.subplots(len(indices), len(preds), figsize=(3.6 * len(preds), 3.5 * len(indices)), squeeze=False)
     for row, i in enumerate(indices):
         lab, goal = data.labels[i:i + 1], int(data.goals[i])
@@ -290,9 +288,6 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
     t-interval bars; the default point stands at the default's value) beside the reproduction's one-seed accuracy
     and ``heuristic(max_obstacles)``, the Euclidean heuristic on each point's split, where given; the bottom row the
     hard-cell accuracy. Each panel's y-axis follows its data."""
-    from spt.evaluation.metrics import t_half_width
-    from spt.paper import REPRO_ABLATIONS
-    from spt.report.ablations import grid_base
     repro = REPRO_ABLATIONS if repro is None else repro
     base = grid_base(points)
     default = points[points.label == "default"]

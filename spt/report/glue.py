@@ -3,7 +3,13 @@ from __future__ import annotations
 
 import math
 
-from IPython.display import Markdown
+from IPython.display import Markdown, display
+from IPython import get_ipython
+from spt.evaluation.metrics import t_half_width
+from myst_nb import glue
+import matplotlib.pyplot as plt
+import pandas as pd
+import numpy as np
 
 
 def fmt(value, digits: int = 2) -> str:
@@ -14,7 +20,6 @@ def fmt(value, digits: int = 2) -> str:
 
 def glue_md(name: str, value, digits: int = 2):
     """Glue ``value`` as inline markdown, pasted in prose with {glue:md}`name`."""
-    from myst_nb import glue
     glue(name, Markdown(fmt(value, digits)), display=False)
 
 
@@ -36,8 +41,6 @@ def metric_of(rec, metric: str = "action_accuracy"):
 
 def show(fig):
     """Display a figure once, as an image in the notebook's output, and free it."""
-    import matplotlib.pyplot as plt
-    from IPython.display import display
     display(fig)
     plt.close(fig)
 
@@ -67,7 +70,6 @@ def readable(label):
 def table_html(df) -> str:
     """A DataFrame as the book shows it: numbers by ``table_number``, no index column when the index is only
     row numbers, inside a container that scrolls sideways instead of being cut off."""
-    import pandas as pd
     if not isinstance(df.columns, pd.MultiIndex) and df.columns.is_unique:
         renamed = df.rename(columns=readable)
         df = renamed if renamed.columns.is_unique else df
@@ -83,8 +85,6 @@ def table_html(df) -> str:
 
 def book_display() -> None:
     """Make every DataFrame a chapter displays render through ``table_html`` (called once per chapter)."""
-    import pandas as pd
-    from IPython import get_ipython
     shell = get_ipython()
     if shell is not None:
         shell.display_formatter.formatters["text/html"].for_type(pd.DataFrame, table_html)
@@ -97,8 +97,6 @@ def mean_pm(mean: float, half: float) -> str:
 
 def seeds_cell(values, missing: str = "not run") -> str:
     """Values over seeds as one table cell: mean ± 95 % t-interval half-width (``missing`` when there are none)."""
-    import numpy as np
 
-    from spt.evaluation.metrics import t_half_width
     v = np.asarray(values, dtype=float)
     return missing if not len(v) else mean_pm(float(v.mean()), t_half_width(v))

@@ -5,9 +5,22 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from spt.recipes import make_config
-from spt.models.mapper import PROJECTION_VERSION, gather_views, map_scores, plan_on_map, project_depth, sample_positions
+from spt.recipes import MAPPER_PER_PROFILE, make_config
+from spt.models.mapper import PROJECTION_VERSION, gather_views, map_scores, plan_on_map, planner_input, project_depth, sample_positions
 from spt.training.mapper_train import EVAL_POSITIONS_SEED
+from spt.data.datasets import load_or_make_splits
+from spt.store import RunStore, cached_json, data_dir, eval_folder
+from spt.data.observations import load_or_render
+from spt.data.sim import Camera
+from spt.evaluation.scoring import evaluate_predictions
+from spt.models.inference import load_run_model, predict
+from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
+from spt.runs.sweep import load_spec
+from spt.report.glue import seeds_cell
+from spt.report.matched import SWEEP_DIR
+from spt.report.figures import _done
+import matplotlib.pyplot as plt
+import torch
 
 BASELINE_LABELS = {"classical": "classical: depth grid + exact planning",
                    "classical_depth_noise": "classical, depth noise 0.5 cells",
@@ -19,8 +32,6 @@ SHOWN = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "
 
 def test_maps(profile: str = "cpu"):
     """The profile's mapper config and the test maps its runs are scored on."""
-    from spt.data.datasets import load_or_make_splits
-    from spt.store import data_dir
     cfg = make_config("nav", 15, profile, "mapper")
     test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
     return cfg, test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
@@ -28,9 +39,6 @@ def test_maps(profile: str = "cpu"):
 
 def test_views(profile: str = "cpu", num: int | None = None, progress: bool = False):
     """The first ``num`` (default: all) mapper test maps of a profile with their views (cached once rendered)."""
-    from spt.store import data_dir
-    from spt.data.observations import load_or_render
-    from spt.data.sim import Camera
     cfg, test = test_maps(profile)
     return cfg, load_or_render(test, num or len(test), Camera(image_size=cfg.image_size),
                                root=data_dir() / "observations", progress=progress)
@@ -39,7 +47,6 @@ def test_views(profile: str = "cpu", num: int | None = None, progress: bool = Fa
 def baselines(profile: str = "cpu") -> dict:
     """Classical mapping + exact planning, and the frozen SPT on the true map, on the mapper's test maps
     and view positions; cached in the evaluation store (``data/evals/mapping-baselines-<profile>.json``)."""
-    from spt.store import RunStore, cached_json, eval_folder
     cfg, maps = test_maps(profile)
     planner_stored = RunStore().record_by_name(cfg.planner_run) is not None
 
@@ -52,9 +59,6 @@ def baselines(profile: str = "cpu") -> dict:
 
 
 def _baseline_rows(profile: str) -> dict:
-    from spt.evaluation.scoring import evaluate_predictions
-    from spt.models.inference import load_run_model, predict
-    from spt.store import RunStore
     _, maps = test_maps(profile)
     cfg, obs = test_views(profile)
     positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
@@ -80,7 +84,6 @@ def _baseline_rows(profile: str) -> dict:
 def _against(runs, base: dict, against: str) -> list[tuple[str, str]]:
     """Action and hard-cell accuracy of mapper ``runs`` (mean ± 95 % t-interval over seeds) against one baseline
     row: per metric, the comparison's word ("above", "below", "not distinguishable from") and its phrase."""
-    from spt.evaluation.metrics import t_half_width
     parts = []
     for key, label in (("action_accuracy", "action accuracy"), ("hard_action_accuracy", "hard-cell accuracy")):
         v = np.array([r.metric(key) for r in runs])
@@ -99,7 +102,6 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
     planning on the same test maps and views, on action and hard-cell accuracy (95 % t-interval over seeds
     against the classical baseline's single value), with the map-supervised mapper as the upper bound, and the
     same comparison under depth noise."""
-    from spt.store import RunStore
     store = store or RunStore()
     rows = baselines(profile)["rows"]
     planning = _kind_runs(profile, store, mapper_loss="planning")
@@ -137,10 +139,6 @@ def stored_mapper_runs(table: pd.DataFrame) -> int:
 def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     """Every mapper kind of ``sweeps/mappers.yaml`` (built at ``profile``) as "mean ± 95 % t-interval" over its
     stored seeds, then the two baselines. A kind with no stored seed reads "not run"."""
-    from spt.store import RunStore
-    from spt.runs.sweep import load_spec
-    from spt.report.glue import seeds_cell
-    from spt.report.matched import SWEEP_DIR
     store = store or RunStore()
     spec = load_spec(SWEEP_DIR / f"{MAPPER_SWEEP}.yaml")
     kinds: dict = {}
@@ -164,9 +162,7 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
 
 def plot_views(obs, index: int = 0, cell=None):
     """The four views (RGB above depth) the agent has at one free cell of map ``index``, beside the map."""
-    import matplotlib.pyplot as plt
 
-    from spt.report.figures import _done
     valid = obs.valid[index]
     M = valid.shape[0]
     if cell is None:
@@ -196,11 +192,7 @@ def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "m
     depth projection, then the seed-0 run of each ``mapper_loss`` in ``kinds`` that is stored) its obstacle
     probabilities ``(num, M, M)`` and the distances planned on them (classical: exact shortest paths; a
     mapper: the frozen SPT). Also the true maps (``"maps"``)."""
-    import torch
 
-    from spt.models.inference import load_run_model
-    from spt.models.mapper import planner_input
-    from spt.store import RunStore
     store = store or RunStore()
     cfg, obs = test_views(profile, num=num)
     positions = sample_positions(obs.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
@@ -232,10 +224,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
     """One test map: the true map and true distances (left), then each estimate's obstacle probabilities
     (top; the view positions as dots) and the distances planned on it (bottom), with the cells where its
     greedy action is not optimal crossed."""
-    import matplotlib.pyplot as plt
 
-    from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions
-    from spt.report.figures import _done
     maps, estimates = pred["maps"], pred["estimates"]
     lab = maps.labels[index:index + 1]
     M = maps.map_size
@@ -280,7 +269,6 @@ def robustness_verdict(profile: str = "cpu", store=None) -> str:
     """How the planning-loss mapper's action and hard-cell accuracy change with depth noise and with RGB only
     (means over stored seeds, each against the clean RGB-D planning-loss mapper), and the classical baseline's
     change under the same depth noise."""
-    from spt.store import RunStore
     store = store or RunStore()
     clean = _kind_runs(profile, store, mapper_loss="planning")
     if not clean:
@@ -315,7 +303,6 @@ def _signed(x: float) -> str:
 def mapper_cost(profile: str = "cpu", store=None) -> dict:
     """What the profile's mapper results cost: rendering (images, seconds, images/s, from the observation
     manifests stored with the first complete mapper run) and training (runs, total CPU-minutes)."""
-    from spt.store import RunStore
     store = store or RunStore()
     runs = [r for r in store.runs(model="mapper") if r.complete and r.config.profile == profile]
     out = dict(runs=len(runs), train_minutes=float(sum(r.minutes for r in runs)),
@@ -330,7 +317,6 @@ def mapper_cost(profile: str = "cpu", store=None) -> dict:
 
 def mapper_cost_md(profile: str = "cpu", store=None) -> str:
     """``mapper_cost`` as the chapter's sentence, with the paper profile's mapper budget beside it."""
-    from spt.recipes import MAPPER_PER_PROFILE
     c = mapper_cost(profile, store)
     paper = MAPPER_PER_PROFILE["paper"]
     if c["runs"]:
@@ -350,7 +336,6 @@ def mapper_cost_md(profile: str = "cpu", store=None) -> str:
 def planner_md(cfg, store=None) -> str:
     """Which frozen SPT a mapper config plans with: the profile's Table 1 navigation cell at its size, or another
     stored run of the profile, named by its recipe beside the cell."""
-    from spt.store import RunStore
     cell = make_config("nav", cfg.map_size, cfg.profile).run_name
     if cfg.planner_run == cell:
         return f"the Table 1 navigation M={cfg.map_size} model"
@@ -362,7 +347,6 @@ def planner_md(cfg, store=None) -> str:
 def planner_bound_md(profile: str = "cpu", store=None) -> str:
     """The discussion's paragraph on Claim 3, from the stored numbers: how well classical mapping recovers the maps,
     where the frozen SPT caps any mapper, and how each reacts to depth noise."""
-    from spt.store import RunStore
     store = store or RunStore()
     rows = baselines(profile)["rows"]
     classical, ceiling = rows["classical"], rows.get("ceiling")

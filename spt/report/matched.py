@@ -16,6 +16,12 @@ import pandas as pd
 
 from spt.store import ROOT, RunStore
 from spt.report.glue import mean_pm
+from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
+from spt.evaluation.scoring import score
+from spt.evaluation.metrics import t_half_width
+from spt.paper import SETTING_LABELS
+from spt.recipes import profile_recipe
+from scipy import stats
 
 SWEEP_DIR = ROOT / "sweeps"
 MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18", ("nav", 30): "matched_nav30"}
@@ -28,7 +34,6 @@ NOT_LEARNED = "not learned at this budget"
 
 def load_sweep(name: str) -> tuple[dict, list]:
     """A matched sweep's spec and the config of each of its points (read once per report)."""
-    from spt.runs.sweep import load_spec, sweep_configs
     spec = load_spec(SWEEP_DIR / f"{name}.yaml")
     return spec, sweep_configs(spec)
 
@@ -36,7 +41,6 @@ def load_sweep(name: str) -> tuple[dict, list]:
 def finished_points(spec: dict, configs: list, store: RunStore | None = None) -> list:
     """(planner label, config, typed record, prior) of every point whose run is stored complete; ``prior`` is
     the budget and CPU-minutes of the runs it was fine-tuned from (zero for a run from scratch)."""
-    from spt.runs.sweep import frozen_runs
     store = store or RunStore()
     out = []
     for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
@@ -82,13 +86,11 @@ def recipes_md(spec: dict, configs: list) -> str:
 
 def heuristic(task: str, map_size: int, profile: str, metric: str = "action_accuracy") -> float:
     """The Euclidean heuristic's test score for the setting: the bar a planner must clear to have learned."""
-    from spt.evaluation.scoring import score
     return score("euclidean", task, map_size, profile)["metrics"][metric]
 
 
 def matched_summary(runs: pd.DataFrame, bar: float) -> pd.DataFrame:
     """Per planner: seeds, CPU-minutes, maps seen, and each metric's mean with its 95 % t-interval half-width."""
-    from spt.runs.sweep import seed_summary
     out = seed_summary(runs, by="planner", metrics=tuple(METRICS))
     out = out.rename(columns={**METRICS, **{f"{m} ±": f"{label} ±" for m, label in METRICS.items()}})
     cost = runs.groupby("planner", sort=False)[["cpu_minutes", "maps_seen"]].mean()
@@ -100,7 +102,6 @@ def matched_summary(runs: pd.DataFrame, bar: float) -> pd.DataFrame:
 
 def welch_interval(a, b, level: float = 0.95) -> tuple[float, float, float]:
     """Mean of ``a`` minus mean of ``b`` and its Welch t-interval (NaN bounds with fewer than two of either)."""
-    from scipy import stats
     a, b = np.asarray(a, float), np.asarray(b, float)
     diff = float(a.mean() - b.mean())
     if len(a) < 2 or len(b) < 2:
@@ -175,7 +176,6 @@ def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
     """Per planner and evaluation index (the evaluations sit at the same fractions of the budget in every
     seed): mean CPU-minutes, the metric's mean, and its 95 % t-interval over seeds, kept within 0–100 (every
     metric here is a percentage; with three seeds the interval can reach past either end)."""
-    from spt.evaluation.metrics import t_half_width
     rows = []
     for (planner, i), g in curves.groupby(["planner", "index"], sort=False):
         h = t_half_width(g[metric])
@@ -192,7 +192,6 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     the differences with intervals, the verdict, the curves and the heuristic bars. ``available`` is False
     (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run. ``name``
     picks another sweep file of the setting (e.g. a longer budget); by default the setting's own."""
-    from spt.paper import SETTING_LABELS
     name = name or SWEEPS[(task, map_size)]
     spec, configs = load_sweep(name)
     # a staged sweep also holds its earlier stages (e.g. M=15 before M=30): only this setting's points are compared
@@ -325,7 +324,6 @@ def sitting_speed_md(matched: str = "matched_nav15", other: str = "attn_bias_lev
                      other_label: str = "2-D ALiBi attention bias", store: RunStore | None = None) -> str:
     """The same SPT model's training speed per CPU-second in two sittings: the matched sweep's SPT runs against
     a lever sweep's runs of the same model (the two differ only in budget and recipe name)."""
-    from spt.runs.sweep import load_results
     a, b = load_results(matched), load_results(other)
     if a is None or b is None:
         return ""
@@ -385,7 +383,6 @@ def longest_available(reports: list) -> dict:
 def outdated_recipes_md(profile: str = "cpu", subject: str = "spt") -> str:
     """The matched-compute sweeps (Claim 1's and Claim 2's, every budget) whose ``subject`` does not train under the
     profile's recipe, as a sentence ("" when every one does)."""
-    from spt.recipes import profile_recipe
     wanted = profile_recipe(profile, subject)
     names = [*MATCHED.values(), *(n for budgets in CLAIM2_MATCHED.values() for n in budgets)]
     old = {}

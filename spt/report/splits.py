@@ -5,6 +5,8 @@ import pandas as pd
 
 from spt.evaluation.splits import fresh_draw_score, split_descriptions
 from spt.paper import SETTING_LABELS
+from spt.runs.plan import table1_configs
+from spt.store import RunStore
 
 
 def split_table(profile: str = "cpu") -> pd.DataFrame:
@@ -27,8 +29,6 @@ def split_table(profile: str = "cpu") -> pd.DataFrame:
 
 def fresh_draw_table(profile: str = "cpu") -> pd.DataFrame:
     """The headline SPT cells (the profile's Table 1 SPT runs) on their test split and on a fresh draw."""
-    from spt.runs.plan import table1_configs
-    from spt.store import RunStore
     store, rows = RunStore(), []
     for cfg in table1_configs(profile, models=("spt",)):
         rec = store.record(cfg)

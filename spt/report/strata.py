@@ -15,6 +15,12 @@ from scipy import ndimage
 
 from spt.evaluation.metrics import heuristic_distance, right_cells
 from spt.report.glue import seeds_cell
+from spt.recipes import make_config
+from spt.data.datasets import load_or_make_splits
+from spt.evaluation.scoring import evaluate_model, load_predictor
+from spt.store import RunStore, cached_json, data_dir, eval_folder
+from spt.report.tables import MODEL_LABELS, find_run
+import dataclasses
 
 COUNT_BINS = (0, 1, 2, 3, 4, 5)          # the last bin is "5 or more"
 DETOUR_EDGES = (1.0, 1.0001, 1.2, 1.5, np.inf)
@@ -73,11 +79,6 @@ def strata_rows(name: str, pred: np.ndarray, data) -> list[dict]:
 
 def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> pd.DataFrame:
     """The setting's Table 1 runs and the Euclidean heuristic, stratified; from the evaluation store if current."""
-    from spt.recipes import make_config
-    from spt.data.datasets import load_or_make_splits
-    from spt.evaluation.scoring import load_predictor
-    from spt.store import cached_json, data_dir, eval_folder
-    from spt.report.tables import MODEL_LABELS, find_run
     recs = {MODEL_LABELS.get(m, m): find_run(m, task, map_size, profile) for m in ("spt", "vin", "gppn")}
     runs = {label: rec.name for label, rec in recs.items() if rec and rec.complete}
     signatures = {label: rec.signature for label, rec in recs.items() if rec and rec.complete}
@@ -110,9 +111,7 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     as mean ± 95 % t-interval. Scores are kept in the evaluation store per run and test split; a run with
     neither a stored score nor a checkpoint in this checkout (checkpoints are not committed) is counted under
     "not scored" instead of failing the chapter."""
-    import dataclasses
 
-    from spt.recipes import make_config
     base = make_config("nav", 15, profile)
     trained = {5: points[points.label == "default"]}
     trained.update({k: points[(points.axis == "max_obstacles") & (points.value == k)] for k in tested_on if k != 5})
@@ -167,11 +166,7 @@ def claim2_verdict(strata: pd.DataFrame, maze: dict) -> str:
 def _transfer_score(run: str, data_cfg) -> dict | None:
     """A run's test metrics on another data config's test split, kept in the evaluation store; None where
     the score is not stored and the run's checkpoint is not here to compute it."""
-    import dataclasses
 
-    from spt.data.datasets import load_or_make_splits
-    from spt.evaluation.scoring import evaluate_model
-    from spt.store import RunStore, cached_json, data_dir, eval_folder
 
     path = eval_folder() / f"obstacles-{run}-{data_cfg.key}.json"
     if not path.is_file() and not RunStore().checkpoint(run).is_file():

@@ -8,7 +8,13 @@ import pandas as pd
 from spt.paper import OVERALL, SETTING_LABELS, SETTINGS, TABLE1
 from spt.errors import SPTError
 from spt.report.curves import Trend, curve_trend, is_number, trend_of
-from spt.store import RunStore, Status
+from spt.store import RunStore, Status, read_json
+from spt.config import effective_train_maps
+from spt.fileio import ROOT
+from spt.runs.sweep import sweep_points
+from spt.recipes import make_config, recipe_fields
+from spt.evaluation.scoring import peer_score, score, score_path
+from spt.runs_api import load_run
 
 METRIC_COLUMNS = ["action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse"]
 MODEL_LABELS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
@@ -37,7 +43,6 @@ def our_rows(table, profile):
 
 def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
     """One row per stored run: identity, status, size, time and test metrics (NaN where a run did not complete)."""
-    from spt.config import effective_train_maps
     rows = []
     for r in (store or RunStore()).runs():
         c = r.config
@@ -50,8 +55,6 @@ def runs_frame(store: RunStore | None = None) -> pd.DataFrame:
 def table1_runs(profile: str) -> dict:
     """``{(model, task, map size): run name}`` from the profile's Table 1 sweep (``sweeps/table1_<profile>.yaml``
     and its CSV, which freezes the runs); empty for a profile without one."""
-    from spt.fileio import ROOT
-    from spt.runs.sweep import sweep_points
     path = ROOT / "sweeps" / f"table1_{profile}.yaml"
     if not path.is_file():
         return {}
@@ -61,7 +64,6 @@ def table1_runs(profile: str) -> dict:
 def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore | None = None, seed: int = 0):
     """The typed record (``RunRecord``) of a setting's run at a profile with the profile's default config, else
     of any matching run (a complete one first); None when the store holds none."""
-    from spt.recipes import make_config
     store = store or RunStore()
     frozen = table1_runs(profile).get((model, task, map_size)) if seed == 0 else None
     if frozen and store.run(frozen):
@@ -94,7 +96,6 @@ def _cell(rec, metric="action_accuracy"):
 def table1(profile: str = "cpu", models=("spt", "vin", "gppn"), sanity=True, store=None,
            metric: str = "action_accuracy") -> tuple[pd.DataFrame, list[str]]:
     """Table 1 laid out like the paper's: methods x five settings + overall, and the commands for missing cells."""
-    from spt.evaluation.scoring import score
     cols = [SETTING_LABELS[s] for s in SETTINGS]
     rows, missing = {}, []
     if metric == "action_accuracy":
@@ -131,7 +132,6 @@ def _overall(cells):
 def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt", "vin", "gppn"), peer=True,
                   store=None) -> pd.DataFrame:
     """Every metric for one setting: our runs, the re-scored reproduction checkpoint, the sanity rows."""
-    from spt.evaluation.scoring import peer_score, score
     rows = {}
     for model in models:
         rec = find_run(model, task, map_size, profile, store)
@@ -157,8 +157,6 @@ def metrics_table(task: str, map_size: int, profile: str = "cpu", models=("spt",
 
 def budget_table(profile: str = "cpu", models=("spt", "vin", "gppn"), store=None) -> pd.DataFrame:
     """Per Table 1 cell: what the run was given (maps, epochs, width, start) and whether it had converged."""
-    from spt.config import effective_train_maps
-    from spt.recipes import make_config
     rows = []
     for model in models:
         for task, M in SETTINGS:
@@ -203,8 +201,6 @@ def _start(cfg, parent, rec, store) -> str:
 
 def _paper_samples(model: str, task: str, map_size: int) -> int:
     """Map presentations the paper profile gives a cell (its maps x its epochs): the budget's one source."""
-    from spt.config import effective_train_maps
-    from spt.recipes import make_config
     paper = make_config(task, map_size, "paper", model)
     return effective_train_maps(paper) * paper.epochs
 
@@ -212,7 +208,6 @@ def _paper_samples(model: str, task: str, map_size: int) -> int:
 def other_runs(profile: str = "cpu", store=None) -> pd.DataFrame:
     """Stored runs of a profile that are not its Table 1 cells (sweeps, abandoned budgets), with what differs.
     Budgeted runs (the matched-compute sweeps) and tasks outside Table 1 have their own sections and are left out."""
-    from spt.recipes import make_config
     rows = []
     for r in (store or RunStore()).runs(profile=profile):
         c = r.config
@@ -261,7 +256,6 @@ def store_config(name: str, store=None):
 
 def history_frame(rec) -> pd.DataFrame:
     """A run's validation history (``RunRecord.history_frame``) from a record, a ``run.json`` dict or a run name."""
-    from spt.runs_api import load_run
     return load_run(rec).history_frame
 
 
@@ -282,7 +276,6 @@ def runs_side_by_side(names, store=None) -> pd.DataFrame:
 
 def recipe_label(rec) -> str:
     """A run's recipe and the recipe fields it overrides, for a legend: ``local (attn_bias=alibi_l1)``."""
-    from spt.recipes import recipe_fields
     changed = {k: getattr(rec.config, k) for k, v in recipe_fields(rec.config.recipe).items()
                if getattr(rec.config, k) != v}
     return rec.config.recipe + (f" ({', '.join(f'{k}={v}' for k, v in changed.items())})" if changed else "")
@@ -290,7 +283,6 @@ def recipe_label(rec) -> str:
 
 def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
     """Per setting: test maps drawn, test maps that duplicate a training map (removed), maps scored."""
-    from spt.evaluation.scoring import score
     rows = {}
     for task, M in SETTINGS:
         rec = score("oracle", task, M, profile)
@@ -303,12 +295,10 @@ def test_split_sizes(profile: str = "cpu") -> pd.DataFrame:
 def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
     """A run's map-level bootstrap 95 % interval on its test split: from its record, else from a stored
     re-score (``spt scores --runs``); None when neither holds one."""
-    from spt.evaluation.scoring import score_path
     if rec is None or not rec.complete:
         return None
     ci = rec.metrics.get("ci95")
     if ci is None:
-        from spt.store import read_json
         c = rec.config
         path = score_path(f"run:{rec.name}", c.task, c.map_size, c.profile)
         ci = read_json(path)["metrics"].get("ci95") if path.is_file() else None
@@ -318,7 +308,6 @@ def interval_of(rec, metric: str = "action_accuracy", profile: str = "cpu"):
 def table1_intervals(profile: str = "cpu", models=("spt", "vin", "gppn"), metric: str = "action_accuracy",
                      store=None) -> pd.DataFrame:
     """Table 1's cells of ours as "value [low, high]" (map-level bootstrap 95 %), and the sanity rows."""
-    from spt.evaluation.scoring import score
     cols = [SETTING_LABELS[s] for s in SETTINGS]
     rows = {}
     for model in models:
@@ -342,7 +331,6 @@ def table1_intervals(profile: str = "cpu", models=("spt", "vin", "gppn"), metric
 def sanity_table(task: str, map_size: int, profile: str = "cpu") -> pd.DataFrame:
     """The sanity rows (true distances, obstacle-blind heuristics, chance policies) of any task and size, scored on
     the profile's test split: action, hard-cell and %Opt."""
-    from spt.evaluation.scoring import score
     rows = []
     for spec, label in SANITY.items():
         m = score(spec, task, map_size, profile)["metrics"]

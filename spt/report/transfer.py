@@ -9,6 +9,15 @@ import pandas as pd
 from spt.errors import SPTError
 from spt.paper import SETTING_LABELS
 from spt.report.analysis import goal_verdict
+from spt.recipes import make_config
+from spt.runs.sweep import sweep_file, sweep_points
+from spt.evaluation.scoring import evaluate_predictions, peer_score, score
+from spt.store import RunStore, cached_json, data_dir, eval_folder
+from spt.evaluation.metrics import heuristic_distance, right_cells
+from spt.data.datasets import load_or_make_splits
+from spt.models.inference import load_run_model, predict
+from spt.report.glue import seeds_cell
+from spt.report.matched import welch_interval
 
 
 def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30), ("nav", 50)),
@@ -16,7 +25,6 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
     """The source setting's run at larger sizes: unchanged (zero-shot, its weights rebuilt for the size),
     and the profile's run there (fine-tuned from it), beside the Euclidean heuristic and the reproduction's
     checkpoint where one exists. Every number is a score on the target setting's test split."""
-    from spt.recipes import make_config
     return transfer_frame(make_config(*source, profile, model).run_name,
                           [make_config(t, M, profile, model) for t, M in targets])
 
@@ -24,7 +32,6 @@ def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30)
 def sweep_transfer(name: str) -> pd.DataFrame:
     """``size_transfer`` for a sweep that chains sizes (``sweeps/archive/detour_sizes.yaml``): its smallest map size's run
     unchanged at each larger point's size, and that point's run, fine-tuned."""
-    from spt.runs.sweep import sweep_file, sweep_points
     points = sorted(((c, n) for _, c, n in sweep_points(sweep_file(name))), key=lambda p: p[0].map_size)
     if not points:
         return pd.DataFrame()  # an archived chain with none of its runs in this store
@@ -35,8 +42,6 @@ def transfer_frame(src: str, tuned_cfgs, tuned_runs=None) -> pd.DataFrame:
     """Run ``src`` (a run name) unchanged on each of ``tuned_cfgs``' settings and the runs ``tuned_runs`` there
     (default: those configs' runs), on their test splits (an empty frame until ``src`` is stored; NaN for a
     fine-tune not finished yet)."""
-    from spt.evaluation.scoring import peer_score, score
-    from spt.store import RunStore
     store = RunStore()
     if store.run(src) is None:
         return pd.DataFrame()
@@ -97,7 +102,6 @@ DISTANCE_BANDS = ((1, 14), (15, 28), (29, 42), (43, 98))
 def accuracy_by_distance(pred, data, bands=DISTANCE_BANDS) -> dict:
     """Action accuracy (%) of a prediction over the counted cells in each band of unit-step distance to the goal,
     with each band's number of cells: ``{"1-14": {"accuracy": …, "cells": …}, …}``."""
-    from spt.evaluation.metrics import heuristic_distance, right_cells
     labels = data.labels
     right = right_cells(pred, labels, data.wrap)
     steps = heuristic_distance(data.goals, data.map_size, data.wrap, "manhattan")
@@ -112,11 +116,6 @@ def accuracy_by_distance(pred, data, bands=DISTANCE_BANDS) -> dict:
 def zero_shot_validation(run: str, task: str, map_size: int, maps: int = ZERO_SHOT_MAPS, profile: str = "cpu") -> dict:
     """A stored run's weights rebuilt for ``map_size`` and scored on the first ``maps`` validation maps of that
     setting (a lever is chosen on validation maps, never the test split), cached in the evaluation store."""
-    from spt.recipes import make_config
-    from spt.data.datasets import load_or_make_splits
-    from spt.evaluation.scoring import evaluate_predictions
-    from spt.models.inference import load_run_model, predict
-    from spt.store import RunStore, cached_json, data_dir, eval_folder
     dcfg = make_config(task, map_size, profile).data
 
     def compute():
@@ -155,7 +154,6 @@ def zero_shot_by_distance(levers: pd.DataFrame | None, task: str = "nav", map_si
                           maps: int = ZERO_SHOT_MAPS, profile: str = "cpu") -> pd.DataFrame | None:
     """Per point of a lever sweep, zero-shot validation action accuracy at ``map_size`` in each band of distance to
     the goal (mean ± 95 % t-interval over seeds): where on the larger map a run trained at M=15 goes wrong."""
-    from spt.report.glue import seeds_cell
     if levers is None:
         return None
     done = levers.dropna(subset=["val_action_accuracy"])
@@ -176,7 +174,6 @@ def zero_shot_by_distance(levers: pd.DataFrame | None, task: str = "nav", map_si
 
 def zero_shot_table(per_run: pd.DataFrame | None) -> pd.DataFrame | None:
     """``zero_shot_levers`` for reading: per point, its seeds and each column's mean ± 95 % t-interval."""
-    from spt.report.glue import seeds_cell
     if per_run is None or per_run.empty:
         return None
     cols = [c for c in per_run if c.endswith("%")]
@@ -188,7 +185,6 @@ def zero_shot_table(per_run: pd.DataFrame | None) -> pd.DataFrame | None:
 def zero_shot_findings(per_run: pd.DataFrame | None, what: str) -> str:
     """Each other point of a zero-shot lever table against its first, per column: Welch's 95 % interval of the
     difference of the seed means."""
-    from spt.report.matched import welch_interval
     if per_run is None or per_run.empty:
         return f"The sweep on {what} has not run yet."
     groups = list(per_run.groupby("label", sort=False))
@@ -209,7 +205,6 @@ def fine_tune_choice(points: pd.DataFrame | None, setting: str, goal: dict = SIZ
     and test scores and the maps each saw, and a sentence naming the point the validation split chooses (its action
     accuracy, then its hard-cell accuracy) with that point's test scores against the size goal. Points not stored
     yet are left out."""
-    from spt.store import RunStore
     store = store or RunStore()
     _, M = next(key for key, label in SETTING_LABELS.items() if label == setting)
     done = points[(points["map_size"] == M) & (points["status"] == "complete")] if points is not None else None

@@ -9,6 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import pandas as pd
+from spt.store import RunStore
+from spt.paper import OVERALL, TABLE1
+from spt.report.matched import budget_reports, longest_available, matched_report
+from spt.report.mapping import _kind_runs, baselines
+from spt.evaluation.scoring import peer_score, score
+import numpy as np
 
 WORDS = ("supported", "partly supported", "not supported", "inconclusive")
 NOT_RESCORABLE = "not re-scorable from this repository"
@@ -16,7 +22,6 @@ NOT_RESCORABLE = "not re-scorable from this repository"
 
 def missing_checkpoints(runs, store=None) -> list[str]:
     """The runs among ``runs`` whose ``best.pt`` is not in this checkout (``spt verify`` cannot re-score them)."""
-    from spt.store import RunStore
     store = store or RunStore()
     return [r for r in runs if not store.checkpoint(r).is_file()]
 
@@ -57,8 +62,6 @@ def _pm(row: dict, column: str) -> str:
 def claim1(profile: str = "cpu", report=None) -> Verdict:
     """SPT against VIN and GPPN at matched compute on navigation M=15 (the hard-cell difference counts only where
     both planners learned)."""
-    from spt.paper import OVERALL
-    from spt.report.matched import matched_report
     r = report or matched_report("nav", 15, profile)
     paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
     test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
@@ -86,7 +89,6 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
     """SPT on GPPN-style mazes (long detours) against the baselines at matched compute."""
-    from spt.report.matched import budget_reports, longest_available
     r = report or longest_available(budget_reports("maze", 15, profile))
     test = "mazes M=15, matched compute, 3 seeds"
     paper = "stays accurate"
@@ -105,8 +107,6 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
 
 def claim3(profile: str = "cpu") -> Verdict:
     """The planning-loss mapper against classical mapping with exact planning on the same views."""
-    from spt.store import RunStore
-    from spt.report.mapping import _kind_runs, baselines
     rows = baselines(profile)["rows"]
     test = "mapper through the frozen SPT vs classical mapping, 3 seeds"
     paper = "it can"
@@ -114,7 +114,6 @@ def claim3(profile: str = "cpu") -> Verdict:
     if not runs or "classical" not in rows:
         return Verdict("3. A mapper trains through the frozen SPT", test, "not run at this profile", paper,
                        "inconclusive", "no planning-loss mapper run is stored")
-    import numpy as np
     hard = [r.metric("hard_action_accuracy") for r in runs]
     ceiling, classical = rows.get("ceiling") or {}, rows["classical"]
     ours = (f"hard cells {np.mean(hard):.2f} % (classical {classical['hard_action_accuracy']:.2f} %; planner on "
@@ -132,8 +131,6 @@ def claim3(profile: str = "cpu") -> Verdict:
 
 def reproduction(profile: str = "cpu") -> Verdict:
     """The reproduction's 84 % as evidence against the paper: what its own metric gives a perfect planner."""
-    from spt.evaluation.scoring import peer_score, score
-    from spt.paper import TABLE1
     oracle = score("oracle", "nav", 15, profile)["metrics"]
     peer = (peer_score("nav", 15, profile) or {}).get("metrics")
     ours = (f"its metric gives a perfect planner {oracle['repro_accuracy']:.2f} %"

@@ -17,6 +17,10 @@ from concurrent.futures.process import BrokenProcessPool
 from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, streamed by papermill
 
 from spt.errors import SPTError
+from spt.config import TrainConfig
+from spt.training.train import parse_utc, train
+from spt.store import data_dir
+import torch
 
 EXECUTORS = ("local", "dask")
 
@@ -54,9 +58,6 @@ def train_point_alone(config: dict, data_root: str | None = None, threads: int =
 def train_point(config: dict, data_root: str | None = None, threads: int = 0, retrain_before: str | None = None) -> dict:
     """Train one point in this process (a pool or Dask worker) and return its run record (a stored run that
     finished before ``retrain_before`` is retrained)."""
-    import torch
-    from spt.config import TrainConfig
-    from spt.training.train import train
     if data_root:
         os.environ["SPT_DATA"] = data_root
     if threads:
@@ -86,12 +87,10 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
     if executor not in EXECUTORS:
         raise SPTError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
     if retrain_before:
-        from spt.training.train import parse_utc
         parse_utc(retrain_before)  # a bad date fails here, before any worker starts
     unique = {}
     for cfg in sorted(configs, key=lambda c: c.seed):  # stable: points keep their order within a seed
         unique.setdefault(cfg.run_name, cfg)
-    from spt.store import data_dir
     root = str(data_dir())
     done = {}
     if executor == "dask":
@@ -125,7 +124,6 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
     bar = tqdm(total=len(configs), desc="sweep", unit="run", disable=not progress)
     out = {}
     if workers == 1:  # in this process: progress of the run itself stays visible, tracebacks stay simple
-        from spt.training.train import train
         for cfg in (c for stage in stages(configs) for c in stage):
             bar.set_postfix_str(cfg.run_name)
             out[cfg.run_name] = train(cfg, progress=progress, retrain_before=retrain_before)
@@ -183,7 +181,7 @@ DASK_TIMEOUT = "20s"  # every connection to a scheduler gives up after this
 
 def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before=None) -> dict:
     try:
-        from dask.distributed import Client, as_completed as dask_completed
+        from dask.distributed import Client, as_completed as dask_completed  # only a cluster run loads Dask
     except ImportError:
         raise SPTError("the dask executor needs dask.distributed: pip install 'distributed'") from None
     if not scheduler and not scheduler_file:

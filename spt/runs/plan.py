@@ -4,11 +4,14 @@ from __future__ import annotations
 from spt.paper import SETTINGS
 
 from spt.names_choices import TABLE1_MODELS  # noqa: F401
+from spt.recipes import make_config
+from spt.store import RunStore, load_bench
+from spt.config import effective_train_maps
+import torch
 
 
 def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) -> list:
     """The Table 1 configurations of ``profile``, each after the run it is fine-tuned from."""
-    from spt.recipes import make_config
     pending = [make_config(task, size, profile, model, seed) for model in models for task, size in SETTINGS]
     by_name = {c.run_name: c for c in pending}
     ordered, placed = [], set()
@@ -30,7 +33,6 @@ def table1_configs(profile: str = "cpu", models=TABLE1_MODELS, seed: int = 0) ->
 
 def _bench_rate(model: str, task: str, map_size: int, cfg) -> float | None:
     """Training maps/s of the closest stored planner benchmark row (same model, setting, width)."""
-    from spt.store import load_bench
     bench = load_bench("planners")
     if not bench:
         return None
@@ -44,8 +46,6 @@ def _bench_rate(model: str, task: str, map_size: int, cfg) -> float | None:
 def estimate_training_hours(cfg) -> float | None:
     """Hours ``cfg`` needs on this machine without a GPU, from the stored benchmark (at most its CPU-minute budget,
     which ends a run first); None when unknown (or when CUDA is present: the benchmark was measured on a CPU)."""
-    import torch
-    from spt.config import effective_train_maps
     if torch.cuda.is_available():
         return None
     rate = _bench_rate(cfg.model, cfg.task, cfg.map_size, cfg)
@@ -57,7 +57,6 @@ def estimate_training_hours(cfg) -> float | None:
 
 def missing_table1_note(profile: str, store=None) -> str:
     """One sentence on the Table 1 cells of ``profile`` not in the store, and what filling them costs."""
-    from spt.store import RunStore
     store = store or RunStore()
     missing = [c for c in table1_configs(profile) if store.record(c) is None]
     if not missing:

@@ -31,6 +31,12 @@ import yaml
 from spt.errors import SPTError
 from spt.fileio import ROOT
 from spt.names import check_name
+from spt.config import TrainConfig, coerce
+from spt.recipes import make_config
+from spt.store import FINISHED, RunStore, sweep_folder, write_if_changed
+from spt.evaluation.metrics import t_half_width
+import subprocess
+from spt.runs.executor import run_configs
 
 SWEEPS = ROOT / "sweeps"  # the project's sweep files; sweeps/archive/ holds the recipe search
 
@@ -81,8 +87,6 @@ RESULT_COLUMNS = ("run", "status", "train_seconds", "cpu_seconds", "action_accur
 
 def sweep_configs(spec: dict) -> list:
     """The TrainConfig of every point of a trainer sweep, all checked before anything trains."""
-    from spt.config import coerce
-    from spt.recipes import make_config
     if not isinstance(spec["train"], dict):
         raise SPTError(f"'train' must be a mapping of {', '.join(IDENTITY)}, got {spec['train']!r}")
     base = dict(spec["train"])
@@ -139,8 +143,6 @@ def results_path(path, spec: dict, out=None) -> Path:
     """Where a sweep's CSV goes: ``out`` (a file, or a folder for ``<name>.csv``) when given; for the project's own
     sweep files (``sweeps/*.yaml``) the committed sweep store ``data/sweeps/<name>.csv``; for any other sweep file
     beside it (``<file>.csv``), so that a user's sweep never writes into the repository's records."""
-    from spt.fileio import ROOT
-    from spt.store import sweep_folder
     if out is not None:
         folder = Path(out).is_dir() or str(out).endswith("/")
         return Path(out) / f"{spec['name']}.csv" if folder else Path(out)
@@ -154,16 +156,14 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
               scheduler_file=None, retrain_before: str | None = None, out=None) -> tuple[Path, pd.DataFrame]:
     """Run every point (stored runs are reused, except those finished before ``retrain_before``, an ISO date or
     time) and write the CSV (``results_path``); returns its path and its rows."""
-    from spt.store import write_if_changed
     spec = load_spec(path)
     out = results_path(path, spec, out)
     if "train" in spec:
-        from spt.runs.executor import run_configs
         configs = sweep_configs(spec)
         records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress, retrain_before)
         rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
     else:
-        from spt.book import BOOK, execute_chapter
+        from spt.book import BOOK, execute_chapter  # upward on purpose: a chapter sweep executes chapters
         rows = []
         for i, p in enumerate(spec["points"]):
             params = dict(PROFILE=spec.get("profile", "cpu"), **p)
@@ -182,7 +182,6 @@ def summary(df: pd.DataFrame) -> str:
 
 def lever_table(df: pd.DataFrame) -> pd.DataFrame:
     """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
-    from spt.store import RunStore
     store = RunStore()
     maps = pd.Series([_maps_seen(store, run) for run in df["run"]], index=df.index, dtype=float)
     out = pd.DataFrame({"lever": df["label"],
@@ -205,7 +204,6 @@ def _maps_seen(store, run: str) -> float:
 def seed_summary(df: pd.DataFrame, by: str = "label",
                  metrics=("action_accuracy", "hard_action_accuracy", "pct_opt", "val_loss")) -> pd.DataFrame:
     """Per point (grouped by ``by``): the number of seeds, and each metric's mean and 95 % t-interval half-width."""
-    from spt.evaluation.metrics import t_half_width
     rows = []
     for key, g in df.groupby(by, sort=False):
         row = {by: key, "seeds": len(g)}
@@ -220,10 +218,7 @@ def seed_summary(df: pd.DataFrame, by: str = "label",
 def list_sweeps(committed_only: bool = True) -> list[str]:
     """Names of the stored sweeps (``data/sweeps/*.csv``): those git tracks, where this is a git checkout and
     ``committed_only`` (what the book lists), else every one."""
-    import subprocess
 
-    from spt.fileio import ROOT
-    from spt.store import sweep_folder
     names = sorted(p.stem for p in sweep_folder().glob("*.csv"))
     if not committed_only:
         return names
@@ -240,8 +235,6 @@ def load_results(name: str):
     run store as it is now (a point whose run is not stored yet has status ``not stored`` and no metrics, so a
     half-run sweep shows what it has); otherwise its collected CSV (``data/sweeps/<name>.csv``). None if nothing
     of it has run."""
-    from spt.fileio import ROOT
-    from spt.store import sweep_folder
     frame = stored_results(sweep_file(name))
     if frame is not None:
         return frame
@@ -253,7 +246,6 @@ def frozen_names(spec: dict) -> list:
     """Per point, the run the sweep's committed CSV (``data/sweeps/<name>.csv``) recorded for it (same position,
     same label and seed), or None where the CSV lacks it. A sweep's CSV is its manifest: changing a profile or a
     recipe never renames or orphans a stored result."""
-    from spt.store import sweep_folder
     names = [None] * len(spec["points"])
     path = sweep_folder() / f"{spec['name']}.csv" if spec.get("name") else None
     if path is None or not path.is_file():
@@ -294,8 +286,6 @@ def sweep_points(path, store=None) -> list:
     """``(point, config, run name)`` for every point of the sweep file at ``path``: the run its committed CSV names
     (``frozen_names``) with that run's stored config (what trained), else today's config and name. Today's configs
     are made only when some point is not frozen, so a sweep under a history recipe still reads back."""
-    from spt.config import TrainConfig
-    from spt.store import RunStore
     spec = load_spec(Path(path))
     store = store or RunStore()
     frozen = frozen_names(spec)
@@ -314,7 +304,6 @@ def sweep_points(path, store=None) -> list:
 def stored_results(path, store=None):
     """The rows of the trainer sweep in file ``path`` built from the run store, without training anything (None if
     the file is absent, it is a chapter sweep, or none of its runs is stored)."""
-    from spt.store import FINISHED, RunStore
     path = Path(path)
     if not path.is_file():
         return None

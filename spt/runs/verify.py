@@ -16,6 +16,7 @@ from spt.fileio import ROOT, data_dir
 from spt.models.inference import load_run_model
 from spt.training.loop import evaluate_split
 from spt.store import RunStore
+from spt.runs.plan import table1_configs
 
 COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
             "hard_cell_share", "num_maps", "num_cells", "test_loss")
@@ -34,7 +35,6 @@ def committed_checkpoints(store: RunStore) -> list[str]:
 
 def headline_runs() -> list[str]:
     """The runs behind the book's headline cells: the cpu profile's Table 1 SPT cells."""
-    from spt.runs.plan import table1_configs
     return [c.run_name for c in table1_configs("cpu", models=("spt",))]
 
 

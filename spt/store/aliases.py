@@ -15,8 +15,10 @@ import sys
 from pathlib import Path
 
 from spt.errors import SPTError
-from spt.fileio import ROOT, read_json, write_json
+from spt.fileio import ROOT, data_dir, read_json, write_json
 from spt.names import check_name
+from spt.config import TrainConfig
+import re
 
 ALIASES_FILE = "aliases.json"
 
@@ -45,7 +47,6 @@ def current_name(root, name: str) -> str:
 def planned_names(root) -> dict:
     """``{folder name: its configuration's name now}`` for every stored run. A child's name hashes its parent's
     (``init_from``, ``planner_run``), so names are recomputed with the parents' new names until none changes."""
-    from spt.config import TrainConfig
 
     root = Path(root)
     records = {p.parent.name: read_json(p) for p in sorted(root.glob("*/run.json")) if not p.parent.name.startswith(".")}
@@ -124,7 +125,6 @@ def rename_store(root, text_folders=()) -> dict:
 def rewrite_names(folder: Path, plan: dict) -> int:
     """Replace every old run name of ``plan`` in the text files under ``folder`` (names and contents); returns how
     many files changed."""
-    import re
 
     if not plan:
         return 0
@@ -145,11 +145,8 @@ def rewrite_names(folder: Path, plan: dict) -> int:
 
 
 def main(argv=None) -> int:
-    from spt.store.results import eval_folder, sweep_folder
-    from spt.store.runs import RunStore
-
-    root = RunStore().root
-    plan = rename_store(root, text_folders=(eval_folder(), sweep_folder()))
+    data = data_dir()  # the run store (data/runs), its evaluations and its sweep CSVs
+    plan = rename_store(data / "runs", text_folders=(data / "evals", data / "sweeps"))
     print(json.dumps(plan, indent=1) if plan else "every stored run already has its configuration's name")
     return 0
 

@@ -12,6 +12,8 @@ from enum import Enum
 
 from spt.config import TrainConfig, effective_train_maps, warmup_steps
 from spt.errors import SPTError
+from spt.fileio import file_sha256
+import pandas as pd
 
 
 class Status(str, Enum):
@@ -127,7 +129,6 @@ class RunRecord:
         """For a fine-tuned run: True when its parent's checkpoint is no longer the one this run started from
         (the parent was retrained), False when it is, None when that cannot be told (no parent, parent
         checkpoint not here, or a record older than this field)."""
-        from spt.fileio import file_sha256
         started = self.parent.get("checkpoint_sha256")
         if not self.config.init_from or not started:
             return None
@@ -137,7 +138,6 @@ class RunRecord:
     @property
     def history_frame(self):
         """The validation history as a DataFrame, one row per evaluation, with ``train_minutes`` and ``cpu_minutes``."""
-        import pandas as pd
         df = pd.DataFrame(list(self.history))
         if len(df):
             df["train_minutes"] = df["train_seconds"] / 60

@@ -9,6 +9,7 @@ from typing import Callable
 
 from spt.fileio import ROOT, atomic_write, data_dir, read_json, write_json
 from spt.store.runs import code_version
+import torch
 
 
 def eval_folder() -> Path:
@@ -47,7 +48,6 @@ def write_if_changed(df, path: Path) -> bool:
 
 def save_bench(what: str, out) -> None:
     """Store a benchmark result with the machine and code it ran on (``data/bench/<what>.json``)."""
-    import torch
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as f:

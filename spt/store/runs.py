@@ -16,13 +16,14 @@ from spt.fileio import FILE_MODE, ROOT, data_dir, read_json
 from spt.names import check_name
 from spt.store.aliases import current_name
 from spt.store.records import RunRecord, Status
+from spt import __version__
+import torch
+import shutil
 
 
 def code_version() -> dict:
     """What made a result: package version, git commit, whether ``spt/`` had uncommitted changes, torch."""
-    import torch
 
-    from spt import __version__
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 timeout=5).stdout.strip()
@@ -224,5 +225,4 @@ def recover_swap(folder: Path) -> None:
     except OSError:
         return  # another process got there first, or a read-only store: readers see what is there
     if done:
-        import shutil
         shutil.rmtree(old, ignore_errors=True)

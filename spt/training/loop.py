@@ -25,6 +25,8 @@ from spt.evaluation.metrics import evaluate, hard_cells, optimal_actions
 from spt.models import build_model, model_kwargs
 from spt.store import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
                    save_torch, write_json)
+from spt.machine import one_thread_gflops
+from spt.store import read_json
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
 
@@ -140,7 +142,7 @@ def _wandb(cfg, mode, run_id: str):
     if mode == "disabled" or os.environ.get("CI") or os.environ.get("WANDB_MODE") == "disabled":
         return None
     try:
-        import wandb
+        import wandb  # W&B loads only for a run that logs to it
     except ImportError:
         return None
     folder = data_dir()  # wandb writes under <dir>/wandb/: data/wandb/offline-run-*
@@ -363,7 +365,6 @@ class Run:
         """One core's matmul GFLOP/s now (``spt.machine.one_thread_gflops``), on a CPU run; None on an accelerator."""
         if self.device.type != "cpu":
             return None
-        from spt.machine import one_thread_gflops
         return round(one_thread_gflops(), 1)
 
     def write_record(self, status: Status, p: _Progress, **extra) -> dict:
@@ -378,7 +379,6 @@ class Run:
     def mark_failed(self, error: Exception) -> None:
         """An unexpected error after the record was written: say so instead of "running" forever."""
         if self.base and (self.folder / "run.json").is_file():
-            from spt.store import read_json
             try:
                 rec = read_json(self.folder / "run.json")
                 rec.update(status=Status.FAILED.value, error=f"{type(error).__name__}: {error}"[:300])

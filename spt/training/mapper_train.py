@@ -13,6 +13,7 @@ from spt.data.observations import load_or_render
 from spt.store import RunStore, data_dir
 from spt.data.sim import Camera
 from spt.training.loop import Run, lr_at
+from spt.data.labels import ACTIONS
 
 # Fixed view positions for scoring: the same for every mapper run of a split.
 EVAL_POSITIONS_SEED = 12345
@@ -20,7 +21,6 @@ EVAL_POSITIONS_SEED = 12345
 
 def path_cells(labels: np.ndarray, goals: np.ndarray, paths: int, rng: np.random.Generator) -> np.ndarray:
     """``(N, M, M)`` bool: the cells of ``paths`` optimal paths per map, each from a random reachable start."""
-    from spt.data.labels import ACTIONS
     N, M, _ = labels.shape
     out = np.zeros(labels.shape, bool)
     for i in range(N):

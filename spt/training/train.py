@@ -9,6 +9,7 @@ from spt.config import TrainConfig
 from spt.errors import SPTError
 from spt.training.loop import Interrupted, Run
 from spt.store import FINISHED, RunLock, RunStore, Status
+from spt.training.mapper_train import MapperRun
 
 
 def retrain_folder(store: RunStore, cfg: TrainConfig):
@@ -55,7 +56,6 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
 def run_class(cfg):
     """The training loop a config's model needs: planners share ``Run``; the mapper has its own."""
     if cfg.model == "mapper":
-        from spt.training.mapper_train import MapperRun
         return MapperRun
     return Run
 

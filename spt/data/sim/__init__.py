@@ -16,9 +16,9 @@ from spt.data.sim.base import BACKENDS, HEADINGS, Camera, Simulator, Views  # no
 def make_simulator(backend: str = "pybullet", camera: Camera | None = None, **options) -> Simulator:
     """A simulator by backend name; ``options`` go to the backend (``habitat`` takes ``scene=``)."""
     if backend == "pybullet":
-        from spt.data.sim.pybullet_backend import PyBulletSimulator
+        from spt.data.sim.pybullet_backend import PyBulletSimulator  # the renderer loads only when views are rendered
         return PyBulletSimulator(camera, **options)
     if backend == "habitat":
-        from spt.data.sim.habitat_backend import HabitatSimulator
+        from spt.data.sim.habitat_backend import HabitatSimulator  # optional: habitat-sim where it is installed
         return HabitatSimulator(camera, **options)
     raise SPTError(f"unknown simulator backend {backend!r}; choose one of {', '.join(BACKENDS)}")

@@ -18,7 +18,7 @@ INSTALL_HINT = ("habitat-sim is not installed (it has no PyPI wheel for this Pyt
 
 def _import_habitat():
     try:
-        import habitat_sim
+        import habitat_sim  # optional dependency
     except ImportError:
         raise SPTError(INSTALL_HINT) from None
     return habitat_sim

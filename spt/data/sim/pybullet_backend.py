@@ -16,7 +16,7 @@ from spt.data.sim.base import HEADINGS, Camera, Simulator, Views, checked_map, q
 
 def _import_pybullet():
     try:
-        import pybullet
+        import pybullet  # loads (and prints its build line) only when rendering
     except ImportError:
         raise SPTError("pybullet is not installed: pip install pybullet==3.2.7 (it is in requirements.txt)") from None
     return pybullet
