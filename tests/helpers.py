@@ -2,3 +2,5 @@
 
 # data and an SPT small enough for a test; each file adds what its tests vary (epochs, widths of the baselines)
 TINY_MODEL = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16)
+# one training run of a tiny SPT in a few seconds (a chapter's or a report's run in its tests)
+TINY_RUN = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)

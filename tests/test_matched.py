@@ -6,6 +6,7 @@ import pytest
 
 from spt.recipes import make_config
 from spt.report.matched import curve_bands, differences, matched_summary, verdict, welch_interval
+from helpers import TINY_RUN
 
 
 def _runs(spt, vin, gppn):
@@ -152,7 +153,7 @@ def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_
     from spt.store import RunStore
     from spt.runs.sweep import sweep_configs
     from spt.training.train import train
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1,
+    tiny = dict(TINY_RUN,
                 budget_minutes=0.05, threads=1)
     spec = dict(train=dict(task="nav", map_size=9, profile="smoke"),
                 points=[dict(tiny, label="SPT small", map_size=7), dict(tiny, label="SPT", init_from={"point": "SPT small"})])

@@ -17,6 +17,7 @@ from spt.models.spt import SPT, alibi_2d_bias, alibi_slopes, goal_l1_distance, g
 from spt.store import RunStore
 from spt.training.loop import init_weights
 from spt.training.train import train
+from helpers import TINY_RUN
 
 
 @pytest.mark.parametrize("task,M", [("nav", 9), ("manip", 10)])
@@ -220,7 +221,7 @@ def test_hard_weighted_loss_and_augmented_run_resume_identically(tmp_data):
 def test_a_run_evaluated_zero_shot_at_another_size(tmp_data):
     from spt.errors import SPTError
     from spt.evaluation.scoring import load_predictor
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    tiny = dict(TINY_RUN)
     rec = train(make_config("nav", 7, "smoke", overrides=dict(tiny, pos_encoding="goal_2d", norm="pre")),
                 progress=False, wandb_mode="disabled")
     big = generate("nav", 11, 4, seed=2, progress=False)

@@ -5,6 +5,7 @@ import pytest
 
 from spt.data.datasets import generate
 from spt.report.strata import detour_ratio, obstacle_counts, strata_rows, strata_table
+from helpers import TINY_RUN
 
 
 def test_obstacle_counts_merge_touching_cells_and_wrap_on_a_torus():
@@ -129,7 +130,7 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     from spt.report.analysis import at_size, fast_goal_choice, fast_goal_md
     from spt.store import RunStore
     from spt.training.train import train
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    tiny = dict(TINY_RUN)
     store = RunStore()
     small = train(make_config("nav", 7, "smoke", overrides=tiny), store, progress=False)
     child = train(make_config("nav", 9, "smoke", overrides=dict(tiny, init_from=small["name"])), store, progress=False)
@@ -228,7 +229,7 @@ def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chose
     from spt.report.tables import recipe_label
     from spt.store import RunStore
     from spt.training.train import train
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    tiny = dict(TINY_RUN)
     monkeypatch.setitem(config.PROFILE_PER_SETTING, ("smoke", "spt", "nav", 15), tiny)
     store = RunStore()
     cell_cfg = make_config("nav", 15, "smoke")
@@ -310,7 +311,7 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     from spt.report.analysis import repeated_sittings, repeated_sittings_md
     from spt.store import RunStore
     from spt.training.train import train
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=1, layers=1, ff=32, batch_size=16, epochs=1)
+    tiny = dict(TINY_RUN, heads=1)
     store = RunStore()
     a = train(make_config("nav", 7, "smoke", overrides=dict(tiny, recipe="local_l1")), store, progress=False)
     # one name per configuration: training it again under another recipe name finds the stored run

@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from spt.cli import main
+from helpers import TINY_RUN
 
 
 def run_cli(capsys, *argv):
@@ -33,7 +34,7 @@ def test_runs_filter_sort_and_json(tmp_data, capsys):
     from spt.recipes import make_config
     from spt.store import RunStore
     from spt.training.train import train
-    tiny = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+    tiny = dict(TINY_RUN)
     for seed in (0, 1):
         train(make_config("nav", 7, "smoke", seed=seed, overrides=tiny), RunStore(tmp_data / "runs"), progress=False)
     code, out, _ = run_cli(capsys, "runs", "--model", "spt", "--size", "7", "--json")
