@@ -73,3 +73,19 @@ def test_no_committed_fine_tune_started_from_an_older_version_of_its_parent():
     names = [p.split("/")[2] for p in tracked.stdout.split()] if tracked.returncode == 0 else []
     changed = [n for n in names if (rec := store.run(n)) is not None and rec.parent_changed(store)]
     assert not changed, f"fine-tunes whose parent was retrained since: {', '.join(changed)} (retrain them)"
+
+
+def test_the_lab_notebook_indexes_every_sweep_and_every_run(tmp_path):
+    from spt.report.manifests import sweep_index, write_runs_csv
+    from spt.runs.sweep import SWEEPS
+    import pandas as pd
+    index = sweep_index()
+    files = sorted(p.stem for p in SWEEPS.glob("*.yaml")) + sorted(p.stem for p in (SWEEPS / "archive").glob("*.yaml"))
+    assert list(index["sweep"]) == files and index["question"].str.len().gt(10).all()
+    stored = index[index["runs stored"] > 0]
+    assert all((ROOT / csv).is_file() for csv in stored["CSV"] if csv.startswith("data/"))  # links its manifest
+    assert set(index["CSV"][~index["CSV"].str.startswith("data/")]) <= {"written when the sweep ends", "not run"}
+    assert (index["runs stored"] <= index["points"]).all()
+    n = write_runs_csv(tmp_path / "runs.csv")
+    runs = pd.read_csv(tmp_path / "runs.csv")
+    assert n == len(runs) == len(list((ROOT / "data" / "runs").glob("*-cpu-*/run.json"))) and runs["name"].is_unique
