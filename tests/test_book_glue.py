@@ -33,3 +33,14 @@ def test_the_snapshot_covers_every_chapter():
     from spt.fileio import ROOT
     snap = json.loads((ROOT / "tests" / "data" / "glued-cpu.json").read_text())
     assert set(snap) == set(CHAPTERS) and sum(map(len, snap.values())) > 100
+
+
+def test_the_main_part_glues_no_project_vocabulary():
+    # goals met or missed, stretch goals and issue numbers belong to the lab notebook, not to the report
+    import re
+    from spt.fileio import ROOT
+    snap = json.loads((ROOT / "tests" / "data" / "glued-cpu.json").read_text())
+    main = ("summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion")
+    bad = [f"{ch}.{k}" for ch in main for k, v in snap[ch].items()
+           if re.search(r": met\b|\bstretch goal|[Ii]ssue \d|the goal for the|within \d+: (met|not met)", v)]
+    assert not bad, bad
