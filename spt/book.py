@@ -91,6 +91,11 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
     return output
 
 
+def sweep_chapter(chapter: str, parameters: dict, index: int, sweep: str) -> Path:
+    """One point of a chapter sweep: the chapter executed with ``parameters`` into ``book/_sweeps/<sweep>/``."""
+    return execute_chapter(chapter, parameters, BOOK / "_sweeps" / sweep / f"{chapter}-{index}.ipynb")
+
+
 def hide_injected_parameters(notebook_json: str) -> str:
     """Tag papermill's injected parameters cell ``remove-cell`` (kept in the executed notebook, not rendered) and
     drop progress-bar noise from the saved outputs (tqdm's stderr lines, simulator banners)."""

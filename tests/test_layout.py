@@ -24,9 +24,7 @@ FLOORS = [
     ("tools", ("spt.cli", "spt.commands", "spt.book", "spt.book_glue", "spt.__main__")),
 ]
 # imports that run up a floor, each on purpose (function-level, named here with the reason)
-UPWARD_ON_PURPOSE = {
-    ("spt.runs.sweep", "spt.book"): "a chapter sweep executes chapters (the book tool) per point",
-}
+UPWARD_ON_PURPOSE: dict = {}  # (importer, imported) -> reason; none today
 
 
 def floor_of(module: str) -> int:

@@ -3,6 +3,7 @@ import pytest
 
 from spt.runs.executor import local_layout, run_configs
 from spt.store import RunStore
+from spt.errors import SPTError
 from spt.runs.sweep import list_sweeps, run_sweep, summary
 
 POINT = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers: 1, ff: 32, batch_size: 16, epochs: 1"
@@ -310,3 +311,14 @@ def test_table1_is_a_sweep_whose_points_are_the_profiles_cells():
     from spt.runs.sweep import load_spec, sweep_configs
     configs = sweep_configs(load_spec(ROOT / "sweeps" / "table1_cpu.yaml"))
     assert sorted(c.run_name for c in configs) == sorted(c.run_name for c in table1_configs("cpu"))
+
+
+def test_a_chapter_sweep_runs_its_chapter_per_point_through_the_runner_it_is_given(tmp_data, tmp_path):
+    spec = tmp_path / "chapters.yaml"
+    spec.write_text("chapter: models\nprofile: smoke\npoints:\n  - {MAP_SIZE: 15}\n  - {MAP_SIZE: 30}\n")
+    calls = []
+    out, df = run_sweep(spec, progress=False, run_chapter=lambda ch, p, i, name: calls.append((ch, p, i, name)) or f"{ch}-{i}.ipynb")
+    assert [c[1]["MAP_SIZE"] for c in calls] == [15, 30] and calls[0][1]["PROFILE"] == "smoke"
+    assert list(df["notebook"]) == ["models-0.ipynb", "models-1.ipynb"] and out.is_file()
+    with pytest.raises(SPTError, match="chapter sweep"):
+        run_sweep(spec, progress=False)

@@ -136,6 +136,7 @@ def results_frame(rows: list[dict], points: list[dict]) -> pd.DataFrame:
     for p in points:
         keys += [k for k in p if k not in keys]
     cols = keys + [c for c in RESULT_COLUMNS if any(c in r for r in rows)]
+    cols += [k for k in dict.fromkeys(k for r in rows for k in r) if k not in cols]  # e.g. a chapter sweep's notebook
     return pd.DataFrame(rows).reindex(columns=cols)
 
 
@@ -153,9 +154,12 @@ def results_path(path, spec: dict, out=None) -> Path:
 
 
 def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
-              scheduler_file=None, retrain_before: str | None = None, out=None) -> tuple[Path, pd.DataFrame]:
+              scheduler_file=None, retrain_before: str | None = None, out=None,
+              run_chapter=None) -> tuple[Path, pd.DataFrame]:
     """Run every point (stored runs are reused, except those finished before ``retrain_before``, an ISO date or
-    time) and write the CSV (``results_path``); returns its path and its rows."""
+    time) and write the CSV (``results_path``); returns its path and its rows. A chapter sweep executes its chapter
+    once per point through ``run_chapter(chapter, parameters, index, sweep name) -> notebook path`` (the book tool
+    passes ``spt.book.sweep_chapter``: the runs floor does not import the book)."""
     spec = load_spec(path)
     out = results_path(path, spec, out)
     if "train" in spec:
@@ -163,12 +167,12 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
         records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress, retrain_before)
         rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
     else:
-        from spt.book import BOOK, execute_chapter  # upward on purpose: a chapter sweep executes chapters
+        if run_chapter is None:
+            raise SPTError(f"{path} is a chapter sweep: run it with `spt sweep`, which executes its chapter per point")
         rows = []
         for i, p in enumerate(spec["points"]):
             params = dict(PROFILE=spec.get("profile", "cpu"), **p)
-            out = execute_chapter(spec["chapter"], params, BOOK / "_sweeps" / spec["name"] / f"{spec['chapter']}-{i}.ipynb")
-            rows.append(dict(params, notebook=str(out)))
+            rows.append(dict(params, notebook=str(run_chapter(spec["chapter"], params, i, spec["name"]))))
     df = results_frame(rows, spec["points"])
     write_if_changed(df, out)
     return out, df
