@@ -134,3 +134,8 @@ def test_few_function_level_imports_each_with_its_reason():
     assert len(lazy) <= 20, f"{len(lazy)} function-level imports (at most 20)"
     unexplained = [f"{m}: {line.strip()}" for m, line in lazy if "#" not in line]
     assert not unexplained, "function-level imports without a reason: " + "; ".join(unexplained)
+
+
+def test_no_module_above_400_lines():
+    long = [f"{m} ({len(p.read_text().splitlines())})" for m, p in modules() if len(p.read_text().splitlines()) > 400]
+    assert not long, "modules above 400 lines: " + ", ".join(long)

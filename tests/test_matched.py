@@ -111,7 +111,7 @@ def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
 
 
 def test_throughput_sentences_say_only_what_the_benchmark_stored():
-    from spt.report.analysis import throughput_levers_md, throughput_single_thread
+    from spt.report.throughput import throughput_levers_md, throughput_single_thread
     assert throughput_single_thread({}) == "" and throughput_levers_md(None) == ""
     bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
     text = throughput_levers_md(bench)
@@ -123,14 +123,14 @@ def test_throughput_sentences_say_only_what_the_benchmark_stored():
 
 
 def test_the_fraction_of_peak_says_how_far_its_paired_measurements_spread():
-    from spt.report.analysis import fraction_spread_md
+    from spt.report.throughput import fraction_spread_md
     assert fraction_spread_md(None) == "" and fraction_spread_md({"fraction_of_peak_repeats": [0.4]}) == ""
     text = fraction_spread_md({"fraction_of_peak_repeats": [0.41, 0.38, 0.47]})
     assert "median of 3 measurements" in text and "from 0.38 to 0.47" in text
 
 
 def test_a_model_levers_fraction_of_peak_names_its_turns_or_says_it_is_missing():
-    from spt.report.analysis import lever_fraction_md
+    from spt.report.throughput import lever_fraction_md
     assert "not measured yet" in lever_fraction_md(None, "heads_2")
     assert "not measured yet" in lever_fraction_md({"levers": {"math_attention": {"speedup": 0.6}}}, "math_attention")
     bench = {"levers": {"heads_2": {"fraction_of_peak": 0.4767, "repeats": 3}, "heads_1": {"fraction_of_peak": 0.59}}}
@@ -174,7 +174,7 @@ def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_
 
 
 def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
-    from spt.report.analysis import seeded_lever_findings
+    from spt.report.levers import seeded_lever_findings
     rows = []
     for label, acc, hard, secs in (("4 heads", (97.0, 97.2, 97.1), (40.0, 41.0, 40.5), 240.0),
                                    ("1 head", (96.0, 96.1, 96.2), (40.2, 40.9, 40.4), 180.0)):
@@ -236,7 +236,7 @@ def test_maps_per_cpu_second_reads_the_last_history_point(tmp_path):
 
 
 def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():
-    from spt.report.analysis import seeded_lever_table
+    from spt.report.levers import seeded_lever_table
     rows = [dict(label="ref", val_action_accuracy=a, val_hard_action_accuracy=50.0, train_seconds=120.0)
             for a in (97.0, 98.0, 99.0)]
     rows.append(dict(label="new", val_action_accuracy=float("nan"), val_hard_action_accuracy=float("nan"),
@@ -250,7 +250,7 @@ def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():
 
 
 def test_a_benchmark_reads_as_one_row_per_figure():
-    from spt.report.analysis import bench_frame
+    from spt.report.throughput import bench_frame
     df = bench_frame({"result": {"maps_per_s": 138.20794, "levers": {"heads_1": {"speedup": 1.2624}}, "threads": 2},
                       "git_dirty": False})
     assert list(df["figure"]) == ["result / maps_per_s", "result / levers / heads_1 / speedup", "result / threads", "git_dirty"]
@@ -260,7 +260,7 @@ def test_a_benchmark_reads_as_one_row_per_figure():
 def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
     from spt.bench import PROFILE_FIELDS
     from spt.recipes import make_config
-    from spt.report.analysis import bench_config_md
+    from spt.report.throughput import bench_config_md
     cfg = make_config("nav", 15, "cpu")
     same = {k: getattr(cfg, k) for k in PROFILE_FIELDS}
     assert "measured before" not in bench_config_md({"profile_config": same}, cfg)
@@ -271,7 +271,7 @@ def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
 
 
 def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
-    from spt.report.analysis import lever_cores
+    from spt.report.levers import lever_cores
     from spt.store import RunStore, write_json
     store = RunStore(tmp_path)
     thread = dict(clock="thread_cpu")
@@ -289,7 +289,7 @@ def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
 
 
 def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
-    from spt.report.analysis import bf16_md
+    from spt.report.throughput import bf16_md
     bench = dict(matmul_gflops=135.0, bf16_matmul_gflops=18.6, levers=dict(bf16_autocast=dict(speedup=0.39)))
     assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32 "
                               "(slower: PyTorch finds no fast bf16 matrix unit on this CPU); "

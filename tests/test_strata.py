@@ -127,7 +127,7 @@ def test_the_fast_goal_counts_every_stage_of_a_curriculum(tmp_data):
     import pandas as pd
 
     from spt.recipes import make_config
-    from spt.report.analysis import at_size, fast_goal_choice, fast_goal_md
+    from spt.report.levers import at_size, fast_goal_choice, fast_goal_md
     from spt.store import RunStore
     from spt.training.train import train
     tiny = dict(TINY_RUN)
@@ -225,7 +225,7 @@ def test_a_fine_tune_lever_is_chosen_on_validation_and_judged_on_test():
 def test_the_profile_cell_is_judged_against_the_goal_and_compared_with_the_chosen_point(tmp_data, monkeypatch):
     import spt.recipes as config
     from spt.recipes import make_config
-    from spt.report.analysis import cell_goal_md
+    from spt.report.levers import cell_goal_md
     from spt.report.tables import recipe_label
     from spt.store import RunStore
     from spt.training.train import train
@@ -308,7 +308,7 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     import pandas as pd
 
     from spt.recipes import make_config
-    from spt.report.analysis import repeated_sittings, repeated_sittings_md
+    from spt.report.levers import repeated_sittings, repeated_sittings_md
     from spt.store import RunStore
     from spt.training.train import train
     tiny = dict(TINY_RUN, heads=1)

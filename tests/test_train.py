@@ -8,7 +8,8 @@ from spt.config import parse_overrides
 from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import RunStore
-from spt.training.loop import Interrupted, lr_at
+from spt.training.loop import Interrupted
+from spt.training.objectives import lr_at
 from spt.training.train import train
 from helpers import TINY_MODEL
 

@@ -12,7 +12,8 @@ import torch
 
 from spt.data.datasets import generate
 from spt.models.inference import model_inputs
-from spt.training.loop import loss_fn, output_spread
+from spt.training.loop import output_spread
+from spt.training.objectives import loss_fn
 from spt.models.gppn import GPPN
 
 

@@ -12,7 +12,8 @@ from spt.evaluation.metrics import evaluate
 from spt.data.observations import load_or_render
 from spt.store import RunStore, data_dir
 from spt.data.sim import Camera
-from spt.training.loop import Run, lr_at
+from spt.training.loop import Run
+from spt.training.objectives import lr_at
 from spt.data.labels import ACTIONS
 
 # Fixed view positions for scoring: the same for every mapper run of a split.
