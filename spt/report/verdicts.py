@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
-from spt.report.matched import budget_reports, longest_available, matched_report
+from spt.report.matched import METRICS, budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -33,6 +33,19 @@ def _marked(caveat: str, runs) -> str:
 
 
 @dataclass(frozen=True)
+class Comparison:
+    """One difference a verdict reads: ``subject`` minus ``other`` on ``metric``, its mean over seeds and 95 %
+    interval (Welch), and whether it counts (both planners learned)."""
+    subject: str
+    other: str
+    metric: str
+    difference: float
+    low: float
+    high: float
+    counts: bool
+
+
+@dataclass(frozen=True)
 class Verdict:
     claim: str
     test: str
@@ -41,10 +54,39 @@ class Verdict:
     word: str
     caveat: str
     runs: tuple = ()  # the stored runs the verdict rests on
+    learned: tuple = ()  # the planners above the obstacle-blind heuristic in the comparison
+    comparisons: tuple = ()  # the differences it reads (``Comparison``), where it compares planners
 
     def __post_init__(self):
         if self.word not in WORDS:
             raise ValueError(f"verdict word {self.word!r} is not one of {WORDS}")
+
+
+def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
+    """The matched report's differences on ``metric`` as ``Comparison`` records."""
+    d = report.get("differences")
+    if d is None or not len(d):
+        return ()
+    return tuple(Comparison(*row["comparison"].split(" − "), metric, float(row[METRICS[metric]]),
+                            float(row[f"_{metric}_lo"]), float(row[f"_{metric}_hi"]), row["counts?"] == "yes")
+                 for _, row in d.iterrows())
+
+
+def decide(compared) -> str:
+    """The verdict word from the comparisons that count: supported where SPT is ahead of every baseline (each
+    interval above 0), not supported where it is behind every one, partly supported between; inconclusive where none
+    counts."""
+    counted = [c for c in compared if c.counts]
+    if not counted:
+        return "inconclusive"
+    if all(c.low > 0 for c in counted):
+        return "supported"
+    return "not supported" if all(c.high < 0 for c in counted) else "partly supported"
+
+
+def learned_planners(report: dict) -> tuple:
+    s = report.get("summary")
+    return tuple(s.loc[s["learned?"] == "yes", "planner"]) if s is not None else ()
 
 
 def _row(summary: pd.DataFrame, planner: str) -> dict:
@@ -78,13 +120,11 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
         who = " and ".join(unlearned) if unlearned else "SPT"
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
                        _marked(f"{who} not learned at this budget (at or below the obstacle-blind heuristic); "
-                               "tuned, converged runs under way", runs), runs)
-    d = r["differences"]
-    lows = d["_hard_action_accuracy_lo"].tolist()
-    word = "supported" if all(lo > 0 for lo in lows) else "not supported" if all(
-        hi < 0 for hi in d["_hard_action_accuracy_hi"]) else "partly supported"
+                               "tuned, converged runs under way", runs), runs, learned_planners(r), comparisons(r))
+    word = decide(comparisons(r))
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
-                   _marked("per CPU-minute on two cores, not at convergence", runs), runs)
+                   _marked("per CPU-minute on two cores, not at convergence", runs), runs, learned_planners(r),
+                   comparisons(r))
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
@@ -102,7 +142,7 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     runs = tuple(r["runs"]["run"])
     return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
                    _marked((f"{' and '.join(others)} not learned at this budget: no comparison; " if others
-                            else "") + "longer, tuned runs under way", runs), runs)
+                            else "") + "longer, tuned runs under way", runs), runs, learned_planners(r), comparisons(r))
 
 
 def claim3(profile: str = "cpu") -> Verdict:

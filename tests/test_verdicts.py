@@ -1,0 +1,44 @@
+"""Each claim's verdict as a record: the fields are asserted, not the sentences that render them."""
+import pandas as pd
+
+from spt.report.verdicts import WORDS, Comparison, claim1, claims, decide
+
+
+def _c(other, low, high, counts=True):
+    return Comparison("SPT", other, "hard_action_accuracy", (low + high) / 2, low, high, counts)
+
+
+def test_the_verdict_word_follows_the_intervals_that_count():
+    assert decide([_c("VIN", 1, 3), _c("GPPN", 0.5, 2)]) == "supported"
+    assert decide([_c("VIN", -3, -1), _c("GPPN", -2, -0.5)]) == "not supported"
+    assert decide([_c("VIN", 1, 3), _c("GPPN", -1, 2)]) == "partly supported"
+    assert decide([_c("VIN", 1, 3, counts=False)]) == "inconclusive"  # a baseline that did not learn: no comparison
+    assert decide([]) == "inconclusive"
+
+
+def _report(learned, diffs):
+    summary = pd.DataFrame({"planner": ["SPT", "VIN", "GPPN"], "learned?": ["yes" if p in learned else "no" for p in
+                                                                           ("SPT", "VIN", "GPPN")],
+                            "hard-cell %": [90.0, 80.0, 70.0], "hard-cell % ±": [1.0, 2.0, 3.0]})
+    rows = [{"comparison": f"SPT − {o}", "hard-cell %": (lo + hi) / 2, "_hard_action_accuracy_lo": lo,
+             "_hard_action_accuracy_hi": hi, "counts?": "yes" if o in learned and "SPT" in learned else "no"}
+            for o, (lo, hi) in diffs.items()]
+    return dict(available=True, summary=summary, differences=pd.DataFrame(rows), budget=40.0,
+                runs=pd.DataFrame({"run": ["a", "b", "c"]}))
+
+
+def test_claim1_reads_the_matched_report_into_fields():
+    v = claim1(report=_report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (10, 30)}))
+    assert v.word == "supported" and set(v.learned) == {"SPT", "VIN", "GPPN"}
+    assert [(c.other, c.low, c.high, c.counts) for c in v.comparisons] == [("VIN", 5, 15, True), ("GPPN", 10, 30, True)]
+    v = claim1(report=_report({"SPT"}, {"VIN": (5, 15), "GPPN": (10, 30)}))
+    assert v.word == "inconclusive" and v.learned == ("SPT",) and not any(c.counts for c in v.comparisons)
+
+
+def test_the_committed_claims_are_records_with_their_runs():
+    for v in claims("cpu"):
+        assert v.word in WORDS and v.claim and v.test
+    c1 = claims("cpu")[0]
+    assert c1.runs and all(isinstance(r, str) for r in c1.runs)
+    assert {c.other for c in c1.comparisons} <= {"VIN", "GPPN"}
+    assert c1.word == decide(c1.comparisons) or "SPT" not in c1.learned
