@@ -15,7 +15,7 @@ from pathlib import Path
 from spt.book_args import CHAPTERS
 from spt.errors import SPTError
 from spt.fileio import ROOT, data_dir, write_json
-from spt.store.aliases import current_name
+from spt.store.aliases import current_name, load_aliases
 
 BOOK = ROOT / "book"
 RUN_NAME = re.compile(r"\b(?:spt|vin|gppn|mapper|repro_spt)-[a-z]+\d+-(?:smoke|cpu|paper)-[0-9a-f]{12}(?:\.[0-9a-f]{7})?")
@@ -45,7 +45,8 @@ def snapshot(book: Path = BOOK) -> dict:
     table, so a rename alone changes nothing)."""
 
     runs = data_dir() / "runs"
-    rename = lambda m: current_name(runs, m.group(0))  # noqa: E731
+    table = load_aliases(runs)  # read once for every name of every chapter
+    rename = lambda m: current_name(runs, m.group(0), table)  # noqa: E731
     return {ch: {k: RUN_NAME.sub(rename, v) for k, v in sorted(glued_values(book / f"{ch}.ipynb").items())}
             for ch in CHAPTERS}
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 
 from spt.report.tables import runs_frame
-from spt.runs.sweep import SWEEPS, sweep_points
-from spt.store import RunStore, sweep_folder
+from spt.runs.sweep import SWEEPS, sweep_point_records
+from spt.store import RunRecord, RunStore, sweep_folder
 
 ARCHIVE_LINE = re.compile(r"^\| `(\w+)` \| (.+) \|$")
 
@@ -52,9 +52,8 @@ def sweep_index(store: RunStore | None = None) -> pd.DataFrame:
     rows = []
     for folder, part in ((SWEEPS, "claim"), (SWEEPS / "archive", "recipe search")):
         for path in sorted(folder.glob("*.yaml")):
-            points = sweep_points(path, store)
-            records = [store.run(name) for _, _, name in points]
-            done = [(p, r) for (p, _, _), r in zip(points, records) if r is not None and r.complete]
+            points = sweep_point_records(path, store)
+            done = [(p, r) for p, _, _, rec in points if rec and (r := RunRecord.from_dict(rec)).complete]
             best = max(done, key=lambda pr: pr[1].history[-1].get("val_hard_action_accuracy", float("nan"))
                        if pr[1].history else float("nan"), default=None)
             rows.append({"sweep": path.stem, "part": part, "question": question(path), "points": len(points),

@@ -66,8 +66,9 @@ def find_run(model: str, task: str, map_size: int, profile: str, store: RunStore
     of any matching run (a complete one first); None when the store holds none."""
     store = store or RunStore()
     frozen = table1_runs(profile).get((model, task, map_size)) if seed == 0 else None
-    if frozen and store.run(frozen):
-        return store.run(frozen)  # the run the profile's Table 1 manifest names
+    rec = store.run(frozen) if frozen else None
+    if rec:
+        return rec  # the run the profile's Table 1 manifest names
     try:
         rec = store.run(make_config(task, map_size, profile, model, seed))
     except SPTError:  # e.g. a model name the registry does not know yet

@@ -290,6 +290,12 @@ def sweep_points(path, store=None) -> list:
     """``(point, config, run name)`` for every point of the sweep file at ``path``: the run its committed CSV names
     (``frozen_names``) with that run's stored config (what trained), else today's config and name. Today's configs
     are made only when some point is not frozen, so a sweep under a history recipe still reads back."""
+    return [(point, cfg, name) for point, cfg, name, _ in sweep_point_records(path, store)]
+
+
+def sweep_point_records(path, store=None) -> list:
+    """``sweep_points`` with each point's stored record (a dict, or None where its run is not stored), each
+    ``run.json`` read once."""
     spec = load_spec(Path(path))
     store = store or RunStore()
     frozen = frozen_names(spec)
@@ -300,8 +306,10 @@ def sweep_points(path, store=None) -> list:
         if Path(path).resolve().parent != (SWEEPS / "archive").resolve():
             raise
         # an archived sweep stopped under a history recipe: its unrun points will not run, only its runs read back
-        return [(point, TrainConfig(**rec["config"]), rec["name"]) for point, rec in zip(spec["points"], records) if rec]
-    return [(point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else (name or cfg.run_name))
+        return [(point, TrainConfig(**rec["config"]), rec["name"], rec)
+                for point, rec in zip(spec["points"], records) if rec]
+    records = [rec or store.record_by_name(name or cfg.run_name) for rec, cfg, name in zip(records, configs, frozen)]
+    return [(point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else (name or cfg.run_name), rec)
             for point, cfg, name, rec in zip(spec["points"], configs, frozen, records)]
 
 
@@ -316,8 +324,7 @@ def stored_results(path, store=None):
         return None
     store = store or RunStore()
     rows = []
-    for point, cfg, name in sweep_points(path, store):
-        rec = store.record_by_name(name)
+    for point, cfg, name, rec in sweep_point_records(path, store):
         if rec and rec["status"] in FINISHED:
             rows.append(point_row(point, rec))
         else:

@@ -34,9 +34,10 @@ def load_aliases(root) -> dict:
     return table
 
 
-def current_name(root, name: str) -> str:
-    """The name now of a run once called ``name`` (``name`` itself when it was never renamed)."""
-    table = load_aliases(root)
+def current_name(root, name: str, table: dict | None = None) -> str:
+    """The name now of a run once called ``name`` (``name`` itself when it was never renamed); ``table``: the alias
+    table already read, for a caller that resolves many names."""
+    table = load_aliases(root) if table is None else table
     seen = set()
     while name in table and name not in seen:
         seen.add(name)

@@ -175,8 +175,9 @@ class RunStore:
         could hold anything (the store is what this project trusts; see SECURITY.md)."""
         check_name("run name", name)
         recover_swap(self.root / name)
-        if not (self.root / name / "run.json").is_file() and (self.root / current_name(self.root, name)).is_dir():
-            return self.root / current_name(self.root, name)  # a name from before a rename (``aliases``)
+        renamed = self.root / current_name(self.root, name) if not (self.root / name / "run.json").is_file() else None
+        if renamed is not None and renamed.is_dir():
+            return renamed  # a name from before a rename (``aliases``)
         hits = [d for d in self.root.glob(name + "*") if (d / "run.json").is_file()] if self.root.is_dir() else []
         exact = [d for d in hits if d.name == name]
         hits = exact or hits
