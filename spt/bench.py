@@ -2,7 +2,6 @@
 training throughput of our SPT against a stock-PyTorch mirror of the reproduction's model."""
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
@@ -184,7 +183,7 @@ def throughput_levers(cfg, steps: int, lever_repeats: int = 3) -> dict:
                          ("heads_2_ff_512", dict(heads=2, ff=512))):
         if all(getattr(cfg, k) == v for k, v in change.items()):
             continue  # the profile already has it
-        other = dataclasses.replace(cfg, **change)
+        other = cfg.replace(**change)
         m = build_model("spt", cfg.map_size, **model_kwargs(other))
         m_opt, flops = make_optimizer(other, m), training_flops_per_map(other)
         out[name] = lever_turns(lambda: rate(model, opt),

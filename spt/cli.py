@@ -13,6 +13,13 @@ from spt.names_choices import MODELS, PROFILES, TABLE1_MODELS, TASKS
 from spt.book_args import add_book_arguments
 
 
+def _setting(parser, default=None) -> None:
+    """--task and --map-size: required, or with ``default`` (task, size)."""
+    task, size = default or (None, None)
+    parser.add_argument("--task", choices=TASKS, required=default is None, default=task)
+    parser.add_argument("--map-size", type=int, required=default is None, default=size, help="M (5 to 128)")
+
+
 def _positive(kind):
     def parse(text):
         try:
@@ -58,8 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser = add_parser
 
     g = sub.add_parser("generate", help="generate maps with goals and shortest-path labels")
-    g.add_argument("--task", choices=TASKS, required=True)
-    g.add_argument("--map-size", type=int, required=True, help="M (5 to 128)")
+    _setting(g)
     g.add_argument("--num", type=_positive(int), required=True, help="number of maps")
     g.add_argument("--seed", type=_positive(int), default=0)
     g.add_argument("--max-obstacles", type=_positive(int), default=5, help="K: each map has 0..K obstacles")
@@ -77,16 +83,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("score", help="score a predictor on a profile's test split and store the result (data/evals/)")
     s.add_argument("--model", required=True, help="oracle | euclidean | manhattan | random | constant | repro:CKPT | run:NAME")
-    s.add_argument("--task", choices=TASKS, required=True)
-    s.add_argument("--map-size", type=int, required=True)
+    _setting(s)
     s.add_argument("--profile", choices=PROFILES, default="cpu")
     s.add_argument("--force", action="store_true", help="recompute even if stored")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func="score")
 
     t = sub.add_parser("train", help="train a planner (resumes; returns the stored run when complete)")
-    t.add_argument("--task", choices=TASKS, default="nav")
-    t.add_argument("--map-size", type=int, default=15)
+    _setting(t, default=("nav", 15))
     t.add_argument("--profile", choices=PROFILES, default="cpu")
     t.add_argument("--model", default="spt", choices=MODELS, help="planner (or mapper) to train")
     t.add_argument("--seed", type=_positive(int), default=0)

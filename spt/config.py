@@ -3,7 +3,6 @@
 What a profile or a recipe sets, and ``make_config``, live in ``spt.recipes``."""
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import math
@@ -21,17 +20,19 @@ PRECISIONS = ("fp32", "bf16")
 
 
 
+# The data fields read flat on a TrainConfig, in overrides, sweep files and stored configs: flat name -> DataConfig
+# field (the data's seed is ``data_seed`` beside the run's ``seed``).
+DATA_KEYS = {("data_seed" if f.name == "seed" else f.name): f.name for f in fields(DataConfig)}
+
+
 @dataclass(frozen=True)
 class TrainConfig:
-    """Task, data, model, recipe and seed: everything that determines a run's result."""
-    # task and data
-    task: str = "nav"
-    map_size: int = 15
-    max_obstacles: int = 5
-    num_train: int = 100_000
-    num_val: int = 5_000
-    num_test: int = 5_000
-    data_seed: int = 0
+    """Task, data, model, recipe and seed: everything that determines a run's result.
+
+    The data (``DataConfig``) is nested; its fields also read flat (``cfg.map_size`` is ``cfg.data.map_size``,
+    ``cfg.data_seed`` is ``cfg.data.seed``), the vocabulary of overrides, sweep files and stored configs
+    (``from_dict``, ``to_dict``, ``replace``)."""
+    data: DataConfig = DataConfig()   # task, map size, obstacles, split sizes, data seed
     # model (SPT fields; the baselines use hidden/iterations/kernel)
     model: str = "spt"
     d_model: int = 64
@@ -165,20 +166,38 @@ class TrainConfig:
             if getattr(self, name):
                 check_name(name, getattr(self, name))
 
-    @property
-    def data(self) -> DataConfig:
-        return DataConfig(self.task, self.map_size, self.max_obstacles, self.num_train, self.num_val,
-                          self.num_test, self.data_seed)
+    def __getattr__(self, name):
+        if name in DATA_KEYS:  # only reached when normal lookup fails: the data fields, read flat
+            return getattr(object.__getattribute__(self, "data"), DATA_KEYS[name])
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "TrainConfig":
+        """A config from flat keys (a stored run's ``config``, a sweep point, overrides); an unknown key is an
+        error naming it."""
+        kinds = {name: kind for name, kind, _ in flat_fields()}
+        unknown = sorted(set(values) - set(kinds))
+        if unknown:
+            raise SPTError(f"unknown config key {unknown[0]!r}; known keys: {', '.join(sorted(kinds))}")
+        for key in DATA_KEYS.keys() & values.keys():  # before DataConfig's own checks read them
+            check_type(key, kinds[key], values[key])
+        data = DataConfig(**{DATA_KEYS[k]: v for k, v in values.items() if k in DATA_KEYS})
+        return cls(data=data, **{k: v for k, v in values.items() if k not in DATA_KEYS})
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """Flat: the data's fields first, then the run's."""
+        return {name: getattr(self, name) for name, _, _ in flat_fields()}
+
+    def replace(self, **changes) -> "TrainConfig":
+        """This config with some flat fields changed."""
+        return TrainConfig.from_dict({**self.to_dict(), **changes})
 
     def identity(self) -> dict:
         """What names the run: every field that differs from its declared default, with int and float fields
         normalised to their declared type (``budget_minutes`` 19 and 19.0 are one value). The recipe label is
         provenance, not identity: a recipe is only a set of field values, and the fields are here."""
-        return {f.name: _normal(f, getattr(self, f.name)) for f in fields(self)
-                if f.name not in PROVENANCE and _normal(f, getattr(self, f.name)) != _normal(f, f.default)}
+        return {name: _normal(kind, getattr(self, name)) for name, kind, default in flat_fields()
+                if name not in PROVENANCE and _normal(kind, getattr(self, name)) != _normal(kind, default)}
 
     @property
     def hash(self) -> str:
@@ -194,13 +213,19 @@ class TrainConfig:
 PROVENANCE = ("recipe",)
 
 
+def flat_fields() -> list[tuple[str, str, object]]:
+    """(flat name, declared type, default) of every field, the data's first."""
+    data = [(flat, f.type, f.default) for flat, f in zip(DATA_KEYS, fields(DataConfig))]
+    return data + [(f.name, f.type, f.default) for f in fields(TrainConfig) if f.name != "data"]
+
+
 def field_defaults() -> dict:
-    """Each field's declared default (what a record that predates a field implicitly had)."""
-    return {f.name: f.default for f in fields(TrainConfig)}
+    """Each flat field's declared default (what a record that predates a field implicitly had)."""
+    return {name: default for name, _, default in flat_fields()}
 
 
-def _normal(f, value):
-    return float(value) if f.type == "float" else value
+def _normal(kind: str, value):
+    return float(value) if kind == "float" else value
 
 
 
@@ -213,13 +238,19 @@ def warmup_steps(cfg: TrainConfig, total_steps: int) -> int:
 def check_types(cfg) -> None:
     """Every field holds its declared type (an int field an int, not a bool or a float; a float field a finite
     number; a str field a str): one line naming the field otherwise. NaN and infinities are refused everywhere."""
-    for f in fields(cfg):
-        value = getattr(cfg, f.name)
-        if isinstance(value, bool) or (f.type == "int" and not isinstance(value, int)) or (
-                f.type == "float" and not isinstance(value, (int, float))) or (f.type == "str" and not isinstance(value, str)):
-            raise SPTError(f"config key {f.name!r} expects {f.type}, got {value!r} ({type(value).__name__})")
-        if f.type == "float" and not math.isfinite(value):
-            raise SPTError(f"config key {f.name!r} must be a finite number, got {value!r}")
+    if not isinstance(cfg.data, DataConfig):
+        raise SPTError(f"config key 'data' expects a DataConfig, got {type(cfg.data).__name__}")
+    for name, kind, _ in flat_fields():
+        check_type(name, kind, getattr(cfg, name))
+
+
+def check_type(name: str, kind: str, value) -> None:
+    """``value`` is of declared type ``kind``, or one line naming the field."""
+    if (kind == "bool") != isinstance(value, bool) or (kind == "int" and not isinstance(value, int)) or (
+            kind == "float" and not isinstance(value, (int, float))) or (kind == "str" and not isinstance(value, str)):
+        raise SPTError(f"config key {name!r} expects {kind}, got {value!r} ({type(value).__name__})")
+    if kind == "float" and not math.isfinite(value):
+        raise SPTError(f"config key {name!r} must be a finite number, got {value!r}")
 
 
 def _choice(name: str, value, choices) -> None:
@@ -231,7 +262,7 @@ def coerce(name: str, text):
     """``text`` (a string, or a value from YAML or JSON) as the type of TrainConfig field ``name``: numbers in text
     are parsed, an int field takes an integral float, a float field an int (kept as given: see ``make_config``);
     lists, mappings, booleans for numbers, NaN and infinities are refused with one line."""
-    types = {f.name: f.type for f in fields(TrainConfig)}
+    types = {name: kind for name, kind, _ in flat_fields()}
     if name not in types:
         raise SPTError(f"unknown config key {name!r}; known keys: {', '.join(sorted(types))}")
     kind = types[name]

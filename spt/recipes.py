@@ -117,7 +117,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         parent_task, parent_size = values["init_from"]  # under the same recipe, where the overrides name one
         parent = {"recipe": overrides["recipe"]} if "recipe" in overrides else None
         values["init_from"] = make_config(parent_task, parent_size, profile, model, seed, overrides=parent).run_name
-    return TrainConfig(**values)
+    return TrainConfig.from_dict(values)
 
 
 # The frozen SPT a profile's mapper plans with, where it is not the profile's navigation M=15 cell: the cpu profile's

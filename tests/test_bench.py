@@ -1,5 +1,4 @@
 """The training benchmark's fraction of peak: paired measurements, their median, and what it stores."""
-import dataclasses
 
 import torch
 
@@ -11,7 +10,7 @@ def test_the_fraction_of_peak_is_the_median_of_its_paired_measurements(monkeypat
     from spt.recipes import make_config
     from spt.training.loop import make_optimizer
     from spt.models import build_model, model_kwargs
-    cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
+    cfg = make_config("nav", 15, "smoke").replace(map_size=5, batch_size=2)
     model = build_model("spt", 5, **model_kwargs(cfg))
     peaks = iter([100.0, 100.0, 50.0, 50.0, 200.0, 200.0])  # the machine's peak moves between measurements
     monkeypatch.setattr(bench, "matmul_gflops", lambda *a, **k: next(peaks))
@@ -28,7 +27,7 @@ def test_a_real_paired_measurement_runs_and_stays_inside_its_range():
     from spt.recipes import make_config
     from spt.training.loop import make_optimizer
     from spt.models import build_model, model_kwargs
-    cfg = dataclasses.replace(make_config("nav", 15, "smoke"), map_size=5, batch_size=2)
+    cfg = make_config("nav", 15, "smoke").replace(map_size=5, batch_size=2)
     torch.manual_seed(0)
     model = build_model("spt", 5, **model_kwargs(cfg))
     out = paired_fraction(model, cfg, make_optimizer(cfg, model), training_flops_per_map(cfg), steps=1, repeats=2)

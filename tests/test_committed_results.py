@@ -22,7 +22,7 @@ def test_table1_cell_is_committed_and_matches_its_config(model, task, size):
     assert path.is_file(), f"{cfg.run_name} is not in the committed run store"
     rec = json.loads(path.read_text())
     assert rec["status"] == "complete"
-    assert TrainConfig(**rec["config"]) == cfg
+    assert TrainConfig.from_dict(rec["config"]) == cfg
     assert set(rec["data"]) == {"train", "val", "test"} and all(len(h) == 64 for h in rec["data"].values())
     assert rec["metrics"]["num_maps"] == rec["data_sizes"]["test"]
     if cfg.init_from:  # a fine-tuned cell's parent is committed with its weights

@@ -3,7 +3,8 @@ import json
 
 import pytest
 
-from spt.config import TrainConfig
+from spt.config import TrainConfig, field_defaults
+from spt.data.datasets import DataConfig
 from spt.recipes import make_config
 from spt.errors import SPTError
 from spt.store import ROOT, RunStore, read_json, write_json
@@ -22,8 +23,23 @@ def test_equal_configurations_hash_alike_however_written():
 def test_a_field_at_its_default_does_not_name_the_run():
     base = make_config()
     assert set(base.identity()) == {k for k, v in base.to_dict().items()
-                                    if k != "recipe" and v != TrainConfig.__dataclass_fields__[k].default}
+                                    if k != "recipe" and v != field_defaults()[k]}
     assert "recipe" not in base.identity()
+
+
+def test_the_data_is_nested_once_and_reads_flat():
+    cfg = make_config("nav", 30, "smoke", overrides={"data_seed": 3})
+    assert isinstance(cfg.data, DataConfig) and (cfg.data.map_size, cfg.data.seed) == (30, 3)
+    assert (cfg.map_size, cfg.data_seed) == (30, 3)  # the flat vocabulary of overrides and stored configs
+    flat = cfg.to_dict()
+    assert "data" not in flat and flat["data_seed"] == 3 and TrainConfig.from_dict(flat) == cfg
+    assert cfg.replace(map_size=15).data.map_size == 15 and cfg.replace(map_size=15).run_name != cfg.run_name
+    with pytest.raises(SPTError, match="unknown config key 'mapsize'"):
+        TrainConfig.from_dict({**flat, "mapsize": 15})
+    with pytest.raises(SPTError, match="'map_size' expects int"):
+        cfg.replace(map_size="big")
+    with pytest.raises(AttributeError):
+        cfg.no_such_field
 
 
 def test_every_committed_run_is_stored_under_its_configuration_name():
@@ -33,7 +49,7 @@ def test_every_committed_run_is_stored_under_its_configuration_name():
         if path.parent.name.startswith("."):
             continue  # a retrain in progress (.retrain-NAME), not a stored run
         rec = read_json(path)
-        name = TrainConfig(**rec["config"]).run_name
+        name = TrainConfig.from_dict(rec["config"]).run_name
         assert path.parent.name in (name, f"{name}.{(rec.get('git_commit') or 'nocommit')[:7]}"), path
         assert rec["name"] == path.parent.name
 
@@ -69,7 +85,7 @@ def test_rename_store_renames_children_aliases_and_text(tmp_path):
     assert plan["spt-nav15-cpu-000000000000"] == parent.run_name
     renamed_child = read_json(root / plan["spt-nav30-cpu-111111111111"] / "run.json")
     assert renamed_child["config"]["init_from"] == parent.run_name
-    assert TrainConfig(**renamed_child["config"]).run_name == renamed_child["name"]
+    assert TrainConfig.from_dict(renamed_child["config"]).run_name == renamed_child["name"]
     assert plan["spt-nav30-cpu-111111111111"] in (notes / "s.csv").read_text()
     assert current_name(root, "spt-nav30-cpu-111111111111") == renamed_child["name"]
     assert rename_store(root) == {}  # once only

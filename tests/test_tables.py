@@ -77,9 +77,8 @@ def test_recipe_label_names_only_the_fields_a_run_changed_in_its_recipe():
     changed = SimpleNamespace(config=make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1")))
     assert recipe_label(changed) == "local (attn_bias=alibi_l1)"
     # a stored run of a history recipe reads back under its label
-    from spt.config import TrainConfig
-    history = TrainConfig(**dict(make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1",
-                                                                            heads=2)).to_dict(), recipe="local2"))
+    history = make_config("nav", 15, "cpu", overrides=dict(recipe="local", attn_bias="alibi_l1",
+                                                            heads=2)).replace(recipe="local2")
     assert recipe_label(SimpleNamespace(config=history)) == "local2"
 
 

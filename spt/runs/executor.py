@@ -63,7 +63,7 @@ def train_point(config: dict, data_root: str | None = None, threads: int = 0, re
     if threads:
         torch.set_num_threads(threads)
     try:
-        return train(TrainConfig(**config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"),
+        return train(TrainConfig.from_dict(config), progress=False, wandb_mode=os.environ.get("WANDB_MODE", "offline"),
                      retrain_before=retrain_before)
     except KeyboardInterrupt:
         if _in_local_pool:  # stopped: the run has unwound (lock gone, checkpoint kept); take no further point

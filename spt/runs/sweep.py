@@ -306,10 +306,10 @@ def sweep_point_records(path, store=None) -> list:
         if Path(path).resolve().parent != (SWEEPS / "archive").resolve():
             raise
         # an archived sweep stopped under a history recipe: its unrun points will not run, only its runs read back
-        return [(point, TrainConfig(**rec["config"]), rec["name"], rec)
+        return [(point, TrainConfig.from_dict(rec["config"]), rec["name"], rec)
                 for point, rec in zip(spec["points"], records) if rec]
     records = [rec or store.record_by_name(name or cfg.run_name) for rec, cfg, name in zip(records, configs, frozen)]
-    return [(point, TrainConfig(**rec["config"]) if rec else cfg, rec["name"] if rec else (name or cfg.run_name), rec)
+    return [(point, TrainConfig.from_dict(rec["config"]) if rec else cfg, rec["name"] if rec else (name or cfg.run_name), rec)
             for point, cfg, name, rec in zip(spec["points"], configs, frozen, records)]
 
 

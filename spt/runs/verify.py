@@ -46,7 +46,7 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
         raise SPTError(f"no run named {name!r} in {store.root}")
     if rec["status"] != "complete":
         raise SPTError(f"run {name} is {rec['status']}, not complete: nothing to verify")
-    cfg = TrainConfig(**rec["config"])
+    cfg = TrainConfig.from_dict(rec["config"])
     if cfg.model == "mapper":
         raise SPTError(f"run {name} is a mapper: its test score needs rendered views (the mapping chapter "
                        "re-scores mappers); verify covers planners")

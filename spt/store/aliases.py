@@ -59,7 +59,7 @@ def planned_names(root) -> dict:
             for key in ("init_from", "planner_run"):
                 if cfg.get(key) in records:
                     cfg[key] = plan.get(cfg[key], cfg[key])
-            new[old] = TrainConfig(**cfg).run_name
+            new[old] = TrainConfig.from_dict(cfg).run_name
         new = _split_replicates(new, records)
         if new == plan:
             return plan

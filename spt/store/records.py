@@ -50,13 +50,13 @@ class RunRecord:
         """A record from ``run.json``'s dict; a missing key or an unknown status is a one-line error."""
         try:
             status = Status(rec["status"])
-            config = TrainConfig(**rec["config"])
+            config = TrainConfig.from_dict(rec["config"])
             name = rec["name"]
         except KeyError as e:
             raise SPTError(f"run record {rec.get('name', '?')} lacks {e.args[0]!r}") from None
         except ValueError:
             raise SPTError(f"run record {rec.get('name', '?')} has an unknown status {rec.get('status')!r}") from None
-        except TypeError as e:
+        except (TypeError, SPTError) as e:
             raise SPTError(f"run record {rec.get('name', '?')} has a config this code cannot read ({e})") from None
         return cls(name=name, status=status, config=config, history=tuple(rec.get("history") or ()),
                    metrics=dict(rec.get("metrics") or {}), best=rec.get("best"),
