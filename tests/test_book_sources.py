@@ -144,3 +144,26 @@ def test_a_count_of_levers_matches_its_list():
             bullets = len(re.findall(r"^- ", m.group(2), flags=re.M))
             assert bullets == words[m.group(1)], f"{path.name}: '{m.group(1)} levers' then {bullets} bullets"
 
+
+
+MAIN_PART = ("summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion")
+
+
+def prose(text: str) -> str:
+    """A chapter's Markdown outside its code cells, with each glued value replaced by GLUE."""
+    return re.sub(r"\{glue:md\}`[^`]*`", "GLUE", CELL.sub("", text))
+
+
+@pytest.mark.parametrize("chapter", MAIN_PART)
+def test_the_main_part_types_no_result_and_no_run_status_into_prose(chapter):
+    # a number with two decimals is a result (a glue gives it); "not run yet" goes stale the day the run lands
+    text = prose((SRC / f"{chapter}.md").read_text())
+    typed = re.findall(r"[^\n]{0,40}\b\d+\.\d\d\b[^\n]{0,20}", text)
+    assert not typed, f"{chapter}: typed-in results {typed}"
+    stale = re.findall(r"[^\n]{0,40}(?:not run yet|has not run)[^\n]{0,20}", text)
+    assert not stale, f"{chapter}: a run's status typed into prose {stale}"
+
+
+def test_the_prose_reader_sees_what_a_reader_reads():
+    text = "We got {glue:md}`acc` %.\n```{code-cell} ipython3\nx = 97.73\n```\nThe heuristic: 97.73 %.\n"
+    assert prose(text) == "We got GLUE %.\n\nThe heuristic: 97.73 %.\n"

@@ -201,7 +201,7 @@ SCALE_COLUMNS = ("maps", "predictor", "action accuracy (any optimal action)", "o
 def scale_evidence(map_size: int = 15, num: int = 1000, seed: int = 7, families=SCALE_FAMILIES,
                    specs=("euclidean", "random"), run_specs=()) -> pd.DataFrame:
     """How far the obstacle-blind heuristic (and chance) sits from the paper's baseline numbers under each
-    reading of "accuracy" and each map family: the evidence for the scale question in the results chapter.
+    reading of "accuracy" and each map family: the evidence for the scale question in the metric chapter.
     Fresh maps (``seed``), not a training split; every reading from the same predictions. ``run_specs``
     (trained runs, ``run:NAME``) are scored on the first family only, the one they were trained on."""
     rows = []

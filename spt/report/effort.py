@@ -1,10 +1,15 @@
-"""How much tuning each planner got: the runs in the store and their CPU-hours, and the baselines' tuning sweep."""
+"""How each planner is trained and tuned: today's recipes, the runs in the store and their CPU-hours, and the
+baselines' tuning sweep with the points it chose on validation."""
 from __future__ import annotations
 
 import math
+import re
 
 import pandas as pd
 
+from spt.config import field_defaults
+from spt.fileio import ROOT
+from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.store import RunStore
 from spt.runs.sweep import load_results
 
@@ -42,10 +47,37 @@ def tuning_sweep_table() -> pd.DataFrame | None:
     df = load_results(TUNING_SWEEP)
     if df is None:
         return None
-    cols = {"label": "point", "status": "status", "val_action_accuracy": "val action %",
+    cols = {"label": "point", "model": "planner", "status": "status", "val_action_accuracy": "val action %",
             "val_hard_action_accuracy": "val hard-cell %", "val_pct_opt": "val %Opt"}
     out = df[[c for c in cols if c in df.columns]].rename(columns=cols)
     out["status"] = out["status"].replace({"not stored": "not trained yet"})
     if "cpu_seconds" in df:
         out["CPU-minutes"] = (df["cpu_seconds"] / 60).round(1)
+    out["chosen"] = ""
+    for model in BASELINES:  # the best two of each baseline on validation hard cells go on to 3 seeds
+        best = df[df["model"] == model]["val_hard_action_accuracy"].dropna().nlargest(CHOSEN).index
+        out.loc[best, "chosen"] = ["best", "second"][:len(best)]
+    out["planner"] = out["planner"].map(PLANNERS)
     return out
+
+
+CHOSEN = 2  # points per baseline that train three seeds
+
+
+def recipes_frame() -> pd.DataFrame:
+    """Today's recipes: who trains with each (a profile's SPT, a planner's own), and the fields it sets that differ
+    from the configuration's defaults."""
+    defaults = field_defaults()
+    users = {}
+    for profile, values in PROFILE_DEFAULTS.items():
+        users.setdefault(values["recipe"], []).append(f"SPT ({profile} profile)")
+    for model, recipe in OWN_RECIPE.items():
+        users.setdefault(recipe, []).append(PLANNERS.get(model, model))
+    for path in sorted((ROOT / "sweeps").glob("*.yaml")):  # the sweeps behind a chapter, not the archive
+        for name in set(re.findall(r"\brecipe: (\w+)", path.read_text())):
+            users.setdefault(name, []).append(f"sweeps/{path.name}")
+    rows = [{"recipe": name, "trains": ", ".join(dict.fromkeys(users.get(name, ()))) or "the lab notebook's sweeps",
+             "sets (beyond the configuration's defaults)": ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                               for k, v in fields.items() if defaults.get(k) != v)}
+            for name, fields in RECIPE_DEFAULTS.items()]
+    return pd.DataFrame(rows)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pandas as pd
 from spt.config import field_defaults
 from spt.bench import PROFILE_FIELDS
+from spt.store import load_bench
 
 
 LEVER_LABELS = {"math_attention": "the unfused (math) attention kernel", "bf16_autocast": "bfloat16 autocast",
@@ -115,3 +116,16 @@ def bench_frame(bench: dict) -> pd.DataFrame:
             rows.append(dict(figure=prefix, value=shown))
     walk("", bench)
     return pd.DataFrame(rows)
+
+
+
+def width_speedup(model: str, variant: dict, task: str = "nav", map_size: int = 15, planners=None) -> float:
+    """How many times more maps per second ``model`` trains at ``variant`` (e.g. ``{"q_channels": 10}``) than at its
+    authors' widths, in the stored planner benchmark (``spt bench planners --save``); NaN where not measured."""
+    rows = (planners or load_bench("planners") or {}).get("rows") or ()
+
+    def rate(v):
+        match = [r for r in rows if (r["model"], r["task"], r["map_size"]) == (model, task, map_size)
+                 and r.get("variant", {}) == v]
+        return match[0]["train_maps_per_s"] if match else float("nan")
+    return rate(variant) / rate({})
