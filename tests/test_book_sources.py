@@ -109,6 +109,7 @@ def test_the_readme_findings_are_the_stores_verdicts():
     r = load_run("spt-nav15-cpu-0960a5afcab0")
     assert f"{r.metric('action_accuracy'):.2f} % action accuracy" in readme
     assert f"{r.metric('hard_action_accuracy'):.2f} % on the cells" in readme
+    assert f"{r.minutes:.1f} minutes, plans navigation M=15" in readme.replace("\n", " ")
     from spt.evaluation.scoring import score
     assert f"{score('oracle', 'nav', 15, 'cpu')['metrics']['repro_accuracy']:.2f} % on\nour maps" in readme
 

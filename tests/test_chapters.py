@@ -1,10 +1,13 @@
-"""Executes the results chapter at the smoke profile with papermill and reads the values it glues."""
+"""Executes every chapter at the smoke profile with papermill and reads the values and verdicts it glues."""
 import json
 import re
 
 import pytest
 
-from spt.book import execute_chapter
+from spt.book import CHAPTERS, execute_chapter
+from spt.report.verdicts import WORDS
+
+SRC = __import__("pathlib").Path(__file__).resolve().parents[1] / "book" / "src"
 
 
 def _glued(nb: dict) -> dict:
@@ -20,10 +23,46 @@ def _glued(nb: dict) -> dict:
     return out
 
 
+_EXECUTED = {}
+
+
+def executed(chapter: str, tmp_path_factory) -> dict:
+    """The chapter executed at the smoke profile (once per test session)."""
+    if chapter not in _EXECUTED:
+        path = execute_chapter(chapter, {"PROFILE": "smoke"}, tmp_path_factory.mktemp("nb") / f"{chapter}.ipynb")
+        _EXECUTED[chapter] = json.loads(path.read_text())
+    return _EXECUTED[chapter]
+
+
 @pytest.fixture(scope="module")
 def results_notebook(tmp_path_factory):
-    path = execute_chapter("results", {"PROFILE": "smoke"}, tmp_path_factory.mktemp("nb") / "results.ipynb")
-    return json.loads(path.read_text())
+    return executed("results", tmp_path_factory)
+
+
+# the verdict words each chapter glues (the summary all four; each claim's chapter its own)
+VERDICTS = {"summary": ("verdict1_word", "verdict2_word", "verdict3_word", "verdict4_word"),
+            "results": ("claim1_word",), "ablations": ("claim2_word",), "mapping": ("claim3_word",)}
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_every_chapter_executes_at_smoke_and_glues_what_its_prose_reads(chapter, tmp_path_factory):
+    glued = _glued(executed(chapter, tmp_path_factory))
+    wanted = set(re.findall(r"\{glue:md\}`([^`]+)`", (SRC / f"{chapter}.md").read_text()))
+    assert wanted <= set(glued), f"{chapter}: prose reads values nothing glued: {sorted(wanted - set(glued))}"
+    broken = {k: v for k, v in glued.items() if not (v or "").strip() or re.search(r"\bnan\b|\bNone\b", v)}
+    assert not broken, f"{chapter}: glued values that do not read as text: {broken}"
+    words = [glued[name] for name in VERDICTS.get(chapter, ())]
+    assert set(words) <= set(WORDS), f"{chapter}: verdict words {words}"
+
+
+def test_the_smoke_summary_calls_every_claim_inconclusive_or_answers_it_from_what_smoke_stores(tmp_path_factory):
+    glued = _glued(executed("summary", tmp_path_factory))
+    for n, chapter in ((1, "results"), (2, "ablations"), (3, "mapping")):  # one verdict, wherever it is shown
+        assert _glued(executed(chapter, tmp_path_factory))[f"claim{n}_word"] == glued[f"verdict{n}_word"]
+    # claims 1-3 rest on cpu-profile experiments: at smoke they are not run, so they cannot be judged; the reproduction's
+    # 84 % is re-scored at any profile, and its metric fails a perfect planner there too
+    assert [glued[f"verdict{n}_word"] for n in (1, 2, 3)] == ["inconclusive"] * 3
+    assert glued["verdict4_word"] == "not supported"
 
 
 def test_results_chapter_glues_a_verdict_and_numeric_intervals(results_notebook):
