@@ -51,6 +51,11 @@ def test_every_chapter_executes_at_smoke_and_glues_what_its_prose_reads(chapter,
     assert wanted <= set(glued), f"{chapter}: prose reads values nothing glued: {sorted(wanted - set(glued))}"
     broken = {k: v for k, v in glued.items() if not (v or "").strip() or re.search(r"\bnan\b|\bNone\b", v)}
     assert not broken, f"{chapter}: glued values that do not read as text: {broken}"
+    if chapter not in ("reexecute", "labnotebook"):  # the main part labels rows by planner; run IDs are the appendix's
+        html = "".join("".join(o.get("data", {}).get("text/html", "")) for c in executed(chapter, tmp_path_factory)["cells"]
+                       for o in c.get("outputs", []))
+        ids = re.findall(r"<t[dh][^>]*>\s*((?:spt|vin|gppn|mapper)-[a-z]+\d+-\w+-[0-9a-f]{12})", html)
+        assert not ids, f"{chapter}: run IDs as table cells {ids[:3]}"
     words = [glued[name] for name in VERDICTS.get(chapter, ())]
     assert set(words) <= set(WORDS), f"{chapter}: verdict words {words}"
 

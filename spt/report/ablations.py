@@ -143,7 +143,7 @@ def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     other = points[points.recipe != grid_recipe(points)]
     other = other.assign(point=[f"{int(v) if float(v).is_integer() else v} layers, {r} recipe"
                                 for v, r in zip(other["value"], other["recipe"])])
-    return other[["point", "seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes", "run"]].rename(
+    return other[["point", "seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes"]].rename(
         columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
 

@@ -232,7 +232,13 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
                     map_size=15, rows=df.to_dict("records"))
     rec = cached_json(eval_folder() / f"scale-evidence-{profile}.json", compute,
                       lambda r: r.get("signatures") == signatures)
-    return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS))
+    labels = {r.name: table1_label(r) for r in recs}  # a planner's name, not its run ID (the appendix lists those)
+    return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS)).replace({"predictor": labels})
+
+
+def table1_label(rec) -> str:
+    """How a Table 1 run is called in a main-part table: its planner, "SPT (Table 1)"."""
+    return f"{rec.config.model.upper()} (Table 1)"
 
 
 def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
@@ -250,7 +256,7 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     for column, tag in (("action accuracy (any optimal action)", "any"), ("one target action per cell", "single"),
                         ("%Opt", "opt"), ("the reproduction's metric", "repro")):
         facts[f"euclid_{tag}"] = pick(0, "euclidean", column)
-        facts[f"spt_{tag}"] = pick(0, spt.name, column) if spt else "n/a"
+        facts[f"spt_{tag}"] = pick(0, table1_label(spt), column) if spt else "n/a"
     return facts
 
 
