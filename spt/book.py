@@ -7,6 +7,7 @@ import os
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from spt.errors import SPTError
@@ -143,11 +144,12 @@ def to_html(notebook: Path) -> Path:
 
 
 def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path | None = None,
-            progress: bool = False, train: bool = False, html: bool = False) -> list[Path]:
+            progress: bool = False, train: bool = False, html: bool = False, jobs: int = 1) -> list[Path]:
     """Execute chapters. The whole book (no ``chapters``) writes ``book/<chapter>.ipynb`` for the build, training
     what its chapters need; chosen chapters go to ``output`` (one chapter) or ``book/_executed/``, so the built
     book is untouched, and train nothing unless ``train`` (a chapter that would is refused first, with its cost).
-    ``html`` also renders each executed chapter as an HTML page beside its notebook."""
+    ``html`` also renders each executed chapter as an HTML page beside its notebook; ``jobs`` chapters execute at
+    once (each in its own kernel), the summary after the rest."""
     parameters = dict(parameters or {})
     params = dict(PROFILE=profile, **parameters)
     whole_book = not chapters
@@ -156,7 +158,6 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
         raise SPTError("--out names one notebook; give exactly one --chapter with it")
     for ch in chapters:
         check_parameters(ch, params)
-    out = []
     for ch in chapters:
         for cfg in planned_training(ch, params):
             hours = estimate_training_hours(cfg)
@@ -166,15 +167,29 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
                 raise SPTError(f"chapter {ch} would first train {cfg.run_name} ({cost}): pass --train to train it "
                                f"(it is stored for next time), or -p TRAIN_MISSING False to execute it without")
             print(f"{ch}: trains {cfg.run_name} first ({cost}); it is stored for next time", flush=True)
-    for ch in chapters:
+    def one(ch):
         target = (BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output
                   else default_output(ch, parameters, profile))
         t = time.perf_counter()
-        out.append(execute_chapter(ch, params, target, progress=progress))
+        done = execute_chapter(ch, params, target, progress=progress)
         print(f"executed {ch:<11} ({time.perf_counter() - t:5.1f} s) -> {target}", flush=True)
         if html:
             print(f"rendered {ch:<11} -> {to_html(target)}", flush=True)
-    return out
+        return done
+    # the summary reads what the other chapters' evaluations leave in the stores: it runs after them
+    first, last = ([c for c in chapters if c != "summary"], [c for c in chapters if c == "summary"])
+    jobs = max(1, min(jobs or 1, len(first)))
+    if jobs == 1 or progress:  # one kernel's output at a time on the terminal
+        return [one(ch) for ch in first + last]
+    with ThreadPoolExecutor(jobs) as pool:  # each chapter is its own kernel process: threads only wait on them
+        futures = [pool.submit(one, ch) for ch in first]
+        try:
+            out = [f.result() for f in futures]
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    return out + [one(ch) for ch in last]
 
 
 def _value(text: str):
@@ -188,7 +203,7 @@ def _value(text: str):
 
 def run_from_arguments(a) -> None:
     execute(a.profile, a.chapter, {k: _value(v) for k, v in a.p or []}, a.out,
-            progress=bool(a.chapter) and not a.quiet, train=a.train, html=a.html)
+            progress=bool(a.chapter) and not a.quiet, train=a.train, html=a.html, jobs=a.jobs)
 
 
 def main(argv=None) -> int:

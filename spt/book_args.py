@@ -1,4 +1,7 @@
 """The chapters and the options of ``spt book execute``, importable without torch (``spt --help`` stays quick)."""
+import argparse
+import os
+
 CHAPTERS = ["summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion",
             "reexecute", "labnotebook"]
 
@@ -14,5 +17,13 @@ def add_book_arguments(p) -> None:
                                                         "(refused otherwise, with the cost)")
     p.add_argument("--html", action="store_true", help="also render each executed chapter as HTML beside it")
     p.add_argument("--quiet", action="store_true", help="no progress or cell output")
+    p.add_argument("--jobs", type=_positive, default=min(2, os.cpu_count() or 1),
+                   help="chapters executed at once, each in its own kernel (the summary after the rest)")
 
 
+
+
+def _positive(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expects a whole number >= 1, got {text!r}")
+    return int(text)

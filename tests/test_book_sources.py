@@ -168,3 +168,32 @@ def test_the_main_part_types_no_result_and_no_run_status_into_prose(chapter):
 def test_the_prose_reader_sees_what_a_reader_reads():
     text = "We got {glue:md}`acc` %.\n```{code-cell} ipython3\nx = 97.73\n```\nThe heuristic: 97.73 %.\n"
     assert prose(text) == "We got GLUE %.\n\nThe heuristic: 97.73 %.\n"
+
+
+def test_chapters_execute_side_by_side_with_the_summary_last(monkeypatch, tmp_path):
+    import threading
+    import time
+
+    import spt.book as book
+    order, running, most = [], [0], [0]
+    lock = threading.Lock()
+
+    def fake(chapter, parameters, output, progress=False):
+        with lock:
+            running[0] += 1
+            most[0] = max(most[0], running[0])
+        time.sleep(0.2)
+        with lock:
+            running[0] -= 1
+            order.append(chapter)
+        if chapter == "metric":
+            raise SPTError("chapter metric failed in cell 3: ValueError: boom")
+        return output
+    monkeypatch.setattr(book, "execute_chapter", fake)
+    monkeypatch.setattr(book, "EXECUTED", tmp_path)
+    book.execute("smoke", chapters=["summary", "paper", "data", "reexecute"], jobs=2)
+    assert order[-1] == "summary" and sorted(order) == ["data", "paper", "reexecute", "summary"] and most[0] == 2
+    order.clear()
+    with pytest.raises(SPTError, match="chapter metric failed"):
+        book.execute("smoke", chapters=["summary", "metric", "paper"], jobs=2)
+    assert "summary" not in order  # a failed chapter stops the book before the summary reads its stores
