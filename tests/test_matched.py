@@ -5,7 +5,8 @@ import pandas as pd
 import pytest
 
 from spt.recipes import make_config
-from spt.report.matched import curve_bands, differences, matched_summary, verdict, welch_interval
+from spt.report.comparisons import comparisons_md, from_differences
+from spt.report.matched import curve_bands, differences, matched_summary, welch_interval
 from helpers import TINY_RUN
 
 
@@ -29,26 +30,46 @@ def test_welch_interval_matches_scipy():
     assert math.isnan(welch_interval([1.0], [2.0, 3.0])[1])
 
 
+def _by(compared, other, metric="action_accuracy"):
+    return next(c for c in compared if c.other == other and c.metric == metric)
+
+
 def test_a_baseline_below_the_heuristic_does_not_count():
     runs = _runs([98.0, 98.2, 98.1], [95.0, 95.5, 95.2], [97.5, 97.6, 97.55])
     summary = matched_summary(runs, bar=97.0)
     assert list(summary["learned?"]) == ["yes", "not learned at this budget", "yes"]
     diffs = differences(runs, summary)
     assert list(diffs["comparison"]) == ["SPT − VIN", "SPT − GPPN"]
-    assert diffs.iloc[0]["counts?"].startswith("no: VIN") and diffs.iloc[1]["counts?"] == "yes"
-    text = verdict(diffs, "Nav M=15", 5)
-    assert "the comparison with VIN does not count" in text and "SPT is ahead of GPPN: +0.55 action points" in text
+    compared = from_differences(diffs)
+    vin, gppn = _by(compared, "VIN"), _by(compared, "GPPN")
+    assert not vin.counts and vin.why == "VIN not learned at this budget"
+    assert gppn.counts and gppn.direction == "ahead" and gppn.difference == pytest.approx(0.55)
+    assert {c.metric for c in compared} == {"action_accuracy", "hard_action_accuracy", "pct_opt"}
 
 
 def test_overlapping_seeds_are_not_distinguishable():
     runs = _runs([98.0, 98.5, 97.5], [98.4, 97.6, 98.0], [98.1, 97.9, 98.3])
-    diffs = differences(runs, matched_summary(runs, bar=90.0))
-    text = verdict(diffs, "Nav M=15", 5)
-    assert "not distinguishable from VIN" in text and "%Opt +0.00 (" in text and "whole optimal paths" not in text
+    compared = from_differences(differences(runs, matched_summary(runs, bar=90.0)))
+    assert _by(compared, "VIN").direction == "tied" and _by(compared, "VIN", "pct_opt").direction == "tied"
     # %Opt can separate planners whose action accuracy does not
     opt = runs.assign(pct_opt=runs["pct_opt"] + 5 * (runs["planner"] == "SPT"))
-    text = verdict(differences(opt, matched_summary(opt, bar=90.0)), "Nav M=15", 5)
-    assert "not distinguishable from VIN" in text and "so on whole optimal paths it is ahead of VIN" in text
+    compared = from_differences(differences(opt, matched_summary(opt, bar=90.0)))
+    assert _by(compared, "VIN").direction == "tied" and _by(compared, "VIN", "pct_opt").direction == "ahead"
+
+
+def test_one_seed_gives_a_sign_and_no_interval():
+    runs = _runs([98.0], [97.0], [96.0])
+    c = _by(from_differences(differences(runs, matched_summary(runs, bar=90.0))), "VIN")
+    assert c.direction == "ahead" and math.isnan(c.low) and c.interval == "one seed"
+
+
+def test_the_renderer_says_only_what_the_records_hold():
+    runs = _runs([98.0, 98.2, 98.1], [95.0, 95.5, 95.2], [97.5, 97.6, 97.55])
+    text = comparisons_md("Nav M=15", 5, from_differences(differences(runs, matched_summary(runs, bar=97.0))))
+    assert text.startswith("Nav M=15, 5 CPU-minutes each:")
+    assert "the comparison with VIN does not count (VIN not learned at this budget)" in text
+    assert "SPT is ahead of GPPN: +0.55 action points" in text
+    assert comparisons_md("Nav M=15", 5, ()) == "Nav M=15: no matched-compute comparison is stored yet."
 
 
 def test_curve_bands_line_up_seeds_by_evaluation():
@@ -77,12 +98,12 @@ def test_the_matched_curves_and_table1_dots_draw():
     assert fig.axes[1].get_ylim() == (90.0, 100.0)
 
 
-def test_when_only_spt_clears_the_heuristic_the_verdict_says_so():
+def test_when_only_spt_clears_the_heuristic_no_comparison_counts():
     runs = _runs([98.0, 98.2, 98.1], [95.0, 95.5, 95.2], [90.0, 91.0, 92.0])
-    diffs = differences(runs, matched_summary(runs, bar=97.0))
-    text = verdict(diffs, "Nav M=15", 10)
-    assert "SPT is the only planner above the obstacle-blind heuristic" in text
-    assert "comparison with GPPN does not count (GPPN not learned at this budget)" in text
+    compared = from_differences(differences(runs, matched_summary(runs, bar=97.0)))
+    assert not any(c.counts for c in compared) and {c.why for c in compared} == {
+        "VIN not learned at this budget", "GPPN not learned at this budget"}
+    assert "SPT is the only planner above the obstacle-blind heuristic" in comparisons_md("Nav M=15", 10, compared)
 
 
 def test_the_longest_budget_with_finished_runs_is_the_one_judged():

@@ -1,7 +1,8 @@
 """Each claim's verdict as a record: the fields are asserted, not the sentences that render them."""
 import pandas as pd
 
-from spt.report.verdicts import WORDS, Comparison, claim1, claims, decide
+from spt.report.comparisons import Comparison
+from spt.report.verdicts import WORDS, claim1, claims, decide
 
 
 def _c(other, low, high, counts=True):

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from spt.store import ROOT, RunStore
+from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_differences
 from spt.report.glue import mean_pm
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
 from spt.evaluation.scoring import score
@@ -28,8 +29,6 @@ MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18", ("nav
 # Claim 2's harder family (the ablations chapter), at each budget tried, shortest first
 CLAIM2_MATCHED = {("maze", 15): ("matched_maze15", "matched_maze15_long")}
 SWEEPS = {**MATCHED, **{k: v[0] for k, v in CLAIM2_MATCHED.items()}}
-METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt"}
-NOT_LEARNED = "not learned at this budget"
 
 
 def load_sweep(name: str) -> tuple[dict, list]:
@@ -134,35 +133,6 @@ def differences(runs: pd.DataFrame, summary: pd.DataFrame, subject: str = "SPT")
     return pd.DataFrame(rows)
 
 
-def verdict(diffs: pd.DataFrame, setting: str, budget: float, subject: str = "SPT") -> str:
-    """Claim 1 at matched compute in one sentence per comparison, from the intervals."""
-    if diffs is None or not len(diffs):
-        return f"{setting}: no matched-compute comparison is stored yet."
-    parts = []
-    for _, r in diffs.iterrows():
-        other = r["comparison"].split("−")[1].strip()
-        if r["counts?"] != "yes":
-            parts.append(f"the comparison with {other} does not count ({r['counts?'][4:]})")
-            continue
-        lo, hi = r["_action_accuracy_lo"], r["_action_accuracy_hi"]
-        if math.isnan(lo):
-            word = ("ahead of" if r["action %"] > 0 else "behind") + f" {other} (one seed, no interval)"
-        else:
-            word = f"ahead of {other}" if lo > 0 else f"behind {other}" if hi < 0 else f"not distinguishable from {other}"
-        text = (f"{subject} is {word}: {r['action %']:+.2f} action points (95 % interval "
-                f"{r['action % 95 % interval']}), hard cells {r['hard-cell %']:+.2f} "
-                f"({r['hard-cell % 95 % interval']}), %Opt {r['%Opt']:+.2f} ({r['%Opt 95 % interval']})")
-        opt_lo, opt_hi = r["_pct_opt_lo"], r["_pct_opt_hi"]
-        if word.startswith("not distinguishable") and (opt_lo > 0 or opt_hi < 0):
-            text += f", so on whole optimal paths it is {'ahead of' if opt_lo > 0 else 'behind'} {other}"
-        parts.append(text)
-    lead = ""
-    others_out = [r["counts?"].startswith(f"no: {r['comparison'].split('−')[1].strip()}") for _, r in diffs.iterrows()]
-    if len(others_out) and all(others_out):
-        lead = f" {subject} is the only planner above the obstacle-blind heuristic at this budget, so"
-    return f"{setting}, {budget:g} CPU-minutes each:{lead} " + "; ".join(parts) + "."
-
-
 def matched_curves(points: list) -> pd.DataFrame:
     """Every finished run's validation curve: planner, seed, evaluation index, CPU-minutes (from the start of a
     fine-tuned run's first stage) and the val metrics."""
@@ -216,7 +186,7 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     out.update(available=True, runs=runs, summary=summary, differences=diffs, budget=budget, bar=bar,
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,
-               verdict=verdict(diffs, out["setting"], budget) + warmup_caveat(runs), machine=machine_speeds(runs),
+               verdict=comparisons_md(out["setting"], budget, from_differences(diffs)) + warmup_caveat(runs), machine=machine_speeds(runs),
                warmup=warmup_md(runs))
     return out
 

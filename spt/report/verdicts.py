@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
-from spt.report.matched import METRICS, budget_reports, longest_available, matched_report
+from spt.report.comparisons import from_differences
+from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -33,19 +34,6 @@ def _marked(caveat: str, runs) -> str:
 
 
 @dataclass(frozen=True)
-class Comparison:
-    """One difference a verdict reads: ``subject`` minus ``other`` on ``metric``, its mean over seeds and 95 %
-    interval (Welch), and whether it counts (both planners learned)."""
-    subject: str
-    other: str
-    metric: str
-    difference: float
-    low: float
-    high: float
-    counts: bool
-
-
-@dataclass(frozen=True)
 class Verdict:
     claim: str
     test: str
@@ -64,12 +52,7 @@ class Verdict:
 
 def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
     """The matched report's differences on ``metric`` as ``Comparison`` records."""
-    d = report.get("differences")
-    if d is None or not len(d):
-        return ()
-    return tuple(Comparison(*row["comparison"].split(" − "), metric, float(row[METRICS[metric]]),
-                            float(row[f"_{metric}_lo"]), float(row[f"_{metric}_hi"]), row["counts?"] == "yes")
-                 for _, row in d.iterrows())
+    return from_differences(report.get("differences"), metrics=(metric,))
 
 
 def decide(compared) -> str:

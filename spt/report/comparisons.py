@@ -1,0 +1,83 @@
+"""Planners compared as data: one ``Comparison`` per pair of planners and metric (the mean difference over seeds
+and its Welch 95 % interval, and whether it counts), read from a matched report's differences, and the one
+renderer that phrases a setting's comparisons (``comparisons_md``). Deciding and phrasing are apart: the verdict
+words come from these records (``spt.report.verdicts.decide``), the sentences only say what the records hold."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pandas as pd
+
+METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt"}
+NOT_LEARNED = "not learned at this budget"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """``subject`` minus ``other`` on ``metric``: the mean difference over seeds and its 95 % interval (NaN bounds
+    with one seed), and whether it counts (both planners learned; ``why`` says which did not)."""
+    subject: str
+    other: str
+    metric: str
+    difference: float
+    low: float
+    high: float
+    counts: bool
+    why: str = ""
+
+    @property
+    def direction(self) -> str:
+        """"ahead", "behind" (the interval excludes 0), "tied" (it holds 0); with one seed, the sign alone."""
+        if math.isnan(self.low):
+            return "ahead" if self.difference > 0 else "behind"
+        return "ahead" if self.low > 0 else "behind" if self.high < 0 else "tied"
+
+    @property
+    def interval(self) -> str:
+        return "one seed" if math.isnan(self.low) else f"{self.low:+.2f} to {self.high:+.2f}"
+
+
+def from_differences(diffs: pd.DataFrame | None, metrics=tuple(METRICS)) -> tuple:
+    """The records of a differences table (``spt.report.matched.differences``), per row and metric."""
+    if diffs is None or not len(diffs):
+        return ()
+    out = []
+    for _, row in diffs.iterrows():
+        subject, other = (p.strip() for p in row["comparison"].split("−"))
+        counts = row["counts?"] == "yes"
+        why = "" if counts else row["counts?"].removeprefix("no: ")
+        out += [Comparison(subject, other, m, float(row[METRICS[m]]), float(row[f"_{m}_lo"]), float(row[f"_{m}_hi"]),
+                           counts, why) for m in metrics]
+    return tuple(out)
+
+
+def _pair_md(pair: dict) -> str:
+    """One pair's sentence: where it stands on action accuracy, with the hard-cell and %Opt differences."""
+    action, hard, opt = (pair[m] for m in METRICS)
+    place = {"ahead": f"ahead of {action.other}", "behind": f"behind {action.other}",
+             "tied": f"not distinguishable from {action.other}"}[action.direction]
+    if math.isnan(action.low):
+        place += " (one seed, no interval)"
+    text = (f"{action.subject} is {place}: {action.difference:+.2f} action points (95 % interval {action.interval}), "
+            f"hard cells {hard.difference:+.2f} ({hard.interval}), %Opt {opt.difference:+.2f} ({opt.interval})")
+    if action.direction == "tied" and opt.direction != "tied" and not math.isnan(opt.low):
+        text += f", so on whole optimal paths it is {'ahead of' if opt.direction == 'ahead' else 'behind'} {opt.other}"
+    return text
+
+
+def comparisons_md(setting: str, budget: float, compared) -> str:
+    """A setting's comparisons at matched compute, one clause per pair, from the records alone."""
+    pairs = {}
+    for c in compared:
+        pairs.setdefault((c.subject, c.other), {})[c.metric] = c
+    if not pairs:
+        return f"{setting}: no matched-compute comparison is stored yet."
+    parts, subject = [], next(iter(pairs))[0]
+    for (_, other), pair in pairs.items():
+        first = next(iter(pair.values()))
+        parts.append(_pair_md(pair) if first.counts else f"the comparison with {other} does not count ({first.why})")
+    others_out = [not p[next(iter(p))].counts and p[next(iter(p))].why.startswith(o) for (_, o), p in pairs.items()]
+    lead = (f" {subject} is the only planner above the obstacle-blind heuristic at this budget, so"
+            if all(others_out) else "")
+    return f"{setting}, {budget:g} CPU-minutes each:{lead} " + "; ".join(parts) + "."
