@@ -197,3 +197,11 @@ def test_chapters_execute_side_by_side_with_the_summary_last(monkeypatch, tmp_pa
     with pytest.raises(SPTError, match="chapter metric failed"):
         book.execute("smoke", chapters=["summary", "metric", "paper"], jobs=2)
     assert "summary" not in order  # a failed chapter stops the book before the summary reads its stores
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_no_chapter_types_a_measured_ratio_or_duration_into_prose(chapter):
+    # "about 2x", "about 40 minutes": measured figures that go stale; a glue gives them, or the prose does without
+    text = prose((SRC / f"{chapter}.md").read_text())
+    typed = re.findall(r"[^\n]{0,40}about \d+(?:\.\d+)?(?:×| minutes)[^\n]{0,20}", text)
+    assert not typed, f"{chapter}: {typed}"

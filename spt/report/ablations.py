@@ -183,11 +183,9 @@ def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
         if control is not None:
             text += (f" The same recipe at 5 layers stays well above chance ({control['action_accuracy'].mean():.2f} %), "
                      "so it is the depth that collapses under it.")
-        text += (" The likely mechanism, from the literature rather than measured here: a post-norm layer "
-                 "normalises after the residual sum, so no identity path runs through the stack, and at "
-                 "initialisation the gradients near the output of a deep post-norm transformer are large (Xiong et "
-                 "al., 2020, On Layer Normalization in the Transformer Architecture); plain SGD at learning rate 1.0 "
-                 "with no warm-up can then throw it to a constant prediction. Pre-norm keeps the identity path"
+        text += (" The likely mechanism (Xiong et al., 2020; not measured here): post-norm leaves no identity path "
+                 "through the stack, so a deep one starts with large gradients near its output, which SGD at learning "
+                 "rate 1.0 without warm-up can turn into a constant prediction. Pre-norm keeps the identity path"
                  + (", and the same depth trains under our recipe here." if ours is not None else "."))
     elif paper is not None:
         text += " Under the paper's recipe 12 layers do not collapse at this budget, so the reproduction's collapse is not reproduced here."
