@@ -78,6 +78,8 @@ class TrainConfig:
     image_size: int = 16        # rendered view size (pixels)
     mapper_inputs: str = "rgbd" # rgbd | rgb | depth
     depth_noise: float = 0.0    # std of Gaussian noise on depth, in cells (training and evaluation)
+    pose_noise: float = 0.0     # std of the believed position's error per axis, in cells (odometry; spt.data.handicaps)
+    heading_noise: float = 0.0  # std of the believed heading's error, in degrees
     label_noise: float = 0.0    # std of Gaussian noise on the distance targets, in steps (mapper_loss=noisy)
     sparse_paths: int = 4       # optimal paths per map whose cells carry a target (mapper_loss=sparse)
     test_maps: int = 0          # score on the first N test maps (0 = all): rendering views costs time
@@ -148,7 +150,8 @@ class TrainConfig:
             if not 0.0 <= getattr(self, name) < 1.0:
                 raise SPTError(f"{name} must be in [0, 1), got {getattr(self, name)}")
         for name in ("weight_decay", "grad_clip", "hard_weight", "diff_weight", "warmup_steps", "iterations", "kernel",
-                     "depth_noise", "label_noise", "test_maps", "budget_minutes", "threads"):
+                     "depth_noise", "pose_noise", "heading_noise", "label_noise", "test_maps", "budget_minutes",
+                     "threads"):
             if getattr(self, name) < 0:
                 raise SPTError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.warmup_frac < 1.0:

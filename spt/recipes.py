@@ -112,7 +112,7 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
         values.update(MAPPER_PER_PROFILE[profile])
     values.update(overrides)
     if model == "mapper" and not values.get("planner_run"):
-        values["planner_run"] = MAPPER_PLANNER_RUN.get(profile) or make_config("nav", map_size, profile, "spt").run_name
+        values["planner_run"] = make_config("nav", map_size, profile, "spt").run_name  # the profile's Table 1 cell
     if isinstance(values.get("init_from"), tuple):  # (task, size): this profile's run of the model there
         parent_task, parent_size = values["init_from"]  # under the same recipe, where the overrides name one
         parent = {"recipe": overrides["recipe"]} if "recipe" in overrides else None
@@ -120,9 +120,6 @@ def make_config(task="nav", map_size=15, profile="cpu", model="spt", seed=0, ove
     return TrainConfig.from_dict(values)
 
 
-# The frozen SPT a profile's mapper plans with, where it is not the profile's navigation M=15 cell: the cpu profile's
-# mappers were trained through its lean-recipe navigation M=15 run, before the local recipe replaced it.
-MAPPER_PLANNER_RUN = {"cpu": "spt-nav15-cpu-58950de522e2"}
 
 # The mapper's budget per profile: how many maps get rendered views (train / val / test) and epochs.
 MAPPER_PER_PROFILE = {

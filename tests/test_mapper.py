@@ -136,17 +136,20 @@ def test_mapper_cost_of_an_empty_store_says_so(tmp_data):
     assert text.startswith("No mapper run is stored") and "nan" not in text.lower()
 
 
-def test_the_mapper_chapter_names_its_planner_and_the_table_1_cell(tmp_data):
+def test_a_mapper_plans_through_the_profiles_table_1_cell_and_the_chapter_names_it(tmp_data):
     from spt.recipes import make_config
     from spt.report.mapping import planner_md
+    from spt.report.tables import table1_runs
     from spt.store import RunStore
     store = RunStore(tmp_data / "runs")
-    own = make_config("nav", 15, "smoke", "mapper")  # the smoke profile's mapper plans with its own cell
-    assert planner_md(own, store) == "the Table 1 navigation M=15 model"
-    other = make_config("nav", 15, "cpu", "mapper")  # the cpu profile's plans with its lean-recipe run
-    cell = make_config("nav", 15, "cpu").run_name
-    assert other.planner_run != cell
-    assert planner_md(other, store) == ("the profile's navigation M=15 model under the `?` recipe, which the mappers "
+    for profile in ("smoke", "cpu"):
+        cfg = make_config("nav", 15, profile, "mapper")
+        assert cfg.planner_run == make_config("nav", 15, profile, "spt").run_name
+        assert planner_md(cfg, store) == "the Table 1 navigation M=15 model"
+    assert make_config("nav", 15, "cpu", "mapper").planner_run == table1_runs("cpu")[("spt", "nav", 15)]
+    older = make_config("nav", 15, "cpu", "mapper", overrides={"planner_run": "spt-nav15-cpu-58950de522e2"})
+    cell = make_config("nav", 15, "cpu").run_name  # runs trained through another planner are named beside the cell
+    assert planner_md(older, store) == ("the profile's navigation M=15 model under the `?` recipe, which the mappers "
                                         f"were trained against; the Table 1 cell is `{cell}`")  # not stored here
 
 
@@ -184,3 +187,49 @@ def test_claim3_says_when_the_planner_itself_caps_the_mapper(monkeypatch):
     text = mapping.claim3_verdict("smoke", store=store)
     assert "60.00 % hard-cell accuracy (classical 95.00 %)" in text and "98.50 % action accuracy" in text
     assert "depth noise" not in text  # no noisy mapper stored: no noisy comparison
+
+
+def test_pose_noise_moves_where_the_agent_believes_it_stood_not_the_map_or_the_views():
+    from spt.data.handicaps import Handicap, observe
+    depth = np.random.default_rng(0).integers(0, 255, (2, 3, 4, 8, 8)).astype(np.uint8)
+    positions = np.array([[10, 20, -1], [5, 6, 7]])
+    a = observe(depth, positions, 20.0, Handicap(pose_noise=0.5, heading_noise=5.0), np.random.default_rng(4))
+    b = observe(depth, positions, 20.0, Handicap(pose_noise=0.5, heading_noise=5.0), np.random.default_rng(4))
+    assert np.array_equal(a.depth, depth)                        # the views are what was rendered
+    assert np.array_equal(a.offsets, b.offsets) and np.array_equal(a.turns, b.turns)  # same seed, same noise
+    assert np.abs(a.offsets[0, :2]).min() > 0 and a.offsets[0, 2].tolist() == [0, 0] and a.turns[0, 2] == 0
+    clean = observe(depth, positions, 20.0, Handicap(), np.random.default_rng(4))
+    assert not clean.offsets.any() and not clean.turns.any()
+    noisy = observe(depth, positions, 20.0, Handicap(depth_noise=1.0), np.random.default_rng(4))
+    assert not np.array_equal(noisy.depth, depth) and not noisy.offsets.any()
+
+
+def test_a_believed_offset_of_one_cell_lays_the_patch_one_cell_over():
+    M, R = 9, 2
+    m = Mapper(M, radius=R)
+    with torch.no_grad():
+        for p in m.head.parameters():
+            p.zero_()
+        m.head[2].bias[(R + 1) * (2 * R + 1) + R] = 5.0  # patch offset (+1, 0)
+    views = torch.zeros(1, 1, 4, 8, 8, 3, dtype=torch.uint8), torch.zeros(1, 1, 4, 8, 8, dtype=torch.uint8)
+    here = m(*views, torch.tensor([[4 * M + 4]]))
+    believed = m(*views, torch.tensor([[4 * M + 4]]), torch.tensor([[[1.0, 0.0]]]), torch.tensor([[0.0]]))
+    below = m(*views, torch.tensor([[5 * M + 4]]))
+    assert torch.allclose(believed, below) and not torch.allclose(believed, here)
+    # a quarter turn of the believed heading turns the patch: (+1, 0) below becomes (0, -1), the cell to the left
+    turned = m(*views, torch.tensor([[4 * M + 4]]), torch.zeros(1, 1, 2), torch.tensor([[np.pi / 2]]))
+    assert float(turned[0, 4, 3].detach()) == pytest.approx(5.0, abs=1e-4) and float(turned[0, 5, 4].detach()) == pytest.approx(0.0, abs=1e-4)
+
+
+def test_classical_mapping_under_a_believed_offset_shifts_its_map_and_not_the_true_one():
+    M = 9
+    obstacles = np.zeros((M, M), bool)
+    obstacles[4, 6] = True
+    with make_simulator("pybullet", Camera(image_size=16)) as sim:
+        v = sim.render(obstacles)
+    pos = np.array([[4 * M + 4]])
+    depth = v.depth_cells()[4, 4][None, None]
+    est = project_depth(depth, pos, M, 90.0)
+    shifted = project_depth(depth, pos, M, 90.0, offsets=np.array([[[1.0, 0.0]]]), turns=np.zeros((1, 1)))
+    assert est[0, 4, 6] == 1.0 and shifted[0, 5, 6] == 1.0 and shifted[0, 4, 6] != 1.0
+    assert obstacles.sum() == 1 and obstacles[4, 6]

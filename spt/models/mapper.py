@@ -58,24 +58,53 @@ class Mapper(nn.Module):
             parts.append(depth.unsqueeze(-3).float() / 255.0)
         return torch.cat(parts, dim=-3)
 
-    def forward(self, rgb, depth, positions):
+    def forward(self, rgb, depth, positions, offsets=None, turns=None):
         """``rgb`` ``(B, K, 4, H, W, 3)``, ``depth`` ``(B, K, 4, H, W)`` uint8; ``positions`` ``(B, K)`` flat
-        cell indices (-1 = padding) -> obstacle logits ``(B, M, M)``."""
+        cell indices (-1 = padding) -> obstacle logits ``(B, M, M)``. ``offsets`` ``(B, K, 2)`` (cells) and ``turns``
+        ``(B, K)`` (radians) are the believed pose's error (``spt.data.handicaps``): each patch is laid where the
+        agent believes it stood, turned the way it believes it looked."""
         B, K = positions.shape
         M, side = self.map_size, 2 * self.radius + 1
         x = self.view_channels(rgb, depth)
         feats = self.encoder(x.reshape(B * K * 4, *x.shape[-3:])).reshape(B, K, -1)
         patches = self.head(feats)                                   # (B, K, side^2)
         ok = (positions >= 0).float()
+        weight = ok[..., None].expand(-1, -1, side * side)
+        if offsets is not None and (bool(offsets.abs().max() > 0) or bool(turns.abs().max() > 0)):
+            positions, patches, weight = self._believed(positions, patches, weight, offsets, turns)
         canvas = patches.new_zeros(B, side * side, M * M)
         count = patches.new_zeros(B, side * side, M * M)
         idx = positions.clamp(min=0)[:, None, :].expand(-1, side * side, -1)
-        canvas.scatter_add_(2, idx, (patches * ok[..., None]).transpose(1, 2))
-        count.scatter_add_(2, idx, ok[:, None, :].expand(-1, side * side, -1).contiguous())
+        canvas.scatter_add_(2, idx, (patches * weight).transpose(1, 2))
+        count.scatter_add_(2, idx, weight.transpose(1, 2).contiguous())
         # fold places the patch centred on each cell and sums where patches overlap
         total = F.fold(canvas, (M, M), side, padding=self.radius)[:, 0]
         n = F.fold(count, (M, M), side, padding=self.radius)[:, 0]
-        return torch.where(n > 0, total / n.clamp(min=1), self.prior.expand_as(total))
+        return torch.where(n > 0, total / n.clamp(min=1e-6), self.prior.expand_as(total))
+
+    def _believed(self, positions, patches, weight, offsets, turns):
+        """Each patch resampled (bilinear) onto the cells around the believed position: the cell holding the
+        believed centre, and the patch turned by the believed heading's error about it."""
+        B, K = positions.shape
+        M, R, side = self.map_size, self.radius, 2 * self.radius + 1
+        p = positions.clamp(min=0)
+        centre = torch.stack([p // M, p % M], -1).float() + 0.5 + offsets          # believed (row, col)
+        cell = centre.floor().clamp(0, M - 1)
+        d = centre - (cell + 0.5)                                                 # the centre within its cell
+        grid_r, grid_c = torch.meshgrid(torch.arange(-R, R + 1.0), torch.arange(-R, R + 1.0), indexing="ij")
+        rel = torch.stack([grid_r, grid_c], -1).to(patches)[None, None] - d[:, :, None, None, :]
+        cos, sin = torch.cos(-turns)[..., None, None], torch.sin(-turns)[..., None, None]
+        # turn(v) = cos v + sin perp(v), perp((r, c)) = (c, -r): the camera's right of a heading (as classical mapping)
+        u_r = cos * rel[..., 0] + sin * rel[..., 1]
+        u_c = cos * rel[..., 1] - sin * rel[..., 0]
+        grid = torch.stack([u_c, u_r], -1).reshape(B * K, side, side, 2) / R        # (x = col, y = row) in [-1, 1]
+        stacked = torch.stack([patches, weight], 2).reshape(B * K, 2, side, side)
+        sampled = F.grid_sample(stacked, grid, mode="bilinear", padding_mode="zeros", align_corners=True)
+        sampled = sampled.reshape(B, K, 2, side * side)
+        w = sampled[:, :, 1]
+        value = torch.where(w > 0, sampled[:, :, 0] / w.clamp(min=1e-6), torch.zeros_like(w))
+        believed = (cell[..., 0] * M + cell[..., 1]).long()
+        return torch.where(positions >= 0, believed, positions), value, w
 
 
 def sample_positions(valid: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
@@ -125,12 +154,15 @@ PROJECTION_VERSION = 2
 
 
 def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int, fov_degrees: float,
-                  rows: slice | None = None) -> np.ndarray:
+                  rows: slice | None = None, offsets: np.ndarray | None = None,
+                  turns: np.ndarray | None = None) -> np.ndarray:
     """Classical mapping: cast each view's middle-row depths into an occupancy grid.
 
     ``depth_cells`` ``(N, K, 4, H, W)`` z-depths in cells at ``positions`` ``(N, K)``. Along every pixel
     column's ray, cells before the hit are seen free and the hit cell occupied (free wins, as each free
-    cell was seen through). Returns ``(N, M, M)``: 1 occupied, 0 free, 0.5 never seen."""
+    cell was seen through). ``offsets`` ``(N, K, 2)`` and ``turns`` ``(N, K)`` are the believed pose's error
+    (``spt.data.handicaps``): rays start where the agent believes it stood, turned as it believes it looked.
+    Returns ``(N, M, M)``: 1 occupied, 0 free, 0.5 never seen."""
     N, K, _, H, W = depth_cells.shape
     M = map_size
     out = np.full((N, M, M), 0.5)
@@ -144,17 +176,23 @@ def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int,
             if positions[i, k] < 0:
                 continue
             r0, c0 = divmod(int(positions[i, k]), M)
-            free[r0, c0] = True
+            origin = np.array([r0 + 0.5, c0 + 0.5]) + (offsets[i, k] if offsets is not None else 0.0)
+            turn = float(turns[i, k]) if turns is not None else 0.0
+            cos, sin = math.cos(turn), math.sin(turn)
+            rr, cc = np.floor(origin).astype(int)
+            if 0 <= rr < M and 0 <= cc < M:
+                free[rr, cc] = True                                # where it believes it stood
             for h, (dr, dc) in enumerate(HEADINGS):
-                fwd = np.array([dr, dc], float)
-                side = np.array([dc, -dr], float)                  # the camera's right, in (row, col)
+                true_fwd = np.array([dr, dc], float)
+                true_side = np.array([dc, -dr], float)             # the camera's right, in (row, col)
+                fwd, side = cos * true_fwd + sin * true_side, cos * true_side - sin * true_fwd
                 for w in range(W):
                     z = mid[i, k, h, w]
                     direction = fwd + lateral[w] * side
-                    hit = np.array([r0 + 0.5, c0 + 0.5]) + z * direction
+                    hit = origin + z * direction
                     steps = max(1, int(np.ceil(z * np.linalg.norm(direction) * 2)))
                     for t in np.linspace(0, 1, steps, endpoint=False)[1:]:
-                        rr, cc = (np.array([r0 + 0.5, c0 + 0.5]) + t * z * direction).astype(int)
+                        rr, cc = np.floor(origin + t * z * direction).astype(int)
                         if 0 <= rr < M and 0 <= cc < M:
                             free[rr, cc] = True
                     inner = hit + 0.05 * direction / np.linalg.norm(direction)  # just past the surface

@@ -15,7 +15,7 @@ from spt.data.sim import Camera
 from spt.evaluation.scoring import evaluate_predictions
 from spt.models.inference import load_run_model, predict
 from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
-from spt.runs.sweep import load_spec
+from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
 from spt.report.matched import SWEEP_DIR
 from spt.report.figures import _done
@@ -30,9 +30,27 @@ SHOWN = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "
          "map_accuracy": "map accuracy %", "obstacle_iou": "obstacle IoU %"}
 
 
+def chapter_planner(profile: str = "cpu") -> str:
+    """The frozen SPT the chapter's mapper runs plan with: the planner of the runs the mapper sweep's manifest
+    (``data/sweeps/mappers.csv``) names, else the profile's (its Table 1 navigation cell). The baselines' ceiling
+    and every run the chapter reads use it, so an older sweep reads against the planner it was trained through."""
+    names = load_results(MAPPER_SWEEP)
+    store = RunStore()
+    planners = {rec["config"].get("planner_run") for name in (names["run"] if names is not None and "run" in names else ())
+                if isinstance(name, str) and (rec := store.record_by_name(name)) is not None
+                and rec["config"].get("profile") == profile}
+    return planners.pop() if len(planners) == 1 else make_config("nav", 15, profile, "mapper").planner_run
+
+
+def mapper_config(profile: str = "cpu", seed: int = 0, **overrides):
+    """A mapper run's config as the chapter reads it: the profile's, planning through ``chapter_planner``."""
+    return make_config("nav", 15, profile, "mapper", seed, overrides={"planner_run": chapter_planner(profile),
+                                                                       **overrides})
+
+
 def test_maps(profile: str = "cpu"):
     """The profile's mapper config and the test maps its runs are scored on."""
-    cfg = make_config("nav", 15, profile, "mapper")
+    cfg = mapper_config(profile)
     test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
     return cfg, test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
 
@@ -144,7 +162,7 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     kinds: dict = {}
     for p in spec["points"]:
         over = {k: v for k, v in p.items() if k not in ("label", "seed")}
-        rec = store.run(make_config("nav", 15, profile, "mapper", p.get("seed", 0), overrides=over))
+        rec = store.run(mapper_config(profile, p.get("seed", 0), **over))
         kinds.setdefault(p.get("label", over.get("mapper_loss")), []).append(rec)
     rows = []
     for label, recs in kinds.items():
@@ -202,7 +220,7 @@ def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "m
                                                                                   unknown_free=False))}}
     planner = None
     for loss in kinds:
-        rec = store.run(make_config("nav", 15, profile, "mapper", 0, overrides=dict(mapper_loss=loss)))
+        rec = store.run(mapper_config(profile, 0, mapper_loss=loss))
         if rec is None or not rec.complete:
             continue
         planner = planner or load_run_model(store.resolve(cfg.planner_run))
@@ -261,7 +279,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
 
 
 def _kind_runs(profile: str, store, **over):
-    recs = [store.run(make_config("nav", 15, profile, "mapper", seed, overrides=over)) for seed in (0, 1, 2)]
+    recs = [store.run(mapper_config(profile, seed, **over)) for seed in (0, 1, 2)]
     return [r for r in recs if r is not None and r.complete]
 
 

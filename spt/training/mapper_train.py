@@ -15,9 +15,17 @@ from spt.data.sim import Camera
 from spt.training.loop import Run
 from spt.training.objectives import lr_at
 from spt.data.labels import ACTIONS
+from spt.data.handicaps import Handicap, Observed, observe
 
 # Fixed view positions for scoring: the same for every mapper run of a split.
 EVAL_POSITIONS_SEED = 12345
+
+
+def scoring_observation(views, positions: np.ndarray, handicap: Handicap) -> Observed:
+    """The handicapped observation a split is scored on: drawn once from a fixed seed, so every mapper run and
+    classical mapping under the same handicap meet the same noisy depth and believed poses."""
+    _, depth = gather_views(views.rgb, views.depth, positions)
+    return observe(depth, positions, views.far, handicap, np.random.default_rng(EVAL_POSITIONS_SEED + 1))
 
 
 def path_cells(labels: np.ndarray, goals: np.ndarray, paths: int, rng: np.random.Generator) -> np.ndarray:
@@ -65,18 +73,18 @@ class MapperRun(Run):
         self.base["observations"] = {k: dict(v.manifest) for k, v in self.views.items()}
         self.eval_positions = {k: sample_positions(v.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
                                for k, v in self.views.items()}
+        self.handicap = Handicap.of(cfg)
+        self.eval_observed = {k: scoring_observation(v, self.eval_positions[k], self.handicap)
+                              for k, v in self.views.items() if k != "train"}
 
-    def _inputs(self, views, idx, positions, rng):
-        rgb, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
-        if self.cfg.depth_noise > 0:
-            noisy = depth.astype(np.float32) + rng.normal(0, self.cfg.depth_noise * 255 / views.far, depth.shape)
-            depth = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
-        return (torch.from_numpy(rgb).to(self.device), torch.from_numpy(depth).to(self.device),
-                torch.from_numpy(positions).to(self.device))
+    def _inputs(self, views, idx, positions, observed: Observed):
+        rgb, _ = gather_views(views.rgb[idx], views.depth[idx], positions)
+        t = lambda a: torch.from_numpy(a).to(self.device)
+        return t(rgb), t(observed.depth), t(positions), t(observed.offsets), t(observed.turns)
 
-    def forward(self, views, idx, positions, rng):
-        """Obstacle logits and the frozen SPT's distances for maps ``idx``."""
-        logits = self.model(*self._inputs(views, idx, positions, rng))
+    def forward(self, views, idx, positions, observed: Observed):
+        """Obstacle logits and the frozen SPT's distances for maps ``idx`` under their handicapped observation."""
+        logits = self.model(*self._inputs(views, idx, positions, observed))
         goals = torch.from_numpy(views.maps.goals[idx].astype(np.int64)).to(self.device)
         return logits, self.planner(planner_input(torch.sigmoid(logits), goals))
 
@@ -89,7 +97,8 @@ class MapperRun(Run):
         positions = sample_positions(views.valid[idx], cfg.views_per_map, rng)
         for group in self.opt.param_groups:
             group["lr"] = lr_at(cfg, step, self.steps_per_epoch, budget_used)
-        logits, dist = self.forward(views, idx, positions, rng)
+        _, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
+        logits, dist = self.forward(views, idx, positions, observe(depth, positions, views.far, self.handicap, rng))
         loss = self.loss(logits, dist, views.maps.obstacles[idx], views.maps.labels[idx], views.maps.goals[idx], rng)
         if not torch.isfinite(loss):
             return loss
@@ -117,15 +126,17 @@ class MapperRun(Run):
         supervision: a sparse or noisy run is not chosen on dense, clean validation targets)."""
         name = "val" if split is self.val_set else "test" if split is self.test_set else "train"
         views, positions = self.views[name], self.eval_positions[name]
+        observed = self.eval_observed.get(name) or scoring_observation(views, positions, self.handicap)
         maps = views.maps
         was = self.model.training
         self.model.eval()
         logits, dists, loss_sum = [], [], 0.0
-        rng = np.random.default_rng(EVAL_POSITIONS_SEED + 1)
+        rng = np.random.default_rng(EVAL_POSITIONS_SEED + 2)  # the sparse and noisy losses' own draws
         with torch.no_grad():
             for s in range(0, len(views), 32):
                 idx = np.arange(s, min(s + 32, len(views)))
-                lg, d = self.forward(views, idx, positions[idx], rng)
+                part = Observed(observed.depth[idx], observed.offsets[idx], observed.turns[idx])
+                lg, d = self.forward(views, idx, positions[idx], part)
                 loss = self.loss(lg, d, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
                 loss_sum += float(loss) * len(idx)
                 logits.append(lg.cpu().numpy())
