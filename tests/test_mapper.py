@@ -233,3 +233,35 @@ def test_classical_mapping_under_a_believed_offset_shifts_its_map_and_not_the_tr
     shifted = project_depth(depth, pos, M, 90.0, offsets=np.array([[[1.0, 0.0]]]), turns=np.zeros((1, 1)))
     assert est[0, 4, 6] == 1.0 and shifted[0, 5, 6] == 1.0 and shifted[0, 4, 6] != 1.0
     assert obstacles.sum() == 1 and obstacles[4, 6]
+
+
+def test_classical_mapping_from_rgb_alone_finds_an_obstacle_where_the_floor_ends():
+    from spt.models.mapper import cast_rays, floor_depth
+    M = 9
+    obstacles = np.zeros((M, M), bool)
+    obstacles[4, 7] = True
+    camera = Camera(image_size=16)
+    with make_simulator("pybullet", camera) as sim:
+        v = sim.render(obstacles, seed=3)
+    rgb = v.rgb[4, 4][None, None]                                  # the four views from cell (4, 4)
+    z, hits, ends = floor_depth(rgb, camera.fov_degrees, camera.height)
+    assert hits[0, 0, 1, 8] and z[0, 0, 1, 8] <= 2.5 < ends[0, 0, 1, 8] < 3.5  # looking right: the box's base, 2.5 ahead
+    est = cast_rays(z, np.array([[4 * M + 4]]), M, camera.fov_degrees, hits=hits, ends=ends)
+    assert est[0, 4, 7] == 1.0 and est[0, 4, 5] == 0.0 and est[0, 4, 6] == 0.0
+
+
+def test_each_regime_point_is_named_by_its_handicap_and_judged_against_classical_on_the_same_views():
+    from types import SimpleNamespace
+
+    from spt.report.regimes import regime_comparison, regime_of, regime_points
+    points = dict(regime_points("cpu"))
+    assert len(points) == 26 and all(len(cfgs) == 3 for cfgs in points.values())
+    seen = {regime_of(cfgs[0])[0] for cfgs in points.values()}
+    assert seen == {"none", "depth noise", "pose noise", "positions with views", "RGB only"}
+    cell = make_config("nav", 15, "cpu", "spt").run_name
+    assert all(c.planner_run == cell for cfgs in points.values() for c in cfgs)  # the profile's Table 1 cell
+    runs = [SimpleNamespace(metric=lambda k, v=v: v) for v in (80.0, 81.0, 82.0)]
+    above = regime_comparison(runs, {"hard_action_accuracy": 70.0})
+    assert above.direction == "ahead" and above.difference == pytest.approx(11.0)
+    assert regime_comparison(runs, {"hard_action_accuracy": 81.0}).direction == "tied"
+    assert regime_comparison([], {"hard_action_accuracy": 81.0}) is None

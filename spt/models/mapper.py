@@ -163,12 +163,21 @@ def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int,
     cell was seen through). ``offsets`` ``(N, K, 2)`` and ``turns`` ``(N, K)`` are the believed pose's error
     (``spt.data.handicaps``): rays start where the agent believes it stood, turned as it believes it looked.
     Returns ``(N, M, M)``: 1 occupied, 0 free, 0.5 never seen."""
-    N, K, _, H, W = depth_cells.shape
+    H = depth_cells.shape[-2]
+    mid = depth_cells[..., H // 2 - 1:H // 2 + 1, :].min(axis=-2) if rows is None else depth_cells[..., rows, :].min(-2)
+    return cast_rays(mid, positions, map_size, fov_degrees, offsets, turns)
+
+
+def cast_rays(z: np.ndarray, positions: np.ndarray, map_size: int, fov_degrees: float, offsets=None, turns=None,
+              hits: np.ndarray | None = None, ends: np.ndarray | None = None) -> np.ndarray:
+    """The occupancy grid of rays of length ``z`` ``(N, K, 4, W)`` (cells, one per pixel column) from ``positions``:
+    cells before each ray's end free, and where ``hits`` (default: every ray) says the ray ended on a surface, the
+    cell just past ``ends`` (default ``z``) occupied. See ``project_depth``."""
+    N, K, _, W = z.shape
     M = map_size
     out = np.full((N, M, M), 0.5)
     half = math.tan(math.radians(fov_degrees) / 2)
     lateral = (np.arange(W) / W * 2 - 1) * half  # tan of each column's ray angle (the renderer samples pixel corners)
-    mid = depth_cells[..., H // 2 - 1:H // 2 + 1, :].min(axis=-2) if rows is None else depth_cells[..., rows, :].min(-2)
     for i in range(N):
         occupied = np.zeros((M, M), bool)
         free = np.zeros((M, M), bool)
@@ -187,21 +196,60 @@ def project_depth(depth_cells: np.ndarray, positions: np.ndarray, map_size: int,
                 true_side = np.array([dc, -dr], float)             # the camera's right, in (row, col)
                 fwd, side = cos * true_fwd + sin * true_side, cos * true_side - sin * true_fwd
                 for w in range(W):
-                    z = mid[i, k, h, w]
+                    length = z[i, k, h, w]
                     direction = fwd + lateral[w] * side
-                    hit = origin + z * direction
-                    steps = max(1, int(np.ceil(z * np.linalg.norm(direction) * 2)))
+                    steps = max(1, int(np.ceil(length * np.linalg.norm(direction) * 2)))
                     for t in np.linspace(0, 1, steps, endpoint=False)[1:]:
-                        rr, cc = np.floor(origin + t * z * direction).astype(int)
+                        rr, cc = np.floor(origin + t * length * direction).astype(int)
                         if 0 <= rr < M and 0 <= cc < M:
                             free[rr, cc] = True
-                    inner = hit + 0.05 * direction / np.linalg.norm(direction)  # just past the surface
+                    if hits is not None and not hits[i, k, h, w]:
+                        continue
+                    end = length if ends is None else ends[i, k, h, w]
+                    inner = origin + end * direction + 0.05 * direction / np.linalg.norm(direction)  # past the surface
                     rr, cc = np.floor(inner).astype(int)
                     if 0 <= rr < M and 0 <= cc < M:
                         occupied[rr, cc] = True
         out[i][occupied] = 1.0
         out[i][free] = 0.0
     return out
+
+
+def floor_depth(rgb: np.ndarray, fov_degrees: float, camera_height: float, tolerance: int = 8):
+    """Classical mapping without depth: in each pixel column, where the floor's colour ends. The floor's colour is a
+    map's bottom-row colour (the bottom row sees the floor inside the camera's own cell); scanning up from the
+    bottom, the first pixel of another colour is the base of an obstacle or wall, and on the ground plane a row
+    gives a distance (``camera_height`` over the tangent of the row's angle below the horizon, rows sampled at their
+    lower edge as the renderer does). The base lies between the last floor row's distance and the next row's: the
+    ray is free as far as the first and its surface half-way. Returns ``(z, hits, ends)`` ``(N, K, 4, W)`` for
+    ``cast_rays``: where the floor reaches the horizon, free as far as the last floor row, no surface seen.
+
+    ``rgb`` ``(N, K, 4, H, W, 3)`` uint8, the views at each map's K positions."""
+    N, K, _, H, W, _ = rgb.shape
+    half = math.tan(math.radians(fov_degrees) / 2)
+    rows = np.arange(H)
+    below = ((rows + 1) / H * 2 - 1) * half                # tan of the angle below the horizon of each row's sample
+    ground = np.where(below > 0, camera_height / np.where(below > 0, below, 1), np.inf)
+    colour = np.median(rgb[:, :, :, -1].reshape(N, -1, 3), axis=1)                # (N, 3) each map's floor
+    floor = (np.abs(rgb.astype(np.int16) - colour[:, None, None, None, None]).max(-1) <= tolerance)  # (N,K,4,H,W)
+    visible = [y for y in range(H - 1, -1, -1) if below[y] > 0]               # bottom up to the horizon
+    z, ends = np.zeros((N, K, 4, W)), np.zeros((N, K, 4, W))
+    hits = np.zeros((N, K, 4, W), bool)
+    for idx in np.ndindex(N, K, 4, W):
+        i, k, h, w = idx
+        column = floor[i, k, h, :, w]
+        last = None
+        for y in visible:
+            if not column[y]:
+                break
+            last = y
+        else:  # floor up to the horizon: free as far as the last floor row, no surface seen
+            z[idx] = ground[last] if last is not None else 0.0
+            continue
+        near = ground[last] if last is not None else 0.0
+        far = ground[y] if np.isfinite(ground[y]) else 2 * near
+        z[idx], ends[idx], hits[idx] = near, (near + far) / 2, True
+    return z, hits, ends
 
 
 def plan_on_map(estimated: np.ndarray, goals: np.ndarray, unknown_free: bool = True) -> np.ndarray:

@@ -17,6 +17,7 @@ from spt.models.inference import load_run_model, predict
 from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
 from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
+from spt.report.regimes import reference_rows
 from spt.report.matched import SWEEP_DIR
 from spt.report.figures import _done
 import matplotlib.pyplot as plt
@@ -175,6 +176,10 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     for key, m in baselines(profile)["rows"].items():
         rows.append({"kind": BASELINE_LABELS[key], "seeds": "—", **{name: f"{m[k]:.2f}" for k, name in SHOWN.items()},
                      "minutes": "—"})
+    refs = reference_rows(profile)  # what a mapper must beat on the same test maps: no map at all
+    for key, label in (("euclidean", "obstacle-blind heuristic (no map)"), ("random", "random valid action")):
+        rows.append({"kind": label, "seeds": "—", **{name: f"{refs[key][k]:.2f}" if k in refs[key] else "—"
+                                                     for k, name in SHOWN.items()}, "minutes": "—"})
     return pd.DataFrame(rows)
 
 

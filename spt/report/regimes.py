@@ -1,0 +1,186 @@
+"""Claim 3 where mapping is hard: each handicap of ``sweeps/mapper_regimes.yaml`` (depth noise, pose noise, fewer
+positions with views, RGB only), the mapper runs trained under it, and classical mapping with exact planning on
+exactly the same observations (``spt.training.mapper_train.scoring_observation``), beside the obstacle-blind
+heuristic and a random valid action on the same test maps; a verdict per point on hard cells."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from spt.data.handicaps import Handicap
+from spt.evaluation.metrics import t_half_width
+from spt.evaluation.scoring import evaluate_predictions, load_predictor
+from spt.models.mapper import (PROJECTION_VERSION, cast_rays, floor_depth, gather_views, map_scores, plan_on_map,
+                               project_depth, sample_positions)
+from spt.recipes import make_config
+from spt.report.comparisons import Comparison
+from spt.report.figures import _done, _zoom
+from spt.report.glue import seeds_cell
+from spt.runs.sweep import load_spec
+from spt.store import ROOT, RunStore, cached_json, data_dir, eval_folder
+from spt.data.datasets import load_or_make_splits
+from spt.data.observations import load_or_render
+from spt.data.sim import Camera
+from spt.training.mapper_train import EVAL_POSITIONS_SEED, scoring_observation
+
+REGIME_SWEEP = "mapper_regimes"
+DEFAULT_VIEWS = 24  # the profile's positions with views per map (TrainConfig.views_per_map)
+METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt",
+           "obstacle_iou": "obstacle IoU %"}
+
+
+def regime_of(cfg) -> tuple[str, object]:
+    """The handicap a mapper config is under, and its strength."""
+    if cfg.mapper_inputs == "rgb":
+        return "RGB only", "no depth"
+    if cfg.pose_noise or cfg.heading_noise:
+        return "pose noise", f"{cfg.pose_noise:g} cells, {cfg.heading_noise:g}°"
+    if cfg.depth_noise:
+        return "depth noise", f"{cfg.depth_noise:g} cells"
+    if cfg.views_per_map != DEFAULT_VIEWS:
+        return "positions with views", cfg.views_per_map
+    return "none", "—"
+
+
+def regime_points(profile: str = "cpu") -> list[tuple[str, list]]:
+    """(label, the configs of its seeds) of every point of the regime sweep, built at ``profile``."""
+    spec = load_spec(ROOT / "sweeps" / f"{REGIME_SWEEP}.yaml")
+    points: dict = {}
+    for p in spec["points"]:
+        over = {k: v for k, v in p.items() if k not in ("label", "seed")}
+        points.setdefault(p["label"], []).append(make_config("nav", 15, profile, "mapper", p.get("seed", 0),
+                                                             overrides=over))
+    return list(points.items())
+
+
+def _estimated_map(cfg, maps, camera: Camera):
+    """Classical mapping's occupancy grid of ``maps`` under ``cfg``'s handicap, from the scoring positions' own
+    observation (the one the mapper is scored on)."""
+    views = load_or_render(maps, len(maps), camera, root=data_dir() / "observations", progress=False)
+    positions = sample_positions(views.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
+    seen = scoring_observation(views, positions, Handicap.of(cfg))
+    if cfg.mapper_inputs == "rgb":
+        rgb, _ = gather_views(views.rgb, views.depth, positions)
+        z, hits, ends = floor_depth(rgb, camera.fov_degrees, camera.height)
+        return cast_rays(z, positions, cfg.map_size, camera.fov_degrees, seen.offsets, seen.turns, hits, ends)
+    depth = seen.depth.astype(np.float32) * views.far / 255.0
+    return project_depth(depth, positions, cfg.map_size, camera.fov_degrees, None, seen.offsets, seen.turns)
+
+
+def classical_score(cfg) -> dict:
+    """Classical mapping with exact planning under ``cfg``'s handicap, on its test maps and scoring positions (the
+    mapper's own observation of them), with the map's IoU; RGB only estimates depth from the floor's colour. Cells
+    never seen are planned as free or as blocked, whichever plans better on the validation maps (hard cells).
+    Cached per handicap in ``data/evals``."""
+    splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)
+    test = splits["test"].subset(slice(0, cfg.test_maps)) if cfg.test_maps else splits["test"]
+    val = splits["val"].subset(slice(0, cfg.val_maps)) if cfg.val_maps else splits["val"]
+    h = Handicap.of(cfg)
+    key = f"classical-{cfg.profile}-{test.sha256[:12]}-v{cfg.views_per_map}-{cfg.mapper_inputs}-" \
+          f"d{h.depth_noise:g}-p{h.pose_noise:g}-h{h.heading_noise:g}"
+
+    def compute():
+        camera = Camera(image_size=cfg.image_size)
+        on_val = _estimated_map(cfg, val, camera)
+        hard = {free: evaluate_predictions(plan_on_map(on_val, val.goals, unknown_free=free), val,
+                                           intervals=False)["hard_action_accuracy"] for free in (True, False)}
+        unknown_free = hard[True] >= hard[False]
+        estimated = _estimated_map(cfg, test, camera)
+        metrics = evaluate_predictions(plan_on_map(estimated, test.goals, unknown_free=unknown_free), test,
+                                       intervals=False)
+        metrics.update(map_scores((estimated >= 0.5).astype(float), test.obstacles))
+        return dict(key=key, projection_version=PROJECTION_VERSION, unknown_free=bool(unknown_free),
+                    validation_hard={str(k): v for k, v in hard.items()}, metrics=metrics)
+    rec = cached_json(eval_folder() / f"{key}.json", compute, lambda r: r.get("projection_version") == PROJECTION_VERSION)
+    return dict(rec["metrics"], unknown_free=rec["unknown_free"])
+
+
+def reference_rows(profile: str = "cpu") -> dict:
+    """The obstacle-blind heuristic and a random valid action on the mapper's test maps (what a mapper must beat)."""
+    cfg = make_config("nav", 15, profile, "mapper")
+    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
+    maps = test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
+
+    def compute():
+        return {spec: evaluate_predictions(load_predictor(spec)(maps), maps, intervals=False)
+                for spec in ("euclidean", "random")}
+    return cached_json(eval_folder() / f"mapper-references-{profile}-{maps.sha256[:12]}.json", compute)
+
+
+def regime_comparison(runs, classical: dict, metric: str = "hard_action_accuracy") -> Comparison | None:
+    """The mapper's seeds minus classical mapping on ``metric`` (a t-interval: classical is one deterministic score)."""
+    v = np.array([r.metric(metric) for r in runs], float)
+    if not len(v):
+        return None
+    h = t_half_width(v)
+    d = float(v.mean() - classical[metric])
+    return Comparison("mapper", "classical", metric, d, d - h, d + h, True)
+
+
+def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
+    """One row per regime point: the mapper's seeds (mean ± 95 % t-interval) and classical mapping on the same
+    observations, and the verdict on hard cells (supported: the mapper's interval above classical; not supported:
+    below; inconclusive: overlapping, or not trained)."""
+    store = store or RunStore()
+    rows = []
+    for label, cfgs in regime_points(profile):
+        regime, strength = regime_of(cfgs[0])
+        runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
+        classical = classical_score(cfgs[0])
+        c = regime_comparison(runs, classical)
+        word = ("inconclusive" if c is None or c.direction == "tied" or np.isnan(c.low) else
+                "supported" if c.direction == "ahead" else "not supported")
+        row = {"handicap": regime, "strength": strength, "mapper": label.split(",")[0],
+               "seeds": f"{len(runs)} of {len(cfgs)}"}
+        for key, name in METRICS.items():
+            row[name] = seeds_cell([r.metric(key) for r in runs])
+            row[f"classical {name}"] = classical.get(key, float("nan"))
+        row["classical plans unseen cells as"] = "free" if classical.get("unknown_free") else "blocked"
+        row["verdict"] = word if runs else "not trained yet"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def regime_summary_md(table: pd.DataFrame) -> str:
+    """Where the planning-loss mapper beats classical mapping on hard cells, where it does not, and what is untested."""
+    planning = table[table["mapper"] == "planning loss"]
+    said = {w: [f"{r.handicap} {r.strength}" if r.handicap != "none" else "no handicap"
+                for r in planning.itertuples() if r.verdict == w]
+            for w in ("supported", "not supported", "inconclusive", "not trained yet")}
+    parts = [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
+             (("supported", "the mapper above classical mapping on hard cells"),
+              ("not supported", "below it"), ("inconclusive", "not distinguishable"),
+              ("not trained yet", "not trained yet")) if said[w]]
+    return "Planning-loss mapper, per handicap — " + "; ".join(parts) + "."
+
+
+def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
+    """Hard-cell accuracy against each handicap's strength: the mappers (mean over seeds) and classical mapping."""
+    regimes = [r for r in dict.fromkeys(table["handicap"]) if r != "none"]
+    fig, axes = plt.subplots(1, len(regimes), figsize=(3.4 * len(regimes), 3.2), squeeze=False)
+    base = table[table["handicap"] == "none"]
+    for ax, regime in zip(axes[0], regimes):
+        part = pd.concat([base, table[table["handicap"] == regime]])
+        labels = list(dict.fromkeys(str(s) for s in part["strength"]))
+        x = np.arange(len(labels))
+        for mapper, style in (("planning loss", "o-"), ("map supervision", "s--")):
+            rows = part[part["mapper"] == mapper]
+            y = [_mean(v) for v in rows[metric]]
+            ax.plot(x[:len(y)], y, style, label=f"mapper, {mapper}")
+        classical = part[part["mapper"] == "planning loss"][f"classical {metric}"].to_numpy(float)
+        ax.plot(x[:len(classical)], classical, "k^:", label="classical + exact planning")
+        ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=9)
+        ax.set_title(regime, fontsize=11)
+        ax.set_ylabel(metric if ax is axes[0][0] else "")
+        _zoom(ax, [v for line in ax.get_lines() for v in line.get_ydata()])
+    axes[0][0].legend(fontsize=8, loc="lower left")
+    return _done(fig)
+
+
+def _mean(cell) -> float:
+    """The mean of a "mean ± half" table cell (NaN for "not run")."""
+    try:
+        return float(str(cell).split(" ±")[0])
+    except ValueError:
+        return float("nan")
