@@ -14,6 +14,7 @@ from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
+from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
 
@@ -129,6 +130,30 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
 
 
 def claim3(profile: str = "cpu") -> Verdict:
+    """The planning-loss mapper against classical mapping with exact planning on the same views: under every handicap
+    of the regime sweep where it has trained (``spt.report.regimes``), else the mapping chapter's first sweep."""
+    table = regime_table(profile)
+    planning = table[(table["mapper"] == "planning loss") & (table["verdict"] != "not trained yet")]
+    if len(planning):
+        return _claim3_regimes(planning, table)
+    return _claim3_first_sweep(profile)
+
+
+def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
+    test = "mapper through the profile's SPT vs classical mapping on the same views, per handicap, 3 seeds"
+    words = list(planning["verdict"])
+    ahead, behind = words.count("supported"), words.count("not supported")
+    word = ("inconclusive" if not (ahead or behind) else "supported" if ahead == len(words) else
+            "not supported" if not ahead else "partly supported")
+    where = lambda w: ", ".join(f"{r.handicap} {r.strength}" if r.handicap != "none" else "no handicap"
+                                for r in planning.itertuples() if r.verdict == w) or "none"
+    ours = f"hard cells above classical in {ahead} of {len(words)} handicaps ({where('supported')}); below in {behind}"
+    untrained = int((table["verdict"] == "not trained yet").sum())
+    caveat = f"below classical: {where('not supported')}" + (f"; {untrained} points not trained yet" if untrained else "")
+    return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
+
+
+def _claim3_first_sweep(profile: str) -> Verdict:
     """The planning-loss mapper against classical mapping with exact planning on the same views."""
     rows = baselines(profile)["rows"]
     test = "mapper through the frozen SPT vs classical mapping, 3 seeds"
