@@ -121,15 +121,18 @@ def regime_comparison(runs, classical: dict, metric: str = "hard_action_accuracy
 def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     """One row per regime point: the mapper's seeds (mean ± 95 % t-interval) and classical mapping on the same
     observations, and the verdict on hard cells (supported: the mapper's interval above classical; not supported:
-    below; inconclusive: overlapping, or not trained)."""
+    below; inconclusive: overlapping, one seed, or a mapper at or below the obstacle-blind heuristic's action
+    accuracy on the same maps, which has not learned at this budget)."""
     store = store or RunStore()
+    bar = reference_rows(profile)["euclidean"]["action_accuracy"]  # a mapper at or below it has not learned
     rows = []
     for label, cfgs in regime_points(profile):
         regime, strength = regime_of(cfgs[0])
         runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
         classical = classical_score(cfgs[0])
         c = regime_comparison(runs, classical)
-        word = ("inconclusive" if c is None or c.direction == "tied" or np.isnan(c.low) else
+        learned = bool(runs) and float(np.mean([r.metric("action_accuracy") for r in runs])) > bar
+        word = ("inconclusive" if c is None or not learned or c.direction == "tied" or np.isnan(c.low) else
                 "supported" if c.direction == "ahead" else "not supported")
         row = {"handicap": regime, "strength": strength, "mapper": label.split(",")[0],
                "seeds": f"{len(runs)} of {len(cfgs)}"}
@@ -137,6 +140,7 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
             row[name] = seeds_cell([r.metric(key) for r in runs])
             row[f"classical {name}"] = classical.get(key, float("nan"))
         row["classical plans unseen cells as"] = "free" if classical.get("unknown_free") else "blocked"
+        row["learned?"] = ("yes" if learned else "not learned at this budget") if runs else "—"
         row["verdict"] = word if runs else "not trained yet"
         rows.append(row)
     return pd.DataFrame(rows)
@@ -166,7 +170,7 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
         x = np.arange(len(labels))
         for mapper, style in (("planning loss", "o-"), ("map supervision", "s--")):
             rows = part[part["mapper"] == mapper]
-            y = [_mean(v) for v in rows[metric]]
+            y = [cell_mean(v) for v in rows[metric]]
             ax.plot(x[:len(y)], y, style, label=f"mapper, {mapper}")
         classical = part[part["mapper"] == "planning loss"][f"classical {metric}"].to_numpy(float)
         ax.plot(x[:len(classical)], classical, "k^:", label="classical + exact planning")
@@ -178,7 +182,7 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
     return _done(fig)
 
 
-def _mean(cell) -> float:
+def cell_mean(cell) -> float:
     """The mean of a "mean ± half" table cell (NaN for "not run")."""
     try:
         return float(str(cell).split(" ±")[0])

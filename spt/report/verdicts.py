@@ -14,7 +14,7 @@ from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.regimes import regime_table
+from spt.report.regimes import cell_mean, regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
 
@@ -149,7 +149,12 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
                                 for r in planning.itertuples() if r.verdict == w) or "none"
     ours = f"hard cells above classical in {ahead} of {len(words)} handicaps ({where('supported')}); below in {behind}"
     untrained = int((table["verdict"] == "not trained yet").sum())
-    caveat = f"below classical: {where('not supported')}" + (f"; {untrained} points not trained yet" if untrained else "")
+    empty = int((planning["obstacle IoU %"].map(cell_mean) < 1.0).sum())
+    unlearned = int((planning["learned?"] != "yes").sum())
+    caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
+              "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
+                                                                 f"{empty}" if empty else "") + "; " if unlearned else "")
+    caveat += f"below classical: {where('not supported')}" + (f"; {untrained} points not trained yet" if untrained else "")
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
 
 
