@@ -149,12 +149,15 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
 def regime_summary_md(table: pd.DataFrame) -> str:
     """Where the planning-loss mapper beats classical mapping on hard cells, where it does not, and what is untested."""
     planning = table[table["mapper"] == "planning loss"]
-    said = {w: [f"{r.handicap} {r.strength}" if r.handicap != "none" else "no handicap"
-                for r in planning.itertuples() if r.verdict == w]
-            for w in ("supported", "not supported", "inconclusive", "not trained yet")}
+    kinds = [("not learned" if r["verdict"] == "inconclusive" and r["learned?"] != "yes" else r["verdict"])
+             for _, r in planning.iterrows()]
+    names = [f"{r['handicap']} {r['strength']}" if r["handicap"] != "none" else "no handicap" for _, r in planning.iterrows()]
+    said = {w: [n for n, k in zip(names, kinds) if k == w]
+            for w in ("supported", "not supported", "inconclusive", "not learned", "not trained yet")}
     parts = [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
              (("supported", "the mapper above classical mapping on hard cells"),
               ("not supported", "below it"), ("inconclusive", "not distinguishable"),
+              ("not learned", "not learned at this budget (at or below the obstacle-blind heuristic)"),
               ("not trained yet", "not trained yet")) if said[w]]
     return "Planning-loss mapper, per handicap — " + "; ".join(parts) + "."
 

@@ -147,10 +147,14 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
             "not supported" if not ahead else "partly supported")
     where = lambda w: ", ".join(f"{r.handicap} {r.strength}" if r.handicap != "none" else "no handicap"
                                 for r in planning.itertuples() if r.verdict == w) or "none"
-    ours = f"hard cells above classical in {ahead} of {len(words)} handicaps ({where('supported')}); below in {behind}"
+    base = planning[planning["handicap"] == "none"]
+    lead = (f"no handicap: hard cells {base['hard-cell %'].iloc[0]} % ({base['seeds'].iloc[0]} seeds), classical "
+            f"{base['classical hard-cell %'].iloc[0]:.2f} %; " if len(base) else "")
+    unlearned = int((planning["learned?"] != "yes").sum())
+    ours = (lead + f"above classical in {ahead} of {len(words)} handicaps ({where('supported')}), below in {behind}, "
+            f"not learned in {unlearned}")
     untrained = int((table["verdict"] == "not trained yet").sum())
     empty = int((planning["obstacle IoU %"].map(cell_mean) < 1.0).sum())
-    unlearned = int((planning["learned?"] != "yes").sum())
     caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
               "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
                                                                  f"{empty}" if empty else "") + "; " if unlearned else "")
