@@ -165,10 +165,17 @@ def regime_summary_md(table: pd.DataFrame) -> str:
 def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
     """Hard-cell accuracy against each handicap's strength: the mappers (mean over seeds) and classical mapping."""
     regimes = [r for r in dict.fromkeys(table["handicap"]) if r != "none"]
-    fig, axes = plt.subplots(1, len(regimes), figsize=(3.4 * len(regimes), 3.2), squeeze=False)
+    cols = 2
+    rows_ = -(-len(regimes) // cols)
+    fig, axes = plt.subplots(rows_, cols, figsize=(8, 3.3 * rows_), squeeze=False)
     base = table[table["handicap"] == "none"]
-    for ax, regime in zip(axes[0], regimes):
+    for ax in axes.flat[len(regimes):]:
+        ax.set_visible(False)
+    for ax, regime in zip(axes.flat, regimes):
         part = pd.concat([base, table[table["handicap"] == regime]])
+        if regime == "positions with views":  # the unhandicapped point is the default count: in its place
+            part = part.assign(strength=part["strength"].replace("—", DEFAULT_VIEWS))
+            part = part.sort_values("strength", key=lambda v: v.astype(int), kind="stable")
         labels = list(dict.fromkeys(str(s) for s in part["strength"]))
         x = np.arange(len(labels))
         for mapper, style in (("planning loss", "o-"), ("map supervision", "s--")):
@@ -177,11 +184,11 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
             ax.plot(x[:len(y)], y, style, label=f"mapper, {mapper}")
         classical = part[part["mapper"] == "planning loss"][f"classical {metric}"].to_numpy(float)
         ax.plot(x[:len(classical)], classical, "k^:", label="classical + exact planning")
-        ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=9)
-        ax.set_title(regime, fontsize=11)
-        ax.set_ylabel(metric if ax is axes[0][0] else "")
+        ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=10)
+        ax.set_title(regime, fontsize=12)
+        ax.set_ylabel(metric)
         _zoom(ax, [v for line in ax.get_lines() for v in line.get_ydata()])
-    axes[0][0].legend(fontsize=8, loc="lower left")
+    axes[0][0].legend(fontsize=9, loc="lower left")
     return _done(fig)
 
 
