@@ -4,6 +4,8 @@ exactly the same observations (``spt.training.mapper_train.scoring_observation``
 heuristic and a random valid action on the same test maps; a verdict per point on hard cells."""
 from __future__ import annotations
 
+import functools
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -68,14 +70,20 @@ def _estimated_map(cfg, maps, camera: Camera):
     return project_depth(depth, positions, cfg.map_size, camera.fov_degrees, None, seen.offsets, seen.turns)
 
 
+@functools.lru_cache(maxsize=4)
+def _mapper_maps(data, val_maps: int, test_maps: int):
+    """The validation and test maps a mapper is chosen and scored on (loaded once per data config)."""
+    splits = load_or_make_splits(data, root=data_dir() / "datasets", progress=False)
+    return (splits["val"].subset(slice(0, val_maps)) if val_maps else splits["val"],
+            splits["test"].subset(slice(0, test_maps)) if test_maps else splits["test"])
+
+
 def classical_score(cfg) -> dict:
     """Classical mapping with exact planning under ``cfg``'s handicap, on its test maps and scoring positions (the
     mapper's own observation of them), with the map's IoU; RGB only estimates depth from the floor's colour. Cells
     never seen are planned as free or as blocked, whichever plans better on the validation maps (hard cells).
     Cached per handicap in ``data/evals``."""
-    splits = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)
-    test = splits["test"].subset(slice(0, cfg.test_maps)) if cfg.test_maps else splits["test"]
-    val = splits["val"].subset(slice(0, cfg.val_maps)) if cfg.val_maps else splits["val"]
+    val, test = _mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)
     h = Handicap.of(cfg)
     key = f"classical-{cfg.profile}-{test.sha256[:12]}-v{cfg.views_per_map}-{cfg.mapper_inputs}-" \
           f"d{h.depth_noise:g}-p{h.pose_noise:g}-h{h.heading_noise:g}"
@@ -99,8 +107,7 @@ def classical_score(cfg) -> dict:
 def reference_rows(profile: str = "cpu") -> dict:
     """The obstacle-blind heuristic and a random valid action on the mapper's test maps (what a mapper must beat)."""
     cfg = make_config("nav", 15, profile, "mapper")
-    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
-    maps = test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
+    maps = _mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)[1]
 
     def compute():
         return {spec: evaluate_predictions(load_predictor(spec)(maps), maps, intervals=False)
