@@ -158,7 +158,9 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
               "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
                                                                  f"{empty}" if empty else "") + "; " if unlearned else "")
-    caveat += f"below classical: {where('not supported')}" + (f"; {untrained} points not trained yet" if untrained else "")
+    partial = sum(int(a) < int(b) for a, _, b in (str(v).split(" ") for v in table["seeds"]))
+    caveat += (f"below classical: {where('not supported')}; " if behind else "") + (
+        f"{partial} of {len(table)} points short of their seeds ({untrained} with none)" if partial else "")
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
 
 
