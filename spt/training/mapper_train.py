@@ -77,15 +77,12 @@ class MapperRun(Run):
         self.eval_observed = {k: scoring_observation(v, self.eval_positions[k], self.handicap)
                               for k, v in self.views.items() if k != "train"}
 
-    def _inputs(self, views, idx, positions, observed: Observed):
-        rgb, _ = gather_views(views.rgb[idx], views.depth[idx], positions)
+    def forward(self, rgb, observed: Observed, positions, goals):
+        """Obstacle logits and the frozen SPT's distances for maps with gathered views ``rgb`` at ``positions`` under
+        their handicapped observation, and flat ``goals``."""
         t = lambda a: torch.from_numpy(a).to(self.device)
-        return t(rgb), t(observed.depth), t(positions), t(observed.offsets), t(observed.turns)
-
-    def forward(self, views, idx, positions, observed: Observed):
-        """Obstacle logits and the frozen SPT's distances for maps ``idx`` under their handicapped observation."""
-        logits = self.model(*self._inputs(views, idx, positions, observed))
-        goals = torch.from_numpy(views.maps.goals[idx].astype(np.int64)).to(self.device)
+        logits = self.model(t(rgb), t(observed.depth), t(positions), t(observed.offsets), t(observed.turns))
+        goals = t(goals.astype(np.int64))
         return logits, self.planner(planner_input(torch.sigmoid(logits), goals))
 
     def step(self, step: int, order: np.ndarray, budget_used: float | None = None) -> torch.Tensor:
@@ -97,8 +94,9 @@ class MapperRun(Run):
         positions = sample_positions(views.valid[idx], cfg.views_per_map, rng)
         for group in self.opt.param_groups:
             group["lr"] = lr_at(cfg, step, self.steps_per_epoch, budget_used)
-        _, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
-        logits, dist = self.forward(views, idx, positions, observe(depth, positions, views.far, self.handicap, rng))
+        rgb, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
+        observed = observe(depth, positions, views.far, self.handicap, rng)
+        logits, dist = self.forward(rgb, observed, positions, views.maps.goals[idx])
         loss = self.loss(logits, dist, views.maps.obstacles[idx], views.maps.labels[idx], views.maps.goals[idx], rng)
         if not torch.isfinite(loss):
             return loss
@@ -136,7 +134,8 @@ class MapperRun(Run):
             for s in range(0, len(views), 32):
                 idx = np.arange(s, min(s + 32, len(views)))
                 part = Observed(observed.depth[idx], observed.offsets[idx], observed.turns[idx])
-                lg, d = self.forward(views, idx, positions[idx], part)
+                rgb, _ = gather_views(views.rgb[idx], views.depth[idx], positions[idx])
+                lg, d = self.forward(rgb, part, positions[idx], maps.goals[idx])
                 loss = self.loss(lg, d, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
                 loss_sum += float(loss) * len(idx)
                 logits.append(lg.cpu().numpy())
