@@ -8,7 +8,6 @@ import pandas as pd
 from spt.recipes import MAPPER_PER_PROFILE, make_config
 from spt.models.mapper import PROJECTION_VERSION, gather_views, map_scores, plan_on_map, planner_input, project_depth, sample_positions
 from spt.training.mapper_train import EVAL_POSITIONS_SEED
-from spt.data.datasets import load_or_make_splits
 from spt.store import RunStore, cached_json, data_dir, eval_folder
 from spt.data.observations import load_or_render
 from spt.data.sim import Camera
@@ -17,7 +16,7 @@ from spt.models.inference import load_run_model, predict
 from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
 from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
-from spt.report.regimes import reference_rows
+from spt.report.regimes import mapper_maps, reference_rows
 from spt.report.matched import SWEEP_DIR
 from spt.report.figures import _done
 import matplotlib.pyplot as plt
@@ -43,17 +42,17 @@ def chapter_planner(profile: str = "cpu") -> str:
     return planners.pop() if len(planners) == 1 else make_config("nav", 15, profile, "mapper").planner_run
 
 
-def mapper_config(profile: str = "cpu", seed: int = 0, **overrides):
-    """A mapper run's config as the chapter reads it: the profile's, planning through ``chapter_planner``."""
-    return make_config("nav", 15, profile, "mapper", seed, overrides={"planner_run": chapter_planner(profile),
-                                                                       **overrides})
+def mapper_config(profile: str = "cpu", seed: int = 0, planner: str | None = None, **overrides):
+    """A mapper run's config as the chapter reads it: the profile's, planning through ``planner`` (default
+    ``chapter_planner``: pass it where many configs are built, so the manifest is read once)."""
+    return make_config("nav", 15, profile, "mapper", seed,
+                       overrides={"planner_run": planner or chapter_planner(profile), **overrides})
 
 
 def test_maps(profile: str = "cpu"):
     """The profile's mapper config and the test maps its runs are scored on."""
     cfg = mapper_config(profile)
-    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=False)["test"]
-    return cfg, test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
+    return cfg, mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)[1]
 
 
 def test_views(profile: str = "cpu", num: int | None = None, progress: bool = False):
@@ -161,9 +160,10 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     store = store or RunStore()
     spec = load_spec(SWEEP_DIR / f"{MAPPER_SWEEP}.yaml")
     kinds: dict = {}
+    planner = chapter_planner(profile)
     for p in spec["points"]:
         over = {k: v for k, v in p.items() if k not in ("label", "seed")}
-        rec = store.run(mapper_config(profile, p.get("seed", 0), **over))
+        rec = store.run(mapper_config(profile, p.get("seed", 0), planner, **over))
         kinds.setdefault(p.get("label", over.get("mapper_loss")), []).append(rec)
     rows = []
     for label, recs in kinds.items():
@@ -284,7 +284,8 @@ def plot_mapper_maps(pred: dict, index: int = 0):
 
 
 def _kind_runs(profile: str, store, **over):
-    recs = [store.run(mapper_config(profile, seed, **over)) for seed in (0, 1, 2)]
+    planner = chapter_planner(profile)
+    recs = [store.run(mapper_config(profile, seed, planner, **over)) for seed in (0, 1, 2)]
     return [r for r in recs if r is not None and r.complete]
 
 

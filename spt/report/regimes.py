@@ -71,7 +71,7 @@ def _estimated_map(cfg, maps, camera: Camera):
 
 
 @functools.lru_cache(maxsize=4)
-def _mapper_maps(data, val_maps: int, test_maps: int):
+def mapper_maps(data, val_maps: int, test_maps: int):
     """The validation and test maps a mapper is chosen and scored on (loaded once per data config)."""
     splits = load_or_make_splits(data, root=data_dir() / "datasets", progress=False)
     return (splits["val"].subset(slice(0, val_maps)) if val_maps else splits["val"],
@@ -83,7 +83,7 @@ def classical_score(cfg) -> dict:
     mapper's own observation of them), with the map's IoU; RGB only estimates depth from the floor's colour. Cells
     never seen are planned as free or as blocked, whichever plans better on the validation maps (hard cells).
     Cached per handicap in ``data/evals``."""
-    val, test = _mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)
+    val, test = mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)
     h = Handicap.of(cfg)
     key = f"classical-{cfg.profile}-{test.sha256[:12]}-v{cfg.views_per_map}-{cfg.mapper_inputs}-" \
           f"d{h.depth_noise:g}-p{h.pose_noise:g}-h{h.heading_noise:g}"
@@ -107,7 +107,7 @@ def classical_score(cfg) -> dict:
 def reference_rows(profile: str = "cpu") -> dict:
     """The obstacle-blind heuristic and a random valid action on the mapper's test maps (what a mapper must beat)."""
     cfg = make_config("nav", 15, profile, "mapper")
-    maps = _mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)[1]
+    maps = mapper_maps(cfg.data, cfg.val_maps, cfg.test_maps)[1]
 
     def compute():
         return {spec: evaluate_predictions(load_predictor(spec)(maps), maps, intervals=False)
