@@ -3,7 +3,6 @@ baselines' tuning sweep with the points it chose on validation."""
 from __future__ import annotations
 
 import math
-import re
 
 import pandas as pd
 
@@ -11,7 +10,7 @@ from spt.config import field_defaults
 from spt.fileio import ROOT
 from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.store import RunStore
-from spt.runs.sweep import load_results
+from spt.runs.sweep import load_results, load_spec
 
 PLANNERS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
 TUNING_SWEEP = "tune_baselines_nav15"
@@ -74,7 +73,9 @@ def recipes_frame() -> pd.DataFrame:
     for model, recipe in OWN_RECIPE.items():
         users.setdefault(recipe, []).append(PLANNERS.get(model, model))
     for path in sorted((ROOT / "sweeps").glob("*.yaml")):  # the sweeps behind a chapter, not the archive
-        for name in set(re.findall(r"\brecipe: (\w+)", path.read_text())):
+        spec = load_spec(path)
+        named = {(spec.get("train") or {}).get("recipe")} | {p.get("recipe") for p in spec["points"]}
+        for name in sorted(n for n in named if n):
             users.setdefault(name, []).append(f"sweeps/{path.name}")
     rows = [{"recipe": name, "trains": ", ".join(dict.fromkeys(users.get(name, ()))) or "the lab notebook's sweeps",
              "sets (beyond the configuration's defaults)": ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
