@@ -29,25 +29,36 @@ class FakeStore:
         return SimpleNamespace(complete=True, metric=lambda k: a if k == "action_accuracy" else h)
 
 
-def test_a_patch_is_centred_on_its_position_and_uncovered_cells_get_the_prior():
-    M, R = 9, 2
+def _one_cell_mapper(M: int = 9, R: int = 2) -> Mapper:
+    """A mapper whose every patch is 0 but 5.0 at offset (+1, 0): the cell below its position."""
     m = Mapper(M, radius=R)
     with torch.no_grad():
         for p in m.head.parameters():
             p.zero_()
-        m.head[2].bias[(R + 1) * (2 * R + 1) + R] = 5.0  # patch offset (+1, 0): the cell below the position
+        m.head[2].bias[(R + 1) * (2 * R + 1) + R] = 5.0
+    return m
+
+
+def test_a_patch_is_centred_on_its_position_and_uncovered_cells_get_the_prior():
+    M = 9
+    m = _one_cell_mapper(M)
     pos = torch.tensor([[3 * M + 4, -1]])
     out = m(torch.zeros(1, 2, 4, 8, 8, 3, dtype=torch.uint8), torch.zeros(1, 2, 4, 8, 8, dtype=torch.uint8), pos)
     assert out[0, 4, 4] == 5.0 and out[0, 3, 4] == 0.0  # covered: the patch's value; centre 0
     assert out[0, 0, 0] == m.prior  # no patch reaches the corner
 
 
+def _one_obstacle_views(M: int = 9, cell=(4, 6), seed: int = 0):
+    """A map with one obstacle cell, and every free cell's four rendered views."""
+    obstacles = np.zeros((M, M), bool)
+    obstacles[cell] = True
+    with make_simulator("pybullet", Camera(image_size=16)) as sim:
+        return obstacles, sim.render(obstacles, seed=seed)
+
+
 def test_classical_mapping_finds_the_obstacle_and_plans_around_it():
     M = 9
-    obstacles = np.zeros((M, M), bool)
-    obstacles[4, 6] = True
-    with make_simulator("pybullet", Camera(image_size=16)) as sim:
-        v = sim.render(obstacles)
+    obstacles, v = _one_obstacle_views(M)
     pos = np.array([[4 * M + 4, 4 * M + 2]])
     depth = np.stack([v.depth_cells()[4, 4], v.depth_cells()[4, 2]])[None]
     est = project_depth(depth, pos, M, 90.0)
@@ -205,12 +216,8 @@ def test_pose_noise_moves_where_the_agent_believes_it_stood_not_the_map_or_the_v
 
 
 def test_a_believed_offset_of_one_cell_lays_the_patch_one_cell_over():
-    M, R = 9, 2
-    m = Mapper(M, radius=R)
-    with torch.no_grad():
-        for p in m.head.parameters():
-            p.zero_()
-        m.head[2].bias[(R + 1) * (2 * R + 1) + R] = 5.0  # patch offset (+1, 0)
+    M = 9
+    m = _one_cell_mapper(M)
     views = torch.zeros(1, 1, 4, 8, 8, 3, dtype=torch.uint8), torch.zeros(1, 1, 4, 8, 8, dtype=torch.uint8)
     here = m(*views, torch.tensor([[4 * M + 4]]))
     believed = m(*views, torch.tensor([[4 * M + 4]]), torch.tensor([[[1.0, 0.0]]]), torch.tensor([[0.0]]))
@@ -223,10 +230,7 @@ def test_a_believed_offset_of_one_cell_lays_the_patch_one_cell_over():
 
 def test_classical_mapping_under_a_believed_offset_shifts_its_map_and_not_the_true_one():
     M = 9
-    obstacles = np.zeros((M, M), bool)
-    obstacles[4, 6] = True
-    with make_simulator("pybullet", Camera(image_size=16)) as sim:
-        v = sim.render(obstacles)
+    obstacles, v = _one_obstacle_views(M)
     pos = np.array([[4 * M + 4]])
     depth = v.depth_cells()[4, 4][None, None]
     est = project_depth(depth, pos, M, 90.0)
@@ -238,11 +242,8 @@ def test_classical_mapping_under_a_believed_offset_shifts_its_map_and_not_the_tr
 def test_classical_mapping_from_rgb_alone_finds_an_obstacle_where_the_floor_ends():
     from spt.models.mapper import cast_rays, floor_depth
     M = 9
-    obstacles = np.zeros((M, M), bool)
-    obstacles[4, 7] = True
     camera = Camera(image_size=16)
-    with make_simulator("pybullet", camera) as sim:
-        v = sim.render(obstacles, seed=3)
+    _, v = _one_obstacle_views(M, (4, 7), seed=3)
     rgb = v.rgb[4, 4][None, None]                                  # the four views from cell (4, 4)
     z, hits, ends = floor_depth(rgb, camera.fov_degrees, camera.height)
     assert hits[0, 0, 1, 8] and z[0, 0, 1, 8] <= 2.5 < ends[0, 0, 1, 8] < 3.5  # looking right: the box's base, 2.5 ahead
