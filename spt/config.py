@@ -82,6 +82,8 @@ class TrainConfig:
     heading_noise: float = 0.0  # std of the believed heading's error, in degrees
     label_noise: float = 0.0    # std of Gaussian noise on the distance targets, in steps (mapper_loss=noisy)
     sparse_paths: int = 4       # optimal paths per map whose cells carry a target (mapper_loss=sparse)
+    mapper_init: float = 0.0    # every cell's obstacle probability at initialisation (0 = PyTorch's default, about 0.5
+                                # where a view reaches; spt.evaluation.landscape: where the planning loss has a gradient)
     test_maps: int = 0          # score on the first N test maps (0 = all): rendering views costs time
     evals_per_epoch: int = 1
     # a compute budget (0 = off): stop when the run has used this many CPU-minutes (process CPU time over the
@@ -133,6 +135,8 @@ class TrainConfig:
                 raise SPTError("mapper_loss=noisy needs label_noise > 0")
             if not 8 <= self.image_size <= 256:
                 raise SPTError(f"image_size must be from 8 to 256 pixels, got {self.image_size}")
+            if not 0.0 <= self.mapper_init < 1.0:
+                raise SPTError(f"mapper_init must be in [0, 1), got {self.mapper_init}")
             if self.views_per_map < 1 or self.sparse_paths < 1:
                 raise SPTError("views_per_map and sparse_paths must be >= 1")
         _choice("model", self.model, MODELS)

@@ -106,16 +106,25 @@ def _table(spt, vin, gppn, profile="cpu"):
                         index=[f"{m} (ours, {profile})" for m in ("SPT", "VIN", "GPPN")])
 
 
-def test_claim1_verdict_reads_the_numbers():
-    from spt.report.analysis import claim1_verdict
-    win = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
-    assert "5 of 5" in win and "**holds here**" in win and "+4.00" in win
+def test_claim1_on_table1_is_a_record_read_off_the_numbers():
+    from spt.report.judgements import judge_table1
+    win = judge_table1(_table([99.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert win.word == "holds" and len(win.wins) == 5 and set(win.action_gaps.values()) == {4.0}
+    part = judge_table1(_table([99.0] * 5, [80.0] * 5, [95.0] * 4 + [99.5]), "cpu")
+    assert part.word == "holds in most settings" and part.losses == ("Manip M=36",)
+    assert part.action_gaps["Manip M=36"] == -0.5
+    lose = judge_table1(_table([90.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert lose.word == "does not hold" and lose.wins == ()
+    missing = judge_table1(_table(["not run"] * 5, [80.0] * 5, [95.0] * 5), "cpu")
+    assert missing.word == "cannot be judged" and missing.judged == ()
+
+
+def test_claim1_on_table1_renders_what_the_record_holds():
+    from spt.report.judgements import claim1_verdict
     part = claim1_verdict(_table([99.0] * 5, [80.0] * 5, [95.0] * 4 + [99.5]), "cpu")
-    assert "4 of 5" in part and "in most settings" in part and "Manip M=36 against it" in part
-    lose = claim1_verdict(_table([90.0] * 5, [80.0] * 5, [95.0] * 5), "cpu")
-    assert "0 of 5" in lose and "does not hold" in lose
-    missing = claim1_verdict(_table(["not run"] * 5, [80.0] * 5, [95.0] * 5), "cpu")
-    assert "cannot be judged" in missing
+    assert "4 of 5" in part and "**holds here in most settings**" in part and "(Manip M=36 against it)" in part
+    assert "margin over the better such baseline: -0.50 to +4.00 points" in part  # the span over judged settings
+    assert "cannot be judged yet" in claim1_verdict(_table(["not run"] * 5, [80.0] * 5, [95.0] * 5), "cpu")
 
 
 def test_budget_table_reports_each_cell_and_marks_unconverged(tmp_data):
@@ -162,24 +171,25 @@ def test_curve_trend_names_a_stuck_run():
 
 
 def test_a_cell_at_or_below_the_euclidean_heuristic_counts_neither_way():
-    from spt.report.analysis import claim1_verdict
+    from spt.report.judgements import judge_table1
     from spt.report.tables import mark_not_learned
     t = _table([99.0] * 5, [80.0] * 5, [95.0] * 4 + [99.5])
     t.loc["Euclidean (obstacle-blind)"] = [90.0] * 5
-    v = claim1_verdict(t, "cpu")
+    v = judge_table1(t, "cpu")
     # VIN never beats the heuristic, so SPT is judged against GPPN only; at Manip M=36 GPPN wins
-    assert "4 of 5" in v and "+4.00" in v and "Manip M=36 against it" in v
+    assert len(v.wins) == 4 and v.action_gaps["Nav M=15"] == 4.0 and v.losses == ("Manip M=36",)
     t.loc["SPT (ours, cpu)", "Nav M=15"] = 90.0  # at the bar: SPT has not learned here
-    v = claim1_verdict(t, "cpu")
-    assert "3 of 4" in v and "Not judged: Nav M=15 (SPT not learned at this budget)" in v
+    v = judge_table1(t, "cpu")
+    assert (len(v.wins), len(v.judged)) == (3, 4) and v.not_judged == {"Nav M=15": ("SPT",)}
     shown = mark_not_learned(t, "cpu")
     assert shown.loc["SPT (ours, cpu)", "Nav M=15"] == "not learned (90.00)"
     assert shown.loc["VIN (ours, cpu)", "Nav M=30"] == "not learned (80.00)"
     assert shown.loc["GPPN (ours, cpu)", "Nav M=15"] == 95.0
     t.loc["GPPN (ours, cpu)", "Nav M=30"] = 85.0
-    assert "Nav M=30 (VIN and GPPN not learned at this budget)" in claim1_verdict(t, "cpu")
+    assert judge_table1(t, "cpu").not_judged["Nav M=30"] == ("VIN", "GPPN")
     t.loc["Euclidean (obstacle-blind)"] = [99.9] * 5
-    assert "cannot be judged at this budget" in claim1_verdict(t, "cpu")
+    nothing = judge_table1(t, "cpu")
+    assert nothing.word == "cannot be judged" and nothing.judged == () and len(nothing.not_judged) == 5
 
 
 def test_a_budgeted_runs_time_estimate_is_capped_by_its_budget():

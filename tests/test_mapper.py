@@ -266,3 +266,42 @@ def test_each_regime_point_is_named_by_its_handicap_and_judged_against_classical
     assert above.direction == "ahead" and above.difference == pytest.approx(11.0)
     assert regime_comparison(runs, {"hard_action_accuracy": 81.0}).direction == "tied"
     assert regime_comparison([], {"hard_action_accuracy": 81.0}) is None
+
+
+def test_mapper_init_starts_every_cell_at_that_obstacle_probability():
+    views = torch.randint(0, 255, (2, 3, 4, 8, 8, 3), dtype=torch.uint8), torch.randint(0, 255, (2, 3, 4, 8, 8), dtype=torch.uint8)
+    pos = torch.tensor([[0, 40, 80], [10, 50, -1]])
+    prob = torch.sigmoid(Mapper(9, init_prob=0.3)(*views, pos))
+    assert torch.allclose(prob, torch.full_like(prob, 0.3), atol=0.05)  # covered and uncovered cells alike
+    assert not torch.allclose(torch.sigmoid(Mapper(9)(*views, pos)), prob, atol=0.05)  # the default starts elsewhere
+    with pytest.raises(Exception, match="mapper_init must be in"):
+        make_config("nav", 15, "smoke", "mapper", overrides=dict(mapper_init=1.0))
+    assert make_config("nav", 15, "cpu", "mapper").run_name == "mapper-nav15-cpu-8b89296e473a"  # no stored run renamed
+
+
+def test_the_planning_loss_landscape_reads_the_loss_and_its_gradient_at_obstacles_and_free_cells(tmp_data, monkeypatch):
+    """A stand-in planner whose distance at a cell is the true one plus 5 x the map's error at the cell's left
+    neighbour: the loss is 0 at the true map, the gradient negative at under-marked obstacles, positive at
+    over-marked free cells."""
+    from pathlib import Path
+
+    import spt.evaluation.landscape as landscape
+    maps = generate("nav", 7, 12, seed=3, progress=False)
+    true = torch.from_numpy(maps.obstacles).float()
+    labels = torch.from_numpy(maps.labels.astype(np.float32))
+    monkeypatch.setattr(landscape, "RunStore", lambda: type("S", (), {"resolve": lambda self, n: Path("/x") / n})())
+
+    class StandIn:
+        def __call__(self, x):
+            return labels + 5 * torch.roll(x[:, 0] - true, 1, dims=2)  # each cell reads its left neighbour's error
+
+        def parameters(self):
+            return iter(())
+    monkeypatch.setattr(landscape, "load_run_model", lambda folder, device: StandIn())
+    land = landscape.planning_loss_landscape("spt-fake", maps, scales=(0.0, 1.0), uniform=(0.3,))
+    assert list(land["map"]) == ["true map x a", "true map x a", "uniform p"] and list(land["value"]) == [0.0, 1.0, 0.3]
+    empty, at_true, uniform = (land.iloc[i] for i in range(3))
+    assert at_true.loss == 0.0 and empty.loss > 0 and empty.grad_obstacles < 0
+    assert uniform.grad_obstacles < 0 < uniform.grad_free and landscape.live_zone(land) == (0.3,)
+    assert (tmp_data / "evals").is_dir() and landscape.planning_loss_landscape("spt-fake", maps, (0.0, 1.0), (0.3,)).equals(land)
+    assert landscape.live_zone(land.assign(grad_free=-1.0)) == ()

@@ -62,17 +62,23 @@ def test_obstacle_transfer_scores_each_trained_run_on_each_test_split(tmp_data):
     assert later["action %"].iloc[1] == "no checkpoint here" and later["action %"].iloc[2] == "not run"
 
 
-def test_claim2_verdict_compares_detour_losses():
+def test_claim2_detours_are_a_record_of_each_planners_loss():
     import pandas as pd
 
-    from spt.report.strata import DETOUR_LABELS, claim2_verdict
+    from spt.report.judgements import claim2_verdict, judge_detours
+    from spt.report.strata import DETOUR_LABELS
     rows = []
-    for name, accs in (("SPT", (99.0, 97.0)), ("VIN", (98.0, 90.0)), ("Euclidean heuristic", (100.0, 60.0))):
+    for name, accs in (("SPT", (99.0, 97.0)), ("VIN", (98.0, 90.0)), ("GPPN", (99.0, 98.5)),
+                       ("Euclidean heuristic", (100.0, 60.0))):
         for b, a in zip((DETOUR_LABELS[0], DETOUR_LABELS[-1]), accs):
             rows.append(dict(predictor=name, stratum="detour ratio", bin=b, action_accuracy=a))
+    j = judge_detours(pd.DataFrame(rows))
+    assert set(j.drops) == {"SPT", "VIN", "GPPN"}  # reference predictors are not planners
+    assert j.lost == {"SPT": 2.0, "VIN": 8.0, "GPPN": 0.5}
+    assert j.spt_loses_less_than == ("VIN",) and j.spt_loses_more_than == ("GPPN",)
     text = claim2_verdict(pd.DataFrame(rows), {"verdict": "Mazes: not run yet."})
-    assert "SPT falls from 99.00 to 97.00 %" in text and "SPT loses 2.00 points on long detours, less than VIN" in text
-    assert "Euclidean" not in text and text.endswith("Mazes: not run yet.")
+    assert "less than VIN but more than GPPN" in text and text.endswith("Mazes: not run yet.")
+    assert judge_detours(pd.DataFrame(rows[2:])).spt_loses_less_than == ()  # no SPT run: nothing to compare
 
 
 def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeypatch):

@@ -38,7 +38,7 @@ class ViewEncoder(nn.Module):
 class Mapper(nn.Module):
     """Views at K positions of a map -> obstacle logits ``(B, M, M)``."""
 
-    def __init__(self, map_size: int, inputs: str = "rgbd", radius: int = 4, width: int = 32):
+    def __init__(self, map_size: int, inputs: str = "rgbd", radius: int = 4, width: int = 32, init_prob: float = 0.0):
         super().__init__()
         if inputs not in MAPPER_INPUTS:
             raise ValueError(f"unknown mapper inputs {inputs!r}; choose one of {', '.join(MAPPER_INPUTS)}")
@@ -48,6 +48,12 @@ class Mapper(nn.Module):
         side = 2 * radius + 1
         self.head = nn.Sequential(nn.Linear(4 * width, 128), nn.ReLU(), nn.Linear(128, side * side))
         self.prior = nn.Parameter(torch.tensor(-2.0))  # logit of a cell no patch covers
+        if init_prob > 0:  # start every cell at init_prob: the patch head's output small around its logit
+            logit = math.log(init_prob / (1 - init_prob))
+            with torch.no_grad():
+                self.head[-1].weight.mul_(0.1)
+                self.head[-1].bias.fill_(logit)
+                self.prior.fill_(logit)
 
     def view_channels(self, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
         """uint8 views ``(..., H, W, 3)`` and ``(..., H, W)`` -> float ``(..., C, H, W)`` in [0, 1]."""

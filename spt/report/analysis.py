@@ -7,8 +7,8 @@ import pandas as pd
 from spt.data.datasets import generate, load_or_make_splits
 from spt.evaluation.metrics import evaluate, hard_cells, strict_scores
 from spt.paper import SETTING_LABELS, SETTINGS, TABLE1
-from spt.report.curves import Trend, curve_trend, is_number, trend_of
-from spt.report.tables import NOT_LEARNED_TEXT, find_run, not_learned_mask, our_rows
+from spt.report.curves import Trend, curve_trend
+from spt.report.tables import find_run
 from spt.evaluation.scoring import PEER_CHECKPOINTS, load_predictor, peer_score, score
 from spt.store import RunStore, cached_json, data_dir, eval_folder
 from spt.config import effective_train_maps, field_defaults
@@ -61,66 +61,6 @@ def peer_rescoring(profile: str = "cpu") -> pd.DataFrame | None:
         rows.append(dict(setting=SETTING_LABELS[(task, M)], checkpoint=name, **{
             k: m[k] for k in ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "repro_accuracy", "mse")}))
     return pd.DataFrame(rows).round(2) if rows else None
-
-
-def claim1_verdict(table: pd.DataFrame, profile: str, hard: pd.DataFrame | None = None,
-                   budget: pd.DataFrame | None = None) -> str:
-    """Whether Claim 1 (SPT beats VIN and GPPN, by 7-19 points in the paper) holds in our Table 1 rows.
-
-    ``table`` is Table 1 on action accuracy, ``hard`` the same on hard-cell accuracy, ``budget`` the
-    per-cell budget table (to say how many runs were still improving when stopped).
-    """
-    ours = our_rows(table, profile)
-    if "SPT" not in ours or not any(k in ours for k in ("VIN", "GPPN")):
-        return "Claim 1 cannot be judged yet: our VIN and GPPN runs are missing."
-    done = [c for c in table.columns if c != "Overall" and all(is_number(ours[m][c]) for m in ours)]
-    if not done:
-        return "Claim 1 cannot be judged yet: no setting has all three planners trained."
-    learned = not_learned_mask(table, profile)
-    # a cell at or below the Euclidean heuristic has not learned: it counts neither for nor against the claim
-    rivals = {c: [m for m in ours if m != "SPT" and learned.get((m, c), True)] for c in done}
-    judged = [c for c in done if learned.get(("SPT", c), True) and rivals[c]]
-    undecided = [c for c in done if c not in judged]
-    if not judged:
-        return (f"Claim 1 cannot be judged at this budget: in every setting SPT, or both baselines, score at or "
-                f"below the obstacle-blind Euclidean heuristic ({NOT_LEARNED_TEXT}).")
-    gaps = {c: min(ours["SPT"][c] - ours[m][c] for m in rivals[c]) for c in judged}
-    wins = [c for c, g in gaps.items() if g > 0]
-    scope = "" if len(judged) == 5 else (" in the one setting that can be judged" if len(judged) == 1 else
-                                         f" in the {len(judged)} settings that can be judged")
-    verdict = (f"holds here{scope}" if len(wins) == len(judged) else f"does not hold here{scope}" if not wins else
-               "holds here in most settings" if 2 * len(wins) > len(judged) else "does not hold here in most settings")
-    paper = {lab: TABLE1["SPT (paper)"][i] - max(TABLE1["VIN (paper)"][i], TABLE1["GPPN (paper)"][i])
-             for i, lab in enumerate(SETTING_LABELS[s] for s in SETTINGS)}
-    out = [f"On action accuracy SPT beats every baseline that learned in {len(wins)} of {len(judged)} "
-           f"setting{'s' if len(judged) > 1 else ''}{' that can be judged' if len(judged) < 5 else ''} "
-           f"(margin over the better such baseline: {_span(gaps)} points; in the paper {_span(paper)})."]
-    if undecided:
-        out.append("Not judged: " + ", ".join(
-            f"{c} ({'SPT' if not learned.get(('SPT', c), True) else ' and '.join(m for m in ours if m != 'SPT' and m not in rivals[c])}"
-            f" {NOT_LEARNED_TEXT})" for c in undecided) + ".")
-    if hard is not None:
-        h = our_rows(hard, profile)
-        hgaps = {c: min(h["SPT"][c] - h[m][c] for m in rivals[c]) for c in judged
-                 if all(is_number(h[m][c]) for m in h)}
-        if hgaps:
-            out.append(f"On the hard cells it beats them in {sum(g > 0 for g in hgaps.values())} of {len(hgaps)} "
-                       f"(margin {_span(hgaps)} points).")
-    out.append(f"Claim 1 **{verdict}**" + (f" ({', '.join(c for c in judged if c not in wins)} against it)."
-                                           if 0 < len(wins) < len(judged) else "."))
-    if budget is not None and len(budget):
-        trends = [trend_of(v) for v in budget["validation curve at the end"]]
-        rising, stuck = trends.count(Trend.RISING), trends.count(Trend.STUCK)
-        out.append(f"{rising} of the {len(budget)} runs were still improving when their CPU budget ended"
-                   + (f", {stuck} never left the uniform policy" if stuck else "")
-                   + ", and every run saw a small fraction of the paper's training budget, so this compares "
-                   "budget-limited planners, not converged ones.")
-    return " ".join(out)
-
-
-def _span(gaps: dict) -> str:
-    lo, hi = min(gaps.values()), max(gaps.values())
-    return f"{lo:+.2f}" if abs(hi - lo) < 0.005 else f"{lo:+.2f} to {hi:+.2f}"
 
 
 def curve_status(history: pd.DataFrame, metrics=("val_action_accuracy", "val_hard_action_accuracy"),

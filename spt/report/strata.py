@@ -141,28 +141,6 @@ def detour_drops(strata: pd.DataFrame) -> dict:
     return out
 
 
-def claim2_verdict(strata: pd.DataFrame, maze: dict) -> str:
-    """Claim 2 in a few sentences: how much each planner loses on long detours (Table 1 runs), and the maze
-    comparison at matched compute (with its intervals)."""
-    parts = []
-    drops = {k: v for k, v in detour_drops(strata).items() if k in ("SPT", "VIN", "GPPN")}
-    if "SPT" in drops:
-        lost = {k: a - b for k, (a, b) in drops.items()}
-        parts.append("From cells with no detour to cells whose path is over 1.5 times the obstacle-free one, "
-                     + ", ".join(f"{k} falls from {a:.2f} to {b:.2f} %" for k, (a, b) in drops.items()) + ".")
-        rivals = [k for k in lost if k != "SPT"]
-        if rivals:
-            less = [k for k in rivals if lost["SPT"] < lost[k]]
-            more = [k for k in rivals if k not in less]
-            said = ([f"less than {' and '.join(less)}"] if less else []) + ([f"more than {' and '.join(more)}"] if more else [])
-            parts.append(f"SPT loses {lost['SPT']:.2f} points on long detours, {' but '.join(said)} "
-                         f"(one run each, no interval).")
-    else:
-        parts.append("No Table 1 navigation M=15 SPT run to stratify.")
-    parts.append(maze["verdict"])
-    return " ".join(parts)
-
-
 def _transfer_score(run: str, data_cfg) -> dict | None:
     """A run's test metrics on another data config's test split, kept in the evaluation store; None where
     the score is not stored and the run's checkpoint is not here to compute it."""
