@@ -305,3 +305,32 @@ def test_the_planning_loss_landscape_reads_the_loss_and_its_gradient_at_obstacle
     assert uniform.grad_obstacles < 0 < uniform.grad_free and landscape.live_zone(land) == (0.3,)
     assert (tmp_data / "evals").is_dir() and landscape.planning_loss_landscape("spt-fake", maps, (0.0, 1.0), (0.3,)).equals(land)
     assert landscape.live_zone(land.assign(grad_free=-1.0)) == ()
+
+
+def test_the_collapse_is_told_from_the_landscape_and_the_lever_chosen_on_validation():
+    import pandas as pd
+
+    from spt.report.collapse import chosen_init, collapse_md, init_choice_md
+    rows = [("true map x a", 0.0, 2.0, 1e-5, 1e-5), ("true map x a", 0.12, 2.0, 2e-5, 1e-5),
+            ("true map x a", 0.5, 0.4, -3e-3, 1e-5), ("true map x a", 1.0, 0.1, -1e-5, 0.0),
+            ("uniform p", 0.25, 2.1, -1e-3, 2e-4), ("uniform p", 0.5, 300.0, 0.1, 0.3)]
+    land = pd.DataFrame(rows, columns=["map", "value", "loss", "grad_obstacles", "grad_free"])
+    text = collapse_md(land)
+    assert "flat in between up to a = 0.12" in text and "p = 0.25." in text and "positive at obstacle and free" in text
+    smooth = land.assign(grad_obstacles=-1e-3)
+    assert "flat" not in collapse_md(smooth) and "No uniform map" not in collapse_md(smooth)
+    assert "not in the store" in collapse_md(None)
+    levers = pd.DataFrame([
+        {"point": "default", "initial obstacle probability": "PyTorch's", "lr": 1e-3, "validation hard-cell %": 32.0,
+         "validation obstacle IoU %": 0.0, "test action %": 95.0, "test hard-cell %": 28.5, "test obstacle IoU %": 0.0},
+        {"point": "init 0.25", "initial obstacle probability": 0.25, "lr": 1e-3, "validation hard-cell %": 50.0,
+         "validation obstacle IoU %": 13.0, "test action %": 96.0, "test hard-cell %": 49.0, "test obstacle IoU %": 12.0},
+        {"point": "init 0.3", "initial obstacle probability": 0.3, "lr": 1e-3, "validation hard-cell %": "not run",
+         "validation obstacle IoU %": "not run", "test action %": "not run", "test hard-cell %": "not run",
+         "test obstacle IoU %": "not run"}])
+    best = chosen_init(levers)
+    assert best["point"] == "init 0.25"  # validation decides; the test columns are only reported
+    said = init_choice_md(best, levers)
+    assert "probability of 0.25" in said and "(PyTorch's initialisation: 32.00 % and 0.00 %)" in said
+    assert "1 of the sweep's 3 points are not run yet" in said
+    assert chosen_init(levers.iloc[2:]) is None and "None of its points" in init_choice_md(None, levers)

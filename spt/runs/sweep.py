@@ -42,6 +42,7 @@ SWEEPS = ROOT / "sweeps"  # the project's sweep files; sweeps/archive/ holds the
 
 IDENTITY = ("task", "map_size", "profile", "model", "seed")
 LABEL = "label"  # a point's optional description: kept in the CSV, not passed to the trainer
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's safe loader where PyYAML has it: ~10x faster
 
 
 def load_spec(path) -> dict:
@@ -49,7 +50,7 @@ def load_spec(path) -> dict:
     if not path.is_file():
         raise SPTError(f"sweep file not found: {path}")
     try:
-        spec = yaml.safe_load(path.read_text())
+        spec = yaml.load(path.read_text(), Loader=SAFE_LOADER)
     except yaml.YAMLError as e:
         raise SPTError(f"{path}: not valid YAML ({e.__class__.__name__})") from None
     if not isinstance(spec, dict) or not isinstance(spec.get("points"), list) or not spec["points"]:

@@ -1,0 +1,121 @@
+"""Why the planning-loss mapper draws an empty map, and the lever that starts it where the loss can teach it: the
+planning-loss landscape through the frozen SPT (``spt.evaluation.landscape``) and the initialisation sweep."""
+from __future__ import annotations
+
+import pandas as pd
+
+from spt.errors import SPTError
+from spt.evaluation.landscape import live_zone, planning_loss_landscape
+from spt.recipes import make_config
+from spt.report.mapping import chapter_planner, mapper_config
+from spt.report.regimes import mapper_maps
+from spt.runs.sweep import SWEEPS, sweep_point_records
+from spt.store import RunRecord
+
+LEVER_SWEEP = "mapper_init_levers"
+LANDSCAPE_MAPS = 64
+
+
+def collapse_landscape(profile: str = "cpu", planner: str | None = None) -> pd.DataFrame | None:
+    """The landscape on the first validation maps through ``planner`` (default: the frozen SPT the regime and lever
+    sweeps train through, the profile's Table 1 cell); None where that run is not in the store."""
+    cfg = make_config("nav", 15, profile, "mapper", overrides={"planner_run": planner} if planner else None)
+    val, _ = mapper_maps(cfg.data, LANDSCAPE_MAPS, 1)
+    try:
+        return planning_loss_landscape(cfg.planner_run, val)
+    except SPTError:
+        return None
+
+
+def first_sweep_landscape(profile: str = "cpu") -> pd.DataFrame | None:
+    """The landscape through the planner of the chapter's first mapper sweep, where that is another run."""
+    first = chapter_planner(profile)
+    if first == make_config("nav", 15, profile, "mapper").planner_run:
+        return None
+    return collapse_landscape(profile, first)
+
+
+def landscape_frame(land: pd.DataFrame) -> pd.DataFrame:
+    """The landscape for reading: one row per soft map, the loss and the two mean gradients."""
+    return land.rename(columns={"map": "soft map", "value": "a or p", "loss": "planning loss",
+                                "grad_obstacles": "gradient at obstacle cells", "grad_free": "gradient at free cells"})
+
+
+def collapse_md(land: pd.DataFrame | None, first: pd.DataFrame | None = None) -> str:
+    """The landscape in a few sentences: flat near the empty map, steep at PyTorch's initial 0.5, the live zone;
+    ``first``, the landscape through the first sweep's planner, for contrast."""
+    if land is None:
+        return "The mapper's frozen planner is not in the store at this profile, so its loss landscape is not shown."
+    scaled, uniform = (land[land["map"] == k].set_index("value") for k in ("true map x a", "uniform p"))
+    zone = live_zone(land)
+    wrong = scaled[(scaled.grad_obstacles > 0) & (scaled.index < 1)].index
+    text = f"Through this planner the planning loss is {scaled.loss.iloc[0]:.2f} on an empty map and {scaled.loss.iloc[-1]:.2f} on the true one"
+    if len(wrong):
+        text += (f", but it is flat in between up to a = {max(wrong):g}: there, adding obstacle probability at the "
+                 f"true obstacle cells *raises* the loss (mean gradient up to {scaled.grad_obstacles[wrong].max():+.1e}), "
+                 "so a mapper that reaches an empty map has no way back. ")
+    else:
+        text += ", and from the empty map on the gradient at the true obstacle cells is negative (more obstacle there lowers the loss). "
+    if 0.5 in uniform.index:
+        text += (f"A mapper at PyTorch's initialisation starts near 0.5 wherever a view reaches, where the loss is "
+                 f"{uniform.loss[0.5]:.0f} and the gradient is "
+                 f"{'positive at obstacle and free cells alike: its first steps push the whole map down' if uniform.grad_obstacles[0.5] > 0 else 'negative at obstacle cells'}. ")
+    text += (f"The gradient tells obstacles from free cells (negative at obstacles, positive at free cells) only for "
+             f"uniform maps at p = {', '.join(f'{p:g}' for p in zone)}." if zone else
+             "No uniform map gives a gradient that tells obstacles from free cells.")
+    if first is not None:
+        f0 = first[first["map"] == "true map x a"].set_index("value")
+        text += (f" Through the first sweep's planner (the table above) the gradient at the true obstacle cells of an "
+                 f"empty map is {f0.grad_obstacles.iloc[0]:+.1e}: "
+                 f"{'negative, so its mapper could leave the empty map' if f0.grad_obstacles.iloc[0] < 0 else 'also positive'}.")
+    return text
+
+
+def init_levers(store=None) -> pd.DataFrame:
+    """The initialisation sweep's points: validation hard-cell accuracy and obstacle IoU of the checkpoint each run
+    kept, its test scores; "not run" where a point's run is not stored."""
+    rows = []
+    for point, _, name, rec in sweep_point_records(SWEEPS / f"{LEVER_SWEEP}.yaml", store):
+        r = RunRecord.from_dict(rec) if rec else None
+        done = r is not None and r.complete
+        best = (rec or {}).get("best", {}).get("step")  # the checkpoint the run kept (its own validation loss)
+        last = next((h for h in r.history if h.get("step") == best), r.history[-1]) if done and r.history else {}
+        rows.append({"point": point["label"], "initial obstacle probability": point.get("mapper_init", 0.0) or "PyTorch's",
+                     "lr": point.get("lr", mapper_config().lr),
+                     "validation hard-cell %": last.get("val_hard_action_accuracy", "not run"),
+                     "validation obstacle IoU %": last.get("val_obstacle_iou", "not run"),
+                     "test action %": r.metric("action_accuracy") if done else "not run",
+                     "test hard-cell %": r.metric("hard_action_accuracy") if done else "not run",
+                     "test obstacle IoU %": r.metric("obstacle_iou") if done else "not run", "_run": name})
+    return pd.DataFrame(rows)
+
+
+def chosen_init(levers: pd.DataFrame) -> dict | None:
+    """The point best on validation hard-cell accuracy (then obstacle IoU) among the stored ones, or None."""
+    done = levers[levers["validation hard-cell %"] != "not run"]
+    if not len(done):
+        return None
+    best = done.sort_values(["validation hard-cell %", "validation obstacle IoU %"], ascending=False).iloc[0]
+    return best.to_dict()
+
+
+def init_choice_md(chosen: dict | None, levers: pd.DataFrame) -> str:
+    """Which start validation chose, against PyTorch's initialisation, with its test scores."""
+    if chosen is None:
+        return "None of its points is in the store at this profile yet."
+    left = int((levers["validation hard-cell %"] == "not run").sum())
+    base = levers[levers["initial obstacle probability"] == "PyTorch's"]
+    base_text = ""
+    if len(base) and base.iloc[0]["validation hard-cell %"] != "not run":
+        b = base.iloc[0]
+        base_text = (f" (PyTorch's initialisation: {b['validation hard-cell %']:.2f} % and "
+                     f"{b['validation obstacle IoU %']:.2f} %)")
+    if chosen["initial obstacle probability"] == "PyTorch's":
+        text = f"On validation no start beats PyTorch's initialisation{base_text}."
+    else:
+        text = (f"On validation the best start is an initial obstacle probability of "
+                f"{chosen['initial obstacle probability']:g} at learning rate {chosen['lr']:g}: hard cells "
+                f"{chosen['validation hard-cell %']:.2f} % and obstacle IoU {chosen['validation obstacle IoU %']:.2f} %"
+                f"{base_text}; on the test maps it scores {chosen['test action %']:.2f} % action, "
+                f"{chosen['test hard-cell %']:.2f} % hard cells and {chosen['test obstacle IoU %']:.2f} % obstacle IoU.")
+    return text + (f" {left} of the sweep's {len(levers)} points are not run yet." if left else "")
