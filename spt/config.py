@@ -77,6 +77,8 @@ class TrainConfig:
     views_per_map: int = 24     # positions per map whose four views the mapper sees
     image_size: int = 16        # rendered view size (pixels)
     mapper_inputs: str = "rgbd" # rgbd | rgb | depth
+    mapper_pool: str = "mean"   # how a view's last feature map becomes its vector: mean (over the image) | flatten
+                                # (keeps where in the image a feature is: which pixel column saw the wall)
     depth_noise: float = 0.0    # std of Gaussian noise on depth, in cells (training and evaluation)
     pose_noise: float = 0.0     # std of the believed position's error per axis, in cells (odometry; spt.data.handicaps)
     heading_noise: float = 0.0  # std of the believed heading's error, in degrees
@@ -128,6 +130,7 @@ class TrainConfig:
         _choice("precision", self.precision, PRECISIONS)
         _choice("mapper_loss", self.mapper_loss, MAPPER_LOSSES)
         _choice("mapper_inputs", self.mapper_inputs, ("rgbd", "rgb", "depth"))
+        _choice("mapper_pool", self.mapper_pool, ("mean", "flatten"))
         if self.model == "mapper":
             if self.task != "nav":
                 raise SPTError("the mapper works on navigation maps (first-person views need a floor plan)")

@@ -321,16 +321,34 @@ def test_the_collapse_is_told_from_the_landscape_and_the_lever_chosen_on_validat
     assert "flat" not in collapse_md(smooth) and "No uniform map" not in collapse_md(smooth)
     assert "not in the store" in collapse_md(None)
     levers = pd.DataFrame([
-        {"point": "default", "initial obstacle probability": "PyTorch's", "lr": 1e-3, "validation hard-cell %": 32.0,
+        {"point": "default", "supervision": "planning", "initial obstacle probability": "PyTorch's", "lr": 1e-3, "validation hard-cell %": 32.0,
          "validation obstacle IoU %": 0.0, "test action %": 95.0, "test hard-cell %": 28.5, "test obstacle IoU %": 0.0},
-        {"point": "init 0.25", "initial obstacle probability": 0.25, "lr": 1e-3, "validation hard-cell %": 50.0,
+        {"point": "init 0.25", "supervision": "planning", "initial obstacle probability": 0.25, "lr": 1e-3, "validation hard-cell %": 50.0,
          "validation obstacle IoU %": 13.0, "test action %": 96.0, "test hard-cell %": 49.0, "test obstacle IoU %": 12.0},
-        {"point": "init 0.3", "initial obstacle probability": 0.3, "lr": 1e-3, "validation hard-cell %": "not run",
+        {"point": "init 0.3", "supervision": "planning", "initial obstacle probability": 0.3, "lr": 1e-3, "validation hard-cell %": "not run",
          "validation obstacle IoU %": "not run", "test action %": "not run", "test hard-cell %": "not run",
          "test obstacle IoU %": "not run"}])
-    best = chosen_init(levers)
-    assert best["point"] == "init 0.25"  # validation decides; the test columns are only reported
+    upper = {**levers.iloc[0].to_dict(), "point": "map", "supervision": "map", "validation hard-cell %": 80.0}
+    best = chosen_init(pd.concat([levers, pd.DataFrame([upper])], ignore_index=True))
+    assert best["point"] == "init 0.25"  # validation decides among planning-loss points; test columns are only reported
     said = init_choice_md(best, levers)
     assert "probability of 0.25" in said and "(PyTorch's initialisation: 32.00 % and 0.00 %)" in said
     assert "1 of the sweep's 3 points are not run yet" in said
     assert chosen_init(levers.iloc[2:]) is None and "None of its points" in init_choice_md(None, levers)
+
+
+def test_flattened_view_features_keep_where_in_the_view_a_feature_is():
+    from spt.models.mapper import ViewEncoder
+    enc = ViewEncoder(1, width=8, pool="flatten", image_size=16)
+    left, right = torch.zeros(1, 1, 16, 16), torch.zeros(1, 1, 16, 16)
+    left[..., :8], right[..., 8:] = 1.0, 1.0  # the same wall, seen in the left or the right half of the image
+    torch.manual_seed(0)
+    with torch.no_grad():
+        for p in enc.parameters():
+            p.abs_()  # positive weights: a lit pixel lights the features above it
+        a, b = enc(left), enc(right)
+    assert a.shape == (1, 8 * 2 * 2) and not torch.allclose(a, b)
+    half = a.reshape(8, 2, 2)
+    assert half[:, :, 0].sum() > half[:, :, 1].sum()  # the left half's features carry the left wall
+    with pytest.raises(Exception, match="mapper_pool"):
+        make_config("nav", 15, "smoke", "mapper", overrides=dict(mapper_pool="max"))

@@ -27,7 +27,7 @@ def model_kwargs(cfg) -> dict:
                     norm=cfg.norm, output_scale=cfg.output_scale, wrap=task_wraps(cfg.task),
                     attn_bias=cfg.attn_bias)
     if cfg.model == "mapper":
-        return dict(inputs=cfg.mapper_inputs, init_prob=cfg.mapper_init)
+        return dict(inputs=cfg.mapper_inputs, init_prob=cfg.mapper_init, pool=cfg.mapper_pool, image_size=cfg.image_size)
     if cfg.model == "repro_spt":
         return dict(d_model=cfg.d_model, heads=cfg.heads, layers=cfg.layers, ff=cfg.ff, dropout=cfg.dropout)
     kwargs = dict(hidden=cfg.hidden, iterations=cfg.iterations, kernel=cfg.kernel, q_channels=cfg.q_channels,

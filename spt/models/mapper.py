@@ -22,31 +22,36 @@ MAPPER_INPUTS = ("rgbd", "rgb", "depth")
 
 
 class ViewEncoder(nn.Module):
-    """One view ``(C, H, W)`` -> a feature vector: three stride-2 convolutions and a global mean."""
+    """One view ``(C, H, W)`` -> a feature vector: three stride-2 convolutions, then the mean over the image
+    (``pool="mean"``) or the whole last feature map (``"flatten"``: where in the view each feature is)."""
 
-    def __init__(self, channels: int, width: int = 32):
+    def __init__(self, channels: int, width: int = 32, pool: str = "mean", image_size: int = 16):
         super().__init__()
         self.net = nn.Sequential(nn.Conv2d(channels, width // 2, 3, 2, 1), nn.ReLU(),
                                  nn.Conv2d(width // 2, width, 3, 2, 1), nn.ReLU(),
                                  nn.Conv2d(width, width, 3, 2, 1), nn.ReLU())
-        self.out_features = width
+        side = -(-image_size // 8)  # three stride-2 convolutions with padding 1
+        self.pool = pool
+        self.out_features = width if pool == "mean" else width * side * side
 
     def forward(self, x):
-        return self.net(x).mean(dim=(2, 3))
+        y = self.net(x)
+        return y.mean(dim=(2, 3)) if self.pool == "mean" else y.flatten(1)
 
 
 class Mapper(nn.Module):
     """Views at K positions of a map -> obstacle logits ``(B, M, M)``."""
 
-    def __init__(self, map_size: int, inputs: str = "rgbd", radius: int = 4, width: int = 32, init_prob: float = 0.0):
+    def __init__(self, map_size: int, inputs: str = "rgbd", radius: int = 4, width: int = 32, init_prob: float = 0.0,
+                 pool: str = "mean", image_size: int = 16):
         super().__init__()
         if inputs not in MAPPER_INPUTS:
             raise ValueError(f"unknown mapper inputs {inputs!r}; choose one of {', '.join(MAPPER_INPUTS)}")
         self.map_size, self.inputs, self.radius = map_size, inputs, radius
         channels = {"rgbd": 4, "rgb": 3, "depth": 1}[inputs]
-        self.encoder = ViewEncoder(channels, width)
+        self.encoder = ViewEncoder(channels, width, pool, image_size)
         side = 2 * radius + 1
-        self.head = nn.Sequential(nn.Linear(4 * width, 128), nn.ReLU(), nn.Linear(128, side * side))
+        self.head = nn.Sequential(nn.Linear(4 * self.encoder.out_features, 128), nn.ReLU(), nn.Linear(128, side * side))
         self.prior = nn.Parameter(torch.tensor(-2.0))  # logit of a cell no patch covers
         if init_prob > 0:  # start every cell at init_prob: the patch head's output small around its logit
             logit = math.log(init_prob / (1 - init_prob))

@@ -12,7 +12,7 @@ from spt.report.regimes import mapper_maps
 from spt.runs.sweep import SWEEPS, sweep_point_records
 from spt.store import RunRecord
 
-LEVER_SWEEP = "mapper_init_levers"
+LEVER_SWEEP = "mapper_levers"
 LANDSCAPE_MAPS = 64
 
 
@@ -80,7 +80,9 @@ def init_levers(store=None) -> pd.DataFrame:
         done = r is not None and r.complete
         best = (rec or {}).get("best", {}).get("step")  # the checkpoint the run kept (its own validation loss)
         last = next((h for h in r.history if h.get("step") == best), r.history[-1]) if done and r.history else {}
-        rows.append({"point": point["label"], "initial obstacle probability": point.get("mapper_init", 0.0) or "PyTorch's",
+        rows.append({"point": point["label"], "supervision": point.get("mapper_loss", "planning"),
+                     "view features": point.get("mapper_pool", "mean"),
+                     "initial obstacle probability": point.get("mapper_init", 0.0) or "PyTorch's",
                      "lr": point.get("lr", mapper_config().lr),
                      "validation hard-cell %": last.get("val_hard_action_accuracy", "not run"),
                      "validation obstacle IoU %": last.get("val_obstacle_iou", "not run"),
@@ -91,8 +93,9 @@ def init_levers(store=None) -> pd.DataFrame:
 
 
 def chosen_init(levers: pd.DataFrame) -> dict | None:
-    """The point best on validation hard-cell accuracy (then obstacle IoU) among the stored ones, or None."""
-    done = levers[levers["validation hard-cell %"] != "not run"]
+    """The planning-loss point best on validation hard-cell accuracy (then obstacle IoU) among the stored ones, or
+    None (map supervision is the upper bound, not a candidate)."""
+    done = levers[(levers["validation hard-cell %"] != "not run") & (levers["supervision"] == "planning")]
     if not len(done):
         return None
     best = done.sort_values(["validation hard-cell %", "validation obstacle IoU %"], ascending=False).iloc[0]

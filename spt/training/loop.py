@@ -82,7 +82,7 @@ SPT_ONLY = ("d_model", "heads", "layers", "ff", "dropout", "attn_dropout", "enco
             "output_scale")
 BASELINE_ONLY = ("hidden", "iterations", "kernel", "q_channels", "forget_bias")
 MAPPER_ONLY = ("mapper_loss", "planner_run", "views_per_map", "image_size", "mapper_inputs", "depth_noise",
-               "label_noise", "sparse_paths", "test_maps", "pose_noise", "heading_noise", "mapper_init")
+               "label_noise", "sparse_paths", "test_maps", "pose_noise", "heading_noise", "mapper_init", "mapper_pool")
 
 
 def logged_config(cfg) -> dict:
