@@ -339,16 +339,15 @@ def test_the_collapse_is_told_from_the_landscape_and_the_lever_chosen_on_validat
 
 def test_flattened_view_features_keep_where_in_the_view_a_feature_is():
     from spt.models.mapper import ViewEncoder
-    enc = ViewEncoder(1, width=8, pool="flatten", image_size=16)
+    torch.manual_seed(0)
+    flat, mean = ViewEncoder(1, width=8, pool="flatten", image_size=16), ViewEncoder(1, width=8)
+    mean.load_state_dict(flat.state_dict())  # the same convolutions
     left, right = torch.zeros(1, 1, 16, 16), torch.zeros(1, 1, 16, 16)
     left[..., :8], right[..., 8:] = 1.0, 1.0  # the same wall, seen in the left or the right half of the image
-    torch.manual_seed(0)
     with torch.no_grad():
-        for p in enc.parameters():
-            p.abs_()  # positive weights: a lit pixel lights the features above it
-        a, b = enc(left), enc(right)
-    assert a.shape == (1, 8 * 2 * 2) and not torch.allclose(a, b)
-    half = a.reshape(8, 2, 2)
-    assert half[:, :, 0].sum() > half[:, :, 1].sum()  # the left half's features carry the left wall
+        a, b = flat(left), flat(right)
+        assert a.shape == (1, 8 * 2 * 2) and not torch.allclose(a, b)
+        # a flattened vector holds the feature at each of the 2 x 2 places; their mean is the mean-pooled vector
+        assert torch.allclose(a.reshape(1, 8, 4).mean(-1), mean(left), atol=1e-6)
     with pytest.raises(Exception, match="mapper_pool"):
         make_config("nav", 15, "smoke", "mapper", overrides=dict(mapper_pool="max"))
