@@ -27,9 +27,12 @@ def collapse_landscape(profile: str = "cpu", planner: str | None = None) -> pd.D
         return None
 
 
+FIRST_SWEEP = "mappers_lean"  # sweeps/archive/mappers_lean.yaml: Claim 3's first sweep, through the lean SPT
+
+
 def first_sweep_landscape(profile: str = "cpu") -> pd.DataFrame | None:
-    """The landscape through the planner of the chapter's first mapper sweep, where that is another run."""
-    first = chapter_planner(profile)
+    """The landscape through the planner of Claim 3's first (archived) mapper sweep, where that is another run."""
+    first = chapter_planner(profile, FIRST_SWEEP)
     if first == make_config("nav", 15, profile, "mapper").planner_run:
         return None
     return collapse_landscape(profile, first)
@@ -65,7 +68,8 @@ def collapse_md(land: pd.DataFrame | None, first: pd.DataFrame | None = None) ->
              "No uniform map gives a gradient that tells obstacles from free cells.")
     if first is not None:
         f0 = first[first["map"] == "true map x a"].set_index("value")
-        text += (f" Through the first sweep's planner (the table above) the gradient at the true obstacle cells of an "
+        text += (f" Through the planner of Claim 3's first sweep (the `lean`-recipe SPT, "
+                 f"`sweeps/archive/{FIRST_SWEEP}.yaml`) the gradient at the true obstacle cells of an "
                  f"empty map is {f0.grad_obstacles.iloc[0]:+.1e}: "
                  f"{'negative, so its mapper could leave the empty map' if f0.grad_obstacles.iloc[0] < 0 else 'also positive'}.")
     return text

@@ -30,11 +30,11 @@ SHOWN = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "
          "map_accuracy": "map accuracy %", "obstacle_iou": "obstacle IoU %"}
 
 
-def chapter_planner(profile: str = "cpu") -> str:
+def chapter_planner(profile: str = "cpu", sweep: str | None = None) -> str:
     """The frozen SPT the chapter's mapper runs plan with: the planner of the runs the mapper sweep's manifest
-    (``data/sweeps/mappers.csv``) names, else the profile's (its Table 1 navigation cell). The baselines' ceiling
-    and every run the chapter reads use it, so an older sweep reads against the planner it was trained through."""
-    names = load_results(MAPPER_SWEEP)
+    (``data/sweeps/mappers.csv``, or ``sweep``'s) names, else the profile's (its Table 1 navigation cell). The
+    baselines' ceiling and every run the chapter reads use it, so an older sweep reads against its own planner."""
+    names = load_results(sweep or MAPPER_SWEEP)
     store = RunStore()
     planners = {rec["config"].get("planner_run") for name in (names["run"] if names is not None and "run" in names else ())
                 if isinstance(name, str) and (rec := store.record_by_name(name)) is not None

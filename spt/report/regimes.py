@@ -205,3 +205,13 @@ def cell_mean(cell) -> float:
         return float(str(cell).split(" ±")[0])
     except ValueError:
         return float("nan")
+
+
+def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (their metrics over
+    seeds, the gate and the verdict) and classical mapping's, one row per handicap."""
+    mappers = table[["handicap", "strength", "mapper", "seeds", *METRICS.values(), "learned?", "verdict"]]
+    classical = table.drop_duplicates(["handicap", "strength"])[
+        ["handicap", "strength", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
+    return mappers, classical.rename(columns=lambda c: c.removeprefix("classical ")).rename(
+        columns={"plans unseen cells as": "unseen cells planned as"})
