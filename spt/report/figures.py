@@ -348,3 +348,30 @@ def plot_strata(strata):
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     return _done(fig)
+
+
+def plot_views(obs, index: int = 0, cell=None):
+    """The four views (RGB above depth) the agent has at one free cell of map ``index``, beside the map."""
+
+    valid = obs.valid[index]
+    M = valid.shape[0]
+    if cell is None:
+        free = np.argwhere(valid)
+        cell = tuple(free[np.argmin(((free - (M - 1) / 2) ** 2).sum(1))])  # the free cell nearest the centre
+    r, c = cell
+    fig, axes = plt.subplots(2, 5, figsize=(12, 5))
+    axes[0, 0].imshow(obs.maps.obstacles[index], cmap="Greys", vmin=0, vmax=1)
+    axes[0, 0].plot(c, r, "o", color="tab:orange", ms=8)
+    axes[0, 0].set_title("map, agent at the dot")
+    axes[1, 0].axis("off")
+    for k, name in enumerate(("up", "right", "down", "left")):
+        axes[0, k + 1].imshow(obs.rgb[index, r, c, k])
+        axes[0, k + 1].set_title(f"looking {name}")
+        im = axes[1, k + 1].imshow(obs.depth[index, r, c, k].astype(float) * obs.far / 255, cmap="magma",
+                                   vmin=0, vmax=obs.far)
+        axes[1, k + 1].set_title("depth (cells)")
+    fig.colorbar(im, ax=axes[1, 0], fraction=0.8, label="depth, cells")
+    for ax in axes.ravel():
+        ax.set_xticks([])
+        ax.set_yticks([])
+    return _done(fig)

@@ -149,6 +149,13 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
 MAPPER_SWEEP = "mappers"  # sweeps/mappers.yaml: every trained mapper kind the table shows, with its seeds
 
 
+def mapper_start(sweep: str = MAPPER_SWEEP) -> str:
+    """How the mapper sweep's planning-loss point starts: its initial obstacle probability, or PyTorch's default."""
+    spec = load_spec(SWEEP_DIR / f"{sweep}.yaml")
+    init = next((p.get("mapper_init", 0.0) for p in spec["points"] if p.get("mapper_loss") == "planning"), 0.0)
+    return f"at obstacle probability {init:g}" if init else "where PyTorch's initialisation puts it"
+
+
 def stored_mapper_runs(table: pd.DataFrame) -> int:
     """How many trained mapper runs a ``mapper_table`` holds (its "k of n" seed cells, summed)."""
     return sum(int(str(v).split(" of ")[0]) for v in table["seeds"] if " of " in str(v))
@@ -183,33 +190,6 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def plot_views(obs, index: int = 0, cell=None):
-    """The four views (RGB above depth) the agent has at one free cell of map ``index``, beside the map."""
-
-    valid = obs.valid[index]
-    M = valid.shape[0]
-    if cell is None:
-        free = np.argwhere(valid)
-        cell = tuple(free[np.argmin(((free - (M - 1) / 2) ** 2).sum(1))])  # the free cell nearest the centre
-    r, c = cell
-    fig, axes = plt.subplots(2, 5, figsize=(12, 5))
-    axes[0, 0].imshow(obs.maps.obstacles[index], cmap="Greys", vmin=0, vmax=1)
-    axes[0, 0].plot(c, r, "o", color="tab:orange", ms=8)
-    axes[0, 0].set_title("map, agent at the dot")
-    axes[1, 0].axis("off")
-    for k, name in enumerate(("up", "right", "down", "left")):
-        axes[0, k + 1].imshow(obs.rgb[index, r, c, k])
-        axes[0, k + 1].set_title(f"looking {name}")
-        im = axes[1, k + 1].imshow(obs.depth[index, r, c, k].astype(float) * obs.far / 255, cmap="magma",
-                                   vmin=0, vmax=obs.far)
-        axes[1, k + 1].set_title("depth (cells)")
-    fig.colorbar(im, ax=axes[1, 0], fraction=0.8, label="depth, cells")
-    for ax in axes.ravel():
-        ax.set_xticks([])
-        ax.set_yticks([])
-    return _done(fig)
-
-
 def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "map"), store=None) -> dict:
     """The first ``num`` mapper test maps at the fixed scoring view positions: for each estimate (classical
     depth projection, then the seed-0 run of each ``mapper_loss`` in ``kinds`` that is stored) its obstacle
@@ -225,7 +205,7 @@ def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "m
                                                                                   unknown_free=False))}}
     planner = None
     for loss in kinds:
-        rec = store.run(mapper_config(profile, 0, mapper_loss=loss))
+        rec = store.run(kind_config(profile, 0, cfg.planner_run, mapper_loss=loss))
         if rec is None or not rec.complete:
             continue
         planner = planner or load_run_model(store.resolve(cfg.planner_run))
@@ -283,9 +263,22 @@ def plot_mapper_maps(pred: dict, index: int = 0):
     return _done(fig)
 
 
-def _kind_runs(profile: str, store, **over):
+KIND_KEYS = ("mapper_loss", "depth_noise", "pose_noise", "heading_noise", "views_per_map", "mapper_inputs")
+
+
+def kind_config(profile: str, seed: int, planner: str | None = None, **kind):
+    """The config of the mapper sweep's point of this kind (``mapper_loss``, a handicap), with every field the point
+    sets (its start, its view features), at ``seed``; the bare kind where the sweep has no such point."""
+    defaults = make_config("nav", 15, profile, "mapper")
+    same = lambda p: all(p.get(k, getattr(defaults, k)) == kind.get(k, getattr(defaults, k)) for k in KIND_KEYS)
+    spec = load_spec(SWEEP_DIR / f"{MAPPER_SWEEP}.yaml")
+    point = next((p for p in spec["points"] if same(p)), kind)
+    return mapper_config(profile, seed, planner, **{k: v for k, v in point.items() if k not in ("label", "seed")})
+
+
+def _kind_runs(profile: str, store, **kind):
     planner = chapter_planner(profile)
-    recs = [store.run(mapper_config(profile, seed, planner, **over)) for seed in (0, 1, 2)]
+    recs = [store.run(kind_config(profile, seed, planner, **kind)) for seed in (0, 1, 2)]
     return [r for r in recs if r is not None and r.complete]
 
 
