@@ -146,6 +146,8 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
         for key, name in METRICS.items():
             row[name] = seeds_cell([r.metric(key) for r in runs])
             row[f"classical {name}"] = classical.get(key, float("nan"))
+        row["CPU-minutes a run"] = (round(float(np.mean([r.cpu_seconds for r in runs])) / 60, 1)
+                                    if runs and all(r.cpu_seconds == r.cpu_seconds for r in runs) else "—")
         row["classical plans unseen cells as"] = "free" if classical.get("unknown_free") else "blocked"
         row["learned?"] = ("yes" if learned else "not learned at this budget") if runs else "—"
         row["verdict"] = word if runs else "not trained yet"
@@ -210,7 +212,8 @@ def cell_mean(cell) -> float:
 def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (their metrics over
     seeds, the gate and the verdict) and classical mapping's, one row per handicap."""
-    mappers = table[["handicap", "strength", "mapper", "seeds", *METRICS.values(), "learned?", "verdict"]]
+    mappers = table[["handicap", "strength", "mapper", "seeds", *METRICS.values(), "CPU-minutes a run", "learned?",
+                     "verdict"]]
     classical = table.drop_duplicates(["handicap", "strength"])[
         ["handicap", "strength", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
     return mappers, classical.rename(columns=lambda c: c.removeprefix("classical ")).rename(
