@@ -321,18 +321,18 @@ def test_the_collapse_is_told_from_the_landscape_and_the_lever_chosen_on_validat
     assert "flat" not in collapse_md(smooth) and "No uniform map" not in collapse_md(smooth)
     assert "not in the store" in collapse_md(None)
     levers = pd.DataFrame([
-        {"point": "default", "supervision": "planning", "initial obstacle probability": "PyTorch's", "lr": 1e-3, "validation hard-cell %": 32.0,
+        {"point": "default", "supervision": "planning", "initial obstacle probability": "PyTorch's", "lr": "0.001", "validation hard-cell %": 32.0,
          "validation obstacle IoU %": 0.0, "test action %": 95.0, "test hard-cell %": 28.5, "test obstacle IoU %": 0.0},
-        {"point": "init 0.25", "supervision": "planning", "initial obstacle probability": 0.25, "lr": 1e-3, "validation hard-cell %": 50.0,
+        {"point": "init 0.25", "supervision": "planning", "initial obstacle probability": 0.25, "lr": "0.001", "validation hard-cell %": 50.0,
          "validation obstacle IoU %": 13.0, "test action %": 96.0, "test hard-cell %": 49.0, "test obstacle IoU %": 12.0},
-        {"point": "init 0.3", "supervision": "planning", "initial obstacle probability": 0.3, "lr": 1e-3, "validation hard-cell %": "not run",
+        {"point": "init 0.3", "supervision": "planning", "initial obstacle probability": 0.3, "lr": "0.001", "validation hard-cell %": "not run",
          "validation obstacle IoU %": "not run", "test action %": "not run", "test hard-cell %": "not run",
          "test obstacle IoU %": "not run"}])
     upper = {**levers.iloc[0].to_dict(), "point": "map", "supervision": "map", "validation hard-cell %": 80.0}
     best = chosen_init(pd.concat([levers, pd.DataFrame([upper])], ignore_index=True))
     assert best["point"] == "init 0.25"  # validation decides among planning-loss points; test columns are only reported
     said = init_choice_md(best, levers)
-    assert "probability of 0.25" in said and "(PyTorch's initialisation: 32.00 % and 0.00 %)" in said
+    assert "obstacle probability 0.25 (learning rate 0.001, view features averaged)" in said and "(PyTorch's initialisation: 32.00 % and 0.00 %)" in said
     assert "1 of the sweep's 3 points are not run yet" in said
     assert chosen_init(levers.iloc[2:]) is None and "None of its points" in init_choice_md(None, levers)
 
@@ -351,3 +351,14 @@ def test_flattened_view_features_keep_where_in_the_view_a_feature_is():
         assert torch.allclose(a.reshape(1, 8, 4).mean(-1), mean(left), atol=1e-6)
     with pytest.raises(Exception, match="mapper_pool"):
         make_config("nav", 15, "smoke", "mapper", overrides=dict(mapper_pool="max"))
+
+
+def test_the_levers_outcome_is_judged_against_the_heuristic_and_map_supervision():
+    import pandas as pd
+
+    from spt.report.collapse import lever_outcome_md
+    levers = pd.DataFrame([{"supervision": "map", "view features": "flatten", "test obstacle IoU %": 80.0},
+                           {"supervision": "planning", "view features": "flatten", "test obstacle IoU %": 11.0}])
+    chosen = {"view features": "flatten", "test obstacle IoU %": 11.0, "test action %": 97.3}
+    assert "stays at or under" in lever_outcome_md(chosen, levers, 97.65) and "80.00 %" in lever_outcome_md(chosen, levers, 97.65)
+    assert "it has learned" in lever_outcome_md(chosen, levers, 97.0) and lever_outcome_md(None, levers, 97.0) == ""

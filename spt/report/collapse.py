@@ -87,7 +87,7 @@ def init_levers(store=None) -> pd.DataFrame:
         rows.append({"point": point["label"], "supervision": point.get("mapper_loss", "planning"),
                      "view features": point.get("mapper_pool", "mean"),
                      "initial obstacle probability": point.get("mapper_init", 0.0) or "PyTorch's",
-                     "lr": point.get("lr", mapper_config().lr),
+                     "lr": f'{point.get("lr", mapper_config().lr):g}',
                      "validation hard-cell %": last.get("val_hard_action_accuracy", "not run"),
                      "validation obstacle IoU %": last.get("val_obstacle_iou", "not run"),
                      "test action %": r.metric("action_accuracy") if done else "not run",
@@ -120,9 +120,26 @@ def init_choice_md(chosen: dict | None, levers: pd.DataFrame) -> str:
     if chosen["initial obstacle probability"] == "PyTorch's":
         text = f"On validation no start beats PyTorch's initialisation{base_text}."
     else:
-        text = (f"On validation the best start is an initial obstacle probability of "
-                f"{chosen['initial obstacle probability']:g} at learning rate {chosen['lr']:g}: hard cells "
+        text = (f"On validation the best planning-loss point starts every cell at obstacle probability "
+                f"{chosen['initial obstacle probability']:g} (learning rate {chosen['lr']}, view features "
+                f"{'kept whole' if chosen.get('view features') == 'flatten' else 'averaged'}): hard cells "
                 f"{chosen['validation hard-cell %']:.2f} % and obstacle IoU {chosen['validation obstacle IoU %']:.2f} %"
                 f"{base_text}; on the test maps it scores {chosen['test action %']:.2f} % action, "
                 f"{chosen['test hard-cell %']:.2f} % hard cells and {chosen['test obstacle IoU %']:.2f} % obstacle IoU.")
     return text + (f" {left} of the sweep's {len(levers)} points are not run yet." if left else "")
+
+
+def lever_outcome_md(chosen: dict | None, levers: pd.DataFrame, heuristic_action: float) -> str:
+    """What the chosen start gives against map supervision and the obstacle-blind heuristic's action accuracy."""
+    if chosen is None:
+        return ""
+    upper = levers[(levers["supervision"] == "map") & (levers["view features"] == chosen.get("view features"))]
+    up = upper.iloc[0] if len(upper) and upper.iloc[0]["test obstacle IoU %"] != "not run" else None
+    text = (f"The planning-loss mapper now draws part of the map (obstacle IoU {chosen['test obstacle IoU %']:.2f} %"
+            + (f", the map-supervised one {up['test obstacle IoU %']:.2f} %" if up is not None else "") + "), ")
+    if chosen["test action %"] > heuristic_action:
+        return text + (f"and its action accuracy ({chosen['test action %']:.2f} %) is above the obstacle-blind "
+                       f"heuristic's ({heuristic_action:.2f} %): it has learned.")
+    return text + (f"but its action accuracy ({chosen['test action %']:.2f} %) stays at or under the obstacle-blind "
+                   f"heuristic's ({heuristic_action:.2f} %), so by this book's rule it has not learned enough for its "
+                   "comparison with classical mapping to count.")
