@@ -107,6 +107,7 @@ def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):
 
     monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {"classical": dict(
         action_accuracy=97.0, hard_action_accuracy=70.0)}})
+    monkeypatch.setattr(mapping, "reference_rows", lambda profile: {"euclidean": {"action_accuracy": 97.5}})
 
     class Store:
         def __init__(self, acc):
@@ -122,6 +123,8 @@ def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):
     assert "above classical 97.00" in up and "above classical 70.00" in up and "**holds here**" in up
     mixed = mapping.claim3_verdict("smoke", store=Store([(98.0, 60.0), (98.2, 80.0), (98.1, 75.0)]))
     assert "not distinguishable from classical 70.00" in mixed and "**does not hold here**" in mixed
+    low = mapping.claim3_verdict("smoke", store=Store([(97.4, 80.0), (97.3, 81.0), (97.5, 80.5)]))
+    assert "**cannot be judged here**" in low and "97.40 %" in low and "97.50 %" in low  # at the heuristic: not learned
 
 
 def test_robustness_compares_each_variant_with_the_clean_mapper(monkeypatch):

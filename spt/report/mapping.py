@@ -127,9 +127,12 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
         return "Claim 3 cannot be judged yet: no planning-loss mapper run is stored."
     parts = _against(planning, rows["classical"], "classical")
     holds = all(word == "above" for word, _ in parts)
+    bar = reference_rows(profile)["euclidean"]["action_accuracy"]
+    action = float(np.mean([r.metric("action_accuracy") for r in planning]))
+    learned = action > bar  # at or below the obstacle-blind heuristic: not learned, the comparison does not count
     mapped = _kind_runs(profile, store, mapper_loss="map")
     upper = (f" The map-supervised mapper reaches {np.mean([r.metric('action_accuracy') for r in mapped]):.2f} % "
-             f"action accuracy ({len(mapped)} seeds).") if mapped else ""
+             f"action accuracy ({len(mapped)} seed{'s' if len(mapped) > 1 else ''}).") if mapped else ""
     noisy = _kind_runs(profile, store, mapper_loss="planning", depth_noise=BASELINE_DEPTH_NOISE)
     under_noise = (f" With depth noise (σ = {BASELINE_DEPTH_NOISE:g} cells) on both: "
                    + "; ".join(p for _, p in _against(noisy, rows["classical_depth_noise"], "classical")) + "."
@@ -142,8 +145,11 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
              + " and ".join(f"{c:.2f} % {label} (classical {b:.2f} %)" for label, c, b in capped)
              + ", below classical mapping's exact planning, so no mapper planning through this SPT can beat classical "
              "there; the comparison tests the planner as much as the mapper." if capped else "")
-    return ("The planning-loss mapper: " + "; ".join(p for _, p in parts) + f". Claim 3 **{'holds' if holds else 'does not hold'}"
-            f" here** (it needs the mapper above classical on both).{upper}{under_noise}{bound}")
+    verdict = (f"Claim 3 **{'holds' if holds else 'does not hold'} here** (it needs the mapper above classical on both)"
+               if learned else f"Claim 3 **cannot be judged here**: the planning-loss mapper's action accuracy "
+               f"({action:.2f} %) is at or below the obstacle-blind heuristic's ({bar:.2f} %), so it has not learned "
+               "at this budget and its comparison does not count")
+    return "The planning-loss mapper: " + "; ".join(p for _, p in parts) + f". {verdict}.{upper}{under_noise}{bound}"
 
 
 MAPPER_SWEEP = "mappers"  # sweeps/mappers.yaml: every trained mapper kind the table shows, with its seeds
@@ -303,7 +309,7 @@ def robustness_verdict(profile: str = "cpu", store=None) -> str:
         da = mean(runs, "action_accuracy") - mean(clean, "action_accuracy")
         dh = mean(runs, "hard_action_accuracy") - mean(clean, "hard_action_accuracy")
         dm = mean(runs, "map_accuracy") - mean(clean, "map_accuracy")
-        parts.append(f"{label} ({len(runs)} seeds) its action accuracy changes by {_signed(da)} points, hard-cell "
+        parts.append(f"{label} ({len(runs)} seed{'s' if len(runs) > 1 else ''}) its action accuracy changes by {_signed(da)} points, hard-cell "
                      f"accuracy by {_signed(dh)} and map accuracy by {_signed(dm)}")
     rows = baselines(profile)["rows"]
     c, n = rows["classical"], rows["classical_depth_noise"]
