@@ -365,3 +365,22 @@ def test_the_levers_outcome_is_judged_against_the_heuristic_and_map_supervision(
     chosen = {"view features": "flatten", "test obstacle IoU %": 11.0, "test action %": 97.3}
     assert "stays at or under" in lever_outcome_md(chosen, levers, 97.65) and "80.00 %" in lever_outcome_md(chosen, levers, 97.65)
     assert "it has learned" in lever_outcome_md(chosen, levers, 97.0) and lever_outcome_md(None, levers, 97.0) == ""
+
+
+def test_the_regime_summary_judges_each_kind_and_names_where_the_upper_bound_beats_classical():
+    import pandas as pd
+
+    from spt.report.regimes import regime_summary_md
+    rows = [dict(handicap="none", strength="—", mapper="planning loss", **{"hard-cell %": "50.00 ± 1.00"},
+                 **{"classical hard-cell %": 97.0, "learned?": "not learned at this budget", "verdict": "inconclusive"}),
+            dict(handicap="depth noise", strength="1 cells", mapper="planning loss", **{"hard-cell %": "60.00 ± 1.00"},
+                 **{"classical hard-cell %": 50.0, "learned?": "yes", "verdict": "supported"}),
+            dict(handicap="none", strength="—", mapper="map supervision", **{"hard-cell %": "83.00"},
+                 **{"classical hard-cell %": 97.0, "learned?": "yes", "verdict": "inconclusive"}),
+            dict(handicap="depth noise", strength="1 cells", mapper="map supervision", **{"hard-cell %": "81.00"},
+                 **{"classical hard-cell %": 50.0, "learned?": "yes", "verdict": "inconclusive"})]
+    text = regime_summary_md(pd.DataFrame(rows))
+    head, upper = text.split(" Map-supervised mapper")
+    assert "not learned at this budget (at or below the obstacle-blind heuristic) (1): no handicap" in head
+    assert "above classical mapping on hard cells (1): depth noise 1 cells" in head
+    assert "above classical mapping's under depth noise 1 cells:" in upper and "under none" not in upper

@@ -155,20 +155,33 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def regime_summary_md(table: pd.DataFrame) -> str:
-    """Where the planning-loss mapper beats classical mapping on hard cells, where it does not, and what is untested."""
-    planning = table[table["mapper"] == "planning loss"]
+def _per_handicap(rows: pd.DataFrame) -> list[str]:
+    """"label (n): handicaps" for each verdict of one mapper kind's rows, the ungated ones apart."""
     kinds = [("not learned" if r["verdict"] == "inconclusive" and r["learned?"] != "yes" else r["verdict"])
-             for _, r in planning.iterrows()]
-    names = [f"{r['handicap']} {r['strength']}" if r["handicap"] != "none" else "no handicap" for _, r in planning.iterrows()]
+             for _, r in rows.iterrows()]
+    names = [f"{r['handicap']} {r['strength']}" if r["handicap"] != "none" else "no handicap" for _, r in rows.iterrows()]
     said = {w: [n for n, k in zip(names, kinds) if k == w]
             for w in ("supported", "not supported", "inconclusive", "not learned", "not trained yet")}
-    parts = [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
-             (("supported", "the mapper above classical mapping on hard cells"),
-              ("not supported", "below it"), ("inconclusive", "not distinguishable"),
-              ("not learned", "not learned at this budget (at or below the obstacle-blind heuristic)"),
-              ("not trained yet", "not trained yet")) if said[w]]
-    return "Planning-loss mapper, per handicap — " + "; ".join(parts) + "."
+    return [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
+            (("supported", "above classical mapping on hard cells"),
+             ("not supported", "below it"), ("inconclusive", "not distinguishable or one seed"),
+             ("not learned", "not learned at this budget (at or below the obstacle-blind heuristic)"),
+             ("not trained yet", "not trained yet")) if said[w]]
+
+
+def regime_summary_md(table: pd.DataFrame) -> str:
+    """Where the planning-loss mapper beats classical mapping on hard cells, where it does not, and what is untested;
+    then the same for the map-supervised mapper (the upper bound), with where its mean is above classical's."""
+    text = "Planning-loss mapper, per handicap — " + "; ".join(_per_handicap(table[table["mapper"] == "planning loss"])) + "."
+    upper = table[table["mapper"] == "map supervision"]
+    if len(upper):
+        text += " Map-supervised mapper (the upper bound) — " + "; ".join(_per_handicap(upper)) + "."
+        ahead = [f"{r['handicap']} {r['strength']}" for _, r in upper.iterrows() if r["learned?"] == "yes"
+                 and cell_mean(r["hard-cell %"]) > r["classical hard-cell %"]]
+        if ahead:
+            text += (f" Its mean hard-cell accuracy is above classical mapping's under {', '.join(ahead)}: there the "
+                     "handicap costs the projection more than the learned mapper.")
+    return text
 
 
 def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
