@@ -224,10 +224,11 @@ def cell_mean(cell) -> float:
 
 def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (their metrics over
-    seeds, the gate and the verdict) and classical mapping's, one row per handicap."""
-    mappers = table[["handicap", "strength", "mapper", "seeds", *METRICS.values(), "CPU-minutes a run", "learned?",
-                     "verdict"]]
-    classical = table.drop_duplicates(["handicap", "strength"])[
-        ["handicap", "strength", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
+    seeds, whether they learned, the verdict) and classical mapping's, one row per handicap."""
+    named = table.assign(handicap=[h if h == "none" else f"{h} {s}" for h, s in zip(table["handicap"], table["strength"])])
+    mappers = named[["handicap", "mapper", "seeds", *METRICS.values(), "CPU-minutes a run", "learned?", "verdict"]]
+    mappers = mappers.assign(**{"learned?": [{"yes": "yes", "—": "—"}.get(v, "no") for v in mappers["learned?"]]})
+    classical = named.drop_duplicates(["handicap"])[
+        ["handicap", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
     return mappers, classical.rename(columns=lambda c: c.removeprefix("classical ")).rename(
         columns={"plans unseen cells as": "unseen cells planned as"})
