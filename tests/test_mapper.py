@@ -107,7 +107,7 @@ def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):
 
     monkeypatch.setattr(mapping, "baselines", lambda profile: {"rows": {"classical": dict(
         action_accuracy=97.0, hard_action_accuracy=70.0)}})
-    monkeypatch.setattr(mapping, "reference_rows", lambda profile: {"euclidean": {"action_accuracy": 97.5}})
+    monkeypatch.setattr(mapping, "heuristic_bar", lambda profile: 97.5)
 
     class Store:
         def __init__(self, acc):

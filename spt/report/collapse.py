@@ -7,7 +7,7 @@ import pandas as pd
 from spt.errors import SPTError
 from spt.evaluation.landscape import live_zone, planning_loss_landscape
 from spt.recipes import make_config
-from spt.report.mapping import chapter_planner, mapper_config
+from spt.report.mapping import chapter_planner
 from spt.report.regimes import mapper_maps
 from spt.runs.sweep import SWEEPS, sweep_point_records
 from spt.store import RunRecord
@@ -78,7 +78,7 @@ def collapse_md(land: pd.DataFrame | None, first: pd.DataFrame | None = None) ->
 def init_levers(store=None) -> pd.DataFrame:
     """The initialisation sweep's points: validation hard-cell accuracy and obstacle IoU of the checkpoint each run
     kept, its test scores; "not run" where a point's run is not stored."""
-    rows = []
+    rows, default_lr = [], make_config("nav", 15, "cpu", "mapper").lr  # the sweep's profile and the mapper recipe's rate
     for point, _, name, rec in sweep_point_records(SWEEPS / f"{LEVER_SWEEP}.yaml", store):
         r = RunRecord.from_dict(rec) if rec else None
         done = r is not None and r.complete
@@ -87,7 +87,7 @@ def init_levers(store=None) -> pd.DataFrame:
         rows.append({"point": point["label"], "supervision": point.get("mapper_loss", "planning"),
                      "view features": point.get("mapper_pool", "mean"),
                      "initial obstacle probability": point.get("mapper_init", 0.0) or "PyTorch's",
-                     "lr": f'{point.get("lr", mapper_config().lr):g}',
+                     "lr": f'{point.get("lr", default_lr):g}',
                      "validation hard-cell %": last.get("val_hard_action_accuracy", "not run"),
                      "validation obstacle IoU %": last.get("val_obstacle_iou", "not run"),
                      "test action %": r.metric("action_accuracy") if done else "not run",

@@ -16,7 +16,7 @@ from spt.models.inference import load_run_model, predict
 from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
 from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
-from spt.report.regimes import mapper_maps, reference_rows
+from spt.report.regimes import has_learned, heuristic_bar, mapper_maps, reference_rows
 from spt.report.matched import SWEEP_DIR
 from spt.report.figures import _done
 import matplotlib.pyplot as plt
@@ -127,9 +127,9 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
         return "Claim 3 cannot be judged yet: no planning-loss mapper run is stored."
     parts = _against(planning, rows["classical"], "classical")
     holds = all(word == "above" for word, _ in parts)
-    bar = reference_rows(profile)["euclidean"]["action_accuracy"]
+    bar = heuristic_bar(profile)
     action = float(np.mean([r.metric("action_accuracy") for r in planning]))
-    learned = action > bar  # at or below the obstacle-blind heuristic: not learned, the comparison does not count
+    learned = has_learned(planning, bar)
     mapped = _kind_runs(profile, store, mapper_loss="map")
     upper = (f" The map-supervised mapper reaches {np.mean([r.metric('action_accuracy') for r in mapped]):.2f} % "
              f"action accuracy ({len(mapped)} seed{'s' if len(mapped) > 1 else ''}).") if mapped else ""
@@ -155,10 +155,9 @@ def claim3_verdict(profile: str = "cpu", store=None) -> str:
 MAPPER_SWEEP = "mappers"  # sweeps/mappers.yaml: every trained mapper kind the table shows, with its seeds
 
 
-def mapper_start(sweep: str = MAPPER_SWEEP) -> str:
+def mapper_start(profile: str = "cpu") -> str:
     """How the mapper sweep's planning-loss point starts: its initial obstacle probability, or PyTorch's default."""
-    spec = load_spec(SWEEP_DIR / f"{sweep}.yaml")
-    init = next((p.get("mapper_init", 0.0) for p in spec["points"] if p.get("mapper_loss") == "planning"), 0.0)
+    init = kind_point(profile, mapper_loss="planning").get("mapper_init", 0.0)
     return f"at obstacle probability {init:g}" if init else "where PyTorch's initialisation puts it"
 
 
@@ -211,7 +210,7 @@ def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "m
                                                                                   unknown_free=False))}}
     planner = None
     for loss in kinds:
-        rec = store.run(kind_config(profile, 0, cfg.planner_run, mapper_loss=loss))
+        rec = store.run(mapper_config(profile, 0, cfg.planner_run, **kind_point(profile, mapper_loss=loss)))
         if rec is None or not rec.complete:
             continue
         planner = planner or load_run_model(store.resolve(cfg.planner_run))
@@ -272,19 +271,18 @@ def plot_mapper_maps(pred: dict, index: int = 0):
 KIND_KEYS = ("mapper_loss", "depth_noise", "pose_noise", "heading_noise", "views_per_map", "mapper_inputs")
 
 
-def kind_config(profile: str, seed: int, planner: str | None = None, **kind):
-    """The config of the mapper sweep's point of this kind (``mapper_loss``, a handicap), with every field the point
-    sets (its start, its view features), at ``seed``; the bare kind where the sweep has no such point."""
+def kind_point(profile: str = "cpu", **kind) -> dict:
+    """The fields the mapper sweep's point of this kind (``mapper_loss``, a handicap) sets, its start and view
+    features included, without label and seed; the bare kind where the sweep has no such point."""
     defaults = make_config("nav", 15, profile, "mapper")
     same = lambda p: all(p.get(k, getattr(defaults, k)) == kind.get(k, getattr(defaults, k)) for k in KIND_KEYS)
-    spec = load_spec(SWEEP_DIR / f"{MAPPER_SWEEP}.yaml")
-    point = next((p for p in spec["points"] if same(p)), kind)
-    return mapper_config(profile, seed, planner, **{k: v for k, v in point.items() if k not in ("label", "seed")})
+    point = next((p for p in load_spec(SWEEP_DIR / f"{MAPPER_SWEEP}.yaml")["points"] if same(p)), kind)
+    return {k: v for k, v in point.items() if k not in ("label", "seed")}
 
 
 def _kind_runs(profile: str, store, **kind):
-    planner = chapter_planner(profile)
-    recs = [store.run(kind_config(profile, seed, planner, **kind)) for seed in (0, 1, 2)]
+    planner, point = chapter_planner(profile), kind_point(profile, **kind)
+    recs = [store.run(mapper_config(profile, seed, planner, **point)) for seed in (0, 1, 2)]
     return [r for r in recs if r is not None and r.complete]
 
 

@@ -115,6 +115,17 @@ def reference_rows(profile: str = "cpu") -> dict:
     return cached_json(eval_folder() / f"mapper-references-{profile}-{maps.sha256[:12]}.json", compute)
 
 
+def heuristic_bar(profile: str = "cpu") -> float:
+    """The obstacle-blind heuristic's action accuracy on the mapper's test maps: the bar a mapper must clear."""
+    return reference_rows(profile)["euclidean"]["action_accuracy"]
+
+
+def has_learned(runs, bar: float) -> bool:
+    """Whether mapper ``runs`` learned: their mean action accuracy above ``bar`` (at or below it: not learned, and a
+    comparison with them does not count)."""
+    return bool(runs) and float(np.mean([r.metric("action_accuracy") for r in runs])) > bar
+
+
 def regime_comparison(runs, classical: dict, metric: str = "hard_action_accuracy") -> Comparison | None:
     """The mapper's seeds minus classical mapping on ``metric`` (a t-interval: classical is one deterministic score)."""
     v = np.array([r.metric(metric) for r in runs], float)
@@ -131,14 +142,14 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     below; inconclusive: overlapping, one seed, or a mapper at or below the obstacle-blind heuristic's action
     accuracy on the same maps, which has not learned at this budget)."""
     store = store or RunStore()
-    bar = reference_rows(profile)["euclidean"]["action_accuracy"]  # a mapper at or below it has not learned
+    bar = heuristic_bar(profile)
     rows = []
     for label, cfgs in regime_points(profile):
         regime, strength = regime_of(cfgs[0])
         runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
         classical = classical_score(cfgs[0])
         c = regime_comparison(runs, classical)
-        learned = bool(runs) and float(np.mean([r.metric("action_accuracy") for r in runs])) > bar
+        learned = has_learned(runs, bar)
         word = ("inconclusive" if c is None or not learned or c.direction == "tied" or np.isnan(c.low) else
                 "supported" if c.direction == "ahead" else "not supported")
         row = {"handicap": regime, "strength": strength, "mapper": label.split(",")[0],
