@@ -2,13 +2,14 @@
 # sweeps/tune_baselines_nav15.yaml, seeds 1 and 2 (seed 0 is the tuning run itself), at the same 40 CPU-minutes of one
 # core. The models chapter marks the chosen points (`chosen`) from the tuning sweep's stored runs; these four are the
 # best two of each after 14 of its 16 points (GPPN 64 fb1 K20 F5 and GPPN 150 fb1 K20 F9; VIN q10 and VIN q10 lr3e-3):
-# re-check against the chapter once its last two points are in. The same runs are the baselines' arms of
+# re-check against the chapter once its last two points are in. The best point of each runs first: it stays in the
+# top two whatever the last two points score. The same runs are the baselines' arms of
 # sweeps/protocol_nav15.yaml (same data, budget and seeds: one run serves both).
 # Run: spt sweep --workers 2 sweeps/tune_baselines_nav15_seeds.yaml   (8 runs x 40 CPU-minutes: about 2.7 hours)
 train: {task: nav, map_size: 15, profile: cpu}
 seeds: [1, 2]
 points:
   - {label: GPPN 64 fb1 K20 F5, model: gppn, hidden: 64, forget_bias: 1.0, iterations: 20, kernel: 5, budget_minutes: 40, threads: 1, train_maps: 0, epochs: 30, val_maps: 500}
-  - {label: GPPN 150 fb1 K20 F9, model: gppn, hidden: 150, forget_bias: 1.0, iterations: 20, kernel: 9, budget_minutes: 40, threads: 1, train_maps: 0, epochs: 30, val_maps: 500}
   - {label: VIN q10, model: vin, hidden: 150, q_channels: 10, budget_minutes: 40, threads: 1, train_maps: 0, epochs: 30, val_maps: 500}
+  - {label: GPPN 150 fb1 K20 F9, model: gppn, hidden: 150, forget_bias: 1.0, iterations: 20, kernel: 9, budget_minutes: 40, threads: 1, train_maps: 0, epochs: 30, val_maps: 500}
   - {label: VIN q10 lr3e-3, model: vin, hidden: 150, q_channels: 10, lr: 0.003, budget_minutes: 40, threads: 1, train_maps: 0, epochs: 30, val_maps: 500}
