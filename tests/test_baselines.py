@@ -80,6 +80,24 @@ def test_fast_gppn_equals_the_authors_layer_by_layer_computation(wrap, kernel):
         assert torch.allclose(a, b, atol=1e-5, rtol=1e-4)
 
 
+@pytest.mark.parametrize("wrap", [False, True])
+@pytest.mark.parametrize("kernel", [3, 5])
+def test_fast_vin_equals_the_gppn_codes_layer_by_layer_computation(wrap, kernel):
+    from spt.models.vin import PRODUCT_FROM_Q, VIN
+    torch.manual_seed(0)
+    net = VIN(9, hidden=12, q_channels=PRODUCT_FROM_Q + 3, kernel=kernel, wrap=wrap)
+    with torch.no_grad():
+        net.w.normal_(std=0.1)  # the value's weights start at 0: make the iterations matter
+    x = torch.rand(3, 2, 9, 9).round()
+    fast, slow = net(x), net.forward_reference(x)
+    close = lambda a, b: float((a - b).abs().max().detach()) <= 1e-5 * float(b.abs().max().detach())  # rounding, K steps on
+    assert close(fast, slow)
+    params = list(net.parameters())
+    g_fast = torch.autograd.grad((fast * torch.linspace(-1, 1, fast.numel()).view_as(fast)).sum(), params)
+    g_slow = torch.autograd.grad((slow * torch.linspace(-1, 1, slow.numel()).view_as(slow)).sum(), params)
+    assert all(close(a, b) for a, b in zip(g_fast, g_slow))
+
+
 def test_forget_bias_keeps_the_map_in_the_state_on_a_torus():
     """At PyTorch's initialisation K steps wash the map out of GPPN's state on a torus (no border to tell cells
     apart): the output is the same everywhere. The forget-gate bias keeps it."""

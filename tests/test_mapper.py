@@ -370,15 +370,14 @@ def test_the_levers_outcome_is_judged_against_the_heuristic_and_map_supervision(
 def test_the_regime_summary_judges_each_kind_and_names_where_the_upper_bound_beats_classical():
     import pandas as pd
 
-    from spt.report.regimes import regime_summary_md
-    rows = [dict(handicap="none", strength="—", mapper="planning loss", **{"hard-cell %": "50.00 ± 1.00"},
-                 **{"classical hard-cell %": 97.0, "learned?": "not learned at this budget", "verdict": "inconclusive"}),
-            dict(handicap="depth noise", strength="1 cells", mapper="planning loss", **{"hard-cell %": "60.00 ± 1.00"},
-                 **{"classical hard-cell %": 50.0, "learned?": "yes", "verdict": "supported"}),
-            dict(handicap="none", strength="—", mapper="map supervision", **{"hard-cell %": "83.00"},
-                 **{"classical hard-cell %": 97.0, "learned?": "yes", "verdict": "inconclusive"}),
-            dict(handicap="depth noise", strength="1 cells", mapper="map supervision", **{"hard-cell %": "81.00"},
-                 **{"classical hard-cell %": 50.0, "learned?": "yes", "verdict": "inconclusive"})]
+    from spt.report.regimes import point_name, regime_summary_md
+    def row(handicap, strength, mapper, hard, classical, learned, verdict):
+        return {"handicap": handicap, "strength": strength, "point": point_name(handicap, strength), "mapper": mapper,
+                "hard-cell %": hard, "classical hard-cell %": classical, "learned": learned, "verdict": verdict}
+    rows = [row("none", "—", "planning loss", 50.0, 97.0, False, "inconclusive"),
+            row("depth noise", "1 cells", "planning loss", 60.0, 50.0, True, "supported"),
+            row("none", "—", "map supervision", 83.0, 97.0, True, "inconclusive"),
+            row("depth noise", "1 cells", "map supervision", 81.0, 50.0, True, "inconclusive")]
     text = regime_summary_md(pd.DataFrame(rows))
     head, upper = text.split(" Map-supervised mapper")
     assert "not learned at this budget (at or below the obstacle-blind heuristic) (1): no handicap" in head

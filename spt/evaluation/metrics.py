@@ -9,6 +9,7 @@ cell one step closer to the goal. Cell metrics are pooled over all counted cells
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import stdtrit
 
 from spt.errors import SPTError
 from spt.data.labels import ACTIONS, neighbour_values
@@ -210,14 +211,19 @@ def bootstrap_intervals(per_map: dict, reps: int = 1000, seed: int = 0, level: f
     return out
 
 
+def t_quantile(level: float, df: float) -> float:
+    """The two-sided ``level`` quantile of Student's t with ``df`` degrees of freedom (``scipy.stats.t.ppf``'s value,
+    from ``scipy.special``: scipy.stats takes seconds to import, and every chapter's kernel would pay it)."""
+    return float(stdtrit(df, (1 + level) / 2))
+
+
 def t_half_width(values, level: float = 0.95) -> float:
     """Half-width of the Student-t interval of the mean of ``values`` (over seeds); NaN for fewer than two."""
-    from scipy import stats  # scipy.stats costs ~0.3 s to import; only intervals need it
     v = np.asarray(values, dtype=float)
     v = v[~np.isnan(v)]
     if len(v) < 2:
         return float("nan")
-    return float(stats.t.ppf((1 + level) / 2, len(v) - 1) * v.std(ddof=1) / len(v) ** 0.5)
+    return t_quantile(level, len(v) - 1) * float(v.std(ddof=1)) / len(v) ** 0.5
 
 
 def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool, chunk: int = 512,

@@ -19,10 +19,9 @@ from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_di
 from spt.report.glue import mean_pm
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
 from spt.evaluation.scoring import score
-from spt.evaluation.metrics import t_half_width
+from spt.evaluation.metrics import t_half_width, t_quantile
 from spt.paper import SETTING_LABELS
 from spt.recipes import profile_recipe
-from scipy import stats
 
 SWEEP_DIR = ROOT / "sweeps"
 MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18", ("nav", 30): "matched_nav30"}
@@ -110,7 +109,7 @@ def welch_interval(a, b, level: float = 0.95) -> tuple[float, float, float]:
     if se == 0:
         return diff, diff, diff
     df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-    h = float(stats.t.ppf((1 + level) / 2, df) * se)
+    h = t_quantile(level, df) * se
     return diff, diff - h, diff + h
 
 

@@ -17,8 +17,8 @@ from spt.models.mapper import (PROJECTION_VERSION, cast_rays, floor_depth, gathe
                                project_depth, sample_positions)
 from spt.recipes import make_config
 from spt.report.comparisons import Comparison
-from spt.report.figures import _done, _zoom
-from spt.report.glue import seeds_cell
+from spt.report.figures import _zoom
+from spt.report.glue import mean_pm
 from spt.runs.sweep import load_spec
 from spt.store import ROOT, RunStore, cached_json, data_dir, eval_folder
 from spt.data.datasets import load_or_make_splits
@@ -136,11 +136,17 @@ def regime_comparison(runs, classical: dict, metric: str = "hard_action_accuracy
     return Comparison("mapper", "classical", metric, d, d - h, d + h, True)
 
 
+def point_name(regime: str, strength) -> str:
+    """A regime point as the book names it: "no handicap", else the handicap and its strength."""
+    return "no handicap" if regime == "none" else f"{regime} {strength}"
+
+
 def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
-    """One row per regime point: the mapper's seeds (mean ± 95 % t-interval) and classical mapping on the same
+    """One row per regime point and mapper kind, numbers as numbers: the mapper's mean over seeds of each metric and
+    its 95 % t-interval half-width (column "<metric> ±", NaN with one seed), classical mapping on the same
     observations, and the verdict on hard cells (supported: the mapper's interval above classical; not supported:
     below; inconclusive: overlapping, one seed, or a mapper at or below the obstacle-blind heuristic's action
-    accuracy on the same maps, which has not learned at this budget)."""
+    accuracy on the same maps, which has not learned at this budget). ``regime_views`` formats it for the page."""
     store = store or RunStore()
     bar = heuristic_bar(profile)
     rows = []
@@ -152,15 +158,16 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
         learned = has_learned(runs, bar)
         word = ("inconclusive" if c is None or not learned or c.direction == "tied" or np.isnan(c.low) else
                 "supported" if c.direction == "ahead" else "not supported")
-        row = {"handicap": regime, "strength": strength, "mapper": label.split(",")[0],
-               "seeds": f"{len(runs)} of {len(cfgs)}"}
+        row = {"handicap": regime, "strength": strength, "point": point_name(regime, strength),
+               "mapper": label.split(",")[0], "seeds run": len(runs), "seeds planned": len(cfgs)}
         for key, name in METRICS.items():
-            row[name] = seeds_cell([r.metric(key) for r in runs])
+            v = np.array([r.metric(key) for r in runs], float)
+            row[name] = float(v.mean()) if len(v) else float("nan")
+            row[f"{name} ±"] = t_half_width(v) if len(v) else float("nan")
             row[f"classical {name}"] = classical.get(key, float("nan"))
-        row["CPU-minutes a run"] = (round(float(np.mean([r.cpu_seconds for r in runs])) / 60, 1)
-                                    if runs and all(r.cpu_seconds == r.cpu_seconds for r in runs) else "—")
+        row["CPU-minutes a run"] = (float(np.mean([r.cpu_seconds for r in runs])) / 60 if runs else float("nan"))
         row["classical plans unseen cells as"] = "free" if classical.get("unknown_free") else "blocked"
-        row["learned?"] = ("yes" if learned else "not learned at this budget") if runs else "—"
+        row["learned"] = learned if runs else None
         row["verdict"] = word if runs else "not trained yet"
         rows.append(row)
     return pd.DataFrame(rows)
@@ -168,10 +175,9 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
 
 def _per_handicap(rows: pd.DataFrame) -> list[str]:
     """"label (n): handicaps" for each verdict of one mapper kind's rows, the ungated ones apart."""
-    kinds = [("not learned" if r["verdict"] == "inconclusive" and r["learned?"] != "yes" else r["verdict"])
+    kinds = [("not learned" if r["verdict"] == "inconclusive" and r["learned"] is not None and not r["learned"] else r["verdict"])
              for _, r in rows.iterrows()]
-    names = [f"{r['handicap']} {r['strength']}" if r["handicap"] != "none" else "no handicap" for _, r in rows.iterrows()]
-    said = {w: [n for n, k in zip(names, kinds) if k == w]
+    said = {w: [n for n, k in zip(rows["point"], kinds) if k == w]
             for w in ("supported", "not supported", "inconclusive", "not learned", "not trained yet")}
     return [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
             (("supported", "above classical mapping on hard cells"),
@@ -187,8 +193,8 @@ def regime_summary_md(table: pd.DataFrame) -> str:
     upper = table[table["mapper"] == "map supervision"]
     if len(upper):
         text += " Map-supervised mapper (the upper bound) — " + "; ".join(_per_handicap(upper)) + "."
-        ahead = [f"{r['handicap']} {r['strength']}" for _, r in upper.iterrows() if r["learned?"] == "yes"
-                 and cell_mean(r["hard-cell %"]) > r["classical hard-cell %"]]
+        ahead = [r["point"] for _, r in upper.iterrows() if r["learned"] is not None and r["learned"]
+                 and r["hard-cell %"] > r["classical hard-cell %"]]
         if ahead:
             text += (f" Its mean hard-cell accuracy is above classical mapping's under {', '.join(ahead)}: there the "
                      "handicap costs the projection more than the learned mapper.")
@@ -213,7 +219,7 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
         x = np.arange(len(labels))
         for mapper, style in (("planning loss", "o-"), ("map supervision", "s--")):
             rows = part[part["mapper"] == mapper]
-            y = [cell_mean(v) for v in rows[metric]]
+            y = rows[metric].to_numpy(float)
             ax.plot(x[:len(y)], y, style, label=f"mapper, {mapper}")
         classical = part[part["mapper"] == "planning loss"][f"classical {metric}"].to_numpy(float)
         ax.plot(x[:len(classical)], classical, "k^:", label="classical + exact planning")
@@ -221,25 +227,25 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
         ax.set_title(regime, fontsize=12)
         ax.set_ylabel(metric)
         _zoom(ax, [v for line in ax.get_lines() for v in line.get_ydata()])
-    axes[0][0].legend(fontsize=9, loc="lower left")
-    return _done(fig)
-
-
-def cell_mean(cell) -> float:
-    """The mean of a "mean ± half" table cell (NaN for "not run")."""
-    try:
-        return float(str(cell).split(" ±")[0])
-    except ValueError:
-        return float("nan")
+    handles, names = axes[0][0].get_legend_handles_labels()  # below the panels: inside one, it hides a line
+    fig.legend(handles, names, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.9 / (3.3 * rows_), 1, 1))
+    plt.close(fig)
+    return fig
 
 
 def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (their metrics over
-    seeds, whether they learned, the verdict) and classical mapping's, one row per handicap."""
-    named = table.assign(handicap=[h if h == "none" else f"{h} {s}" for h, s in zip(table["handicap"], table["strength"])])
-    mappers = named[["handicap", "mapper", "seeds", *METRICS.values(), "CPU-minutes a run", "learned?", "verdict"]]
-    mappers = mappers.assign(**{"learned?": [{"yes": "yes", "—": "—"}.get(v, "no") for v in mappers["learned?"]]})
-    classical = named.drop_duplicates(["handicap"])[
-        ["handicap", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
+    """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (each metric's mean ±
+    95 % t-interval over seeds, whether they learned, the verdict) and classical mapping's, one row per handicap."""
+    mappers = pd.DataFrame({
+        "handicap": table["point"], "mapper": table["mapper"],
+        "seeds": [f"{a} of {b}" for a, b in zip(table["seeds run"], table["seeds planned"])],
+        **{name: [mean_pm(m, h) if m == m else "not run" for m, h in zip(table[name], table[f"{name} ±"])]
+           for name in METRICS.values()},
+        "CPU-minutes a run": [f"{v:.1f}" if v == v else "—" for v in table["CPU-minutes a run"]],
+        "learned?": [{True: "yes", False: "no"}.get(v, "—") for v in table["learned"]],
+        "verdict": table["verdict"]})
+    classical = table.drop_duplicates(["point"])[
+        ["point", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
     return mappers, classical.rename(columns=lambda c: c.removeprefix("classical ")).rename(
-        columns={"plans unseen cells as": "unseen cells planned as"})
+        columns={"point": "handicap", "plans unseen cells as": "unseen cells planned as"})

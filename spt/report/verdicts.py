@@ -12,9 +12,10 @@ import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
+from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.regimes import cell_mean, regime_table
+from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
 
@@ -145,20 +146,20 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     ahead, behind = words.count("supported"), words.count("not supported")
     word = ("inconclusive" if not (ahead or behind) else "supported" if ahead == len(words) else
             "not supported" if not ahead else "partly supported")
-    where = lambda w: ", ".join(f"{r.handicap} {r.strength}" if r.handicap != "none" else "no handicap"
-                                for r in planning.itertuples() if r.verdict == w) or "none"
+    where = lambda w: ", ".join(planning["point"][planning["verdict"] == w]) or "none"
     base = planning[planning["handicap"] == "none"]
-    lead = (f"no handicap: hard cells {base['hard-cell %'].iloc[0]} % ({base['seeds'].iloc[0]} seeds), classical "
-            f"{base['classical hard-cell %'].iloc[0]:.2f} %; " if len(base) else "")
-    unlearned = int((planning["learned?"] != "yes").sum())
+    lead = "".join(f"no handicap: hard cells {mean_pm(b['hard-cell %'], b['hard-cell % ±'])} % ({b['seeds run']} of "
+                   f"{b['seeds planned']} seeds), classical {b['classical hard-cell %']:.2f} %; "
+                   for _, b in base.head(1).iterrows())
+    unlearned = int(sum(not v for v in planning["learned"]))
     ours = (lead + f"above classical in {ahead} of {len(words)} handicaps ({where('supported')}), below in {behind}, "
             f"not learned in {unlearned}")
     untrained = int((table["verdict"] == "not trained yet").sum())
-    empty = int((planning["obstacle IoU %"].map(cell_mean) < 1.0).sum())
+    empty = int((planning["obstacle IoU %"] < 1.0).sum())
     caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
               "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
                                                                  f"{empty}" if empty else "") + "; " if unlearned else "")
-    partial = sum(int(a) < int(b) for a, _, b in (str(v).split(" ") for v in table["seeds"]))
+    partial = int((table["seeds run"] < table["seeds planned"]).sum())
     caveat += (f"below classical: {where('not supported')}; " if behind else "") + (
         f"{partial} of {len(table)} points short of their seeds ({untrained} with none)" if partial else "")
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
