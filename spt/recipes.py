@@ -58,10 +58,10 @@ HISTORY_RECIPES = {
 BASELINES = ("vin", "gppn")  # planners that predict action scores; their own recipe is "native"
 OWN_RECIPE = {"vin": "native", "gppn": "native", "mapper": "mapper"}
 
-# Profiles: smoke (CI, seconds to a minute; its 32 test maps only exercise the code), cpu (the committed results),
-# paper (the seed's full settings).
+# Profiles: smoke (CI, seconds to a minute; its 256 training and 32 test maps only exercise the code), cpu (the
+# committed results), paper (the seed's full settings).
 PROFILE_DEFAULTS = {
-    "smoke": dict(recipe="detour_2head", num_train=512, num_val=128, num_test=32, epochs=2, evals_per_epoch=1),
+    "smoke": dict(recipe="detour_2head", num_train=256, num_val=64, num_test=32, epochs=2, evals_per_epoch=1),
     "cpu": dict(recipe="detour_2head", num_train=100_000, num_val=2_000, num_test=5_000, epochs=6, evals_per_epoch=4),
     "paper": dict(recipe="paper", num_train=100_000, num_val=5_000, num_test=5_000, epochs=40, evals_per_epoch=1),
 }

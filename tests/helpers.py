@@ -4,3 +4,15 @@
 TINY_MODEL = dict(num_train=48, num_val=16, num_test=16, d_model=16, heads=2, layers=1, ff=32, batch_size=16)
 # one training run of a tiny SPT in a few seconds (a chapter's or a report's run in its tests)
 TINY_RUN = dict(num_train=32, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=16, epochs=1)
+
+
+def run_spt(capsys, *args) -> tuple[int, str, str]:
+    """``spt ARGS`` in this process, as the console script runs it: (exit status, stdout, stderr). A subprocess would
+    pay torch's import (seconds) per call; ``test_user_loop`` runs the real entry point once."""
+    from spt.cli import main
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as stop:  # argparse: --help, bad choices
+        code = stop.code if isinstance(stop.code, int) else 1
+    out, err = capsys.readouterr()
+    return code or 0, out, err

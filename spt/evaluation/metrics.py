@@ -9,7 +9,6 @@ cell one step closer to the goal. Cell metrics are pooled over all counted cells
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import stdtrit
 
 from spt.errors import SPTError
 from spt.data.labels import ACTIONS, neighbour_values
@@ -214,6 +213,7 @@ def bootstrap_intervals(per_map: dict, reps: int = 1000, seed: int = 0, level: f
 def t_quantile(level: float, df: float) -> float:
     """The two-sided ``level`` quantile of Student's t with ``df`` degrees of freedom (``scipy.stats.t.ppf``'s value,
     from ``scipy.special``: scipy.stats takes seconds to import, and every chapter's kernel would pay it)."""
+    from scipy.special import stdtrit  # half a second to import; only intervals need it (not `spt runs`, say)
     return float(stdtrit(df, (1 + level) / 2))
 
 
