@@ -3,6 +3,7 @@ its parameters into ``book/<chapter>.ipynb``, which Jupyter Book then renders wi
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
@@ -20,6 +21,7 @@ from spt.recipes import make_config
 from spt.runs.plan import estimate_training_hours
 import jupytext
 import papermill as pm
+from jupyter_client import KernelManager
 import nbformat
 from nbconvert import HTMLExporter
 from nbconvert.preprocessors import TagRemovePreprocessor
@@ -68,11 +70,41 @@ def planned_training(chapter: str, parameters: dict) -> list:
     return [] if rec and rec["status"] in FINISHED else [cfg]
 
 
-def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, progress: bool = False) -> Path:
+@contextlib.contextmanager
+def shared_kernel():
+    """One python3 kernel, started in ``book/``, for several ``execute_chapter(..., kernel=)`` calls: each chapter
+    runs from a reset namespace (its variables and figures gone; imported modules stay, which is what it saves: a
+    kernel's start and torch's import, seconds a chapter). The chapter tests use it; ``spt book`` starts a fresh
+    kernel per chapter."""
+    km = KernelManager(kernel_name="python3")
+    km.start_kernel(cwd=str(BOOK), env=dict(os.environ, SPT_PROGRESS="0"))
+    try:
+        yield km
+    finally:
+        km.shutdown_kernel(now=True)
+
+
+def _reset(km) -> None:
+    """Empty a shared kernel's namespace and close its figures before the next chapter."""
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=60)
+        reply = kc.execute_interactive("get_ipython().run_line_magic('reset', '-f')\n"
+                                       "import matplotlib.pyplot as _plt; _plt.close('all'); del _plt",
+                                       timeout=60, output_hook=lambda msg: None)
+        if reply["content"]["status"] != "ok":
+            raise SPTError(f"the shared kernel could not be reset: {reply['content'].get('evalue')}")
+    finally:
+        kc.stop_channels()
+
+
+def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, progress: bool = False,
+                    kernel=None) -> Path:
     """Run one chapter with papermill; the output notebook appears only when execution succeeded.
 
     ``progress`` shows papermill's cell bar and streams the cells' output (a training run's progress
-    included) to this terminal."""
+    included) to this terminal. ``kernel``: a ``shared_kernel()`` to run in (default: a fresh one)."""
     src = source(chapter)
     check_parameters(chapter, parameters)
     output = Path(output or BOOK / f"{chapter}.ipynb")
@@ -81,9 +113,12 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
         nb_in, nb_out = Path(tmp) / f"{chapter}.ipynb", Path(tmp) / "out.ipynb"
         jupytext.write(jupytext.read(src), nb_in)
         os.environ["SPT_PROGRESS"] = "1" if progress else "0"  # the kernel inherits it: chapters show training bars
+        if kernel is not None:
+            _reset(kernel)
         try:
             pm.execute_notebook(str(nb_in), str(nb_out), parameters=parameters, cwd=str(BOOK),
-                                kernel_name="python3", progress_bar=progress, log_output=progress)
+                                kernel_name="python3", progress_bar=progress, log_output=progress,
+                                **({"km": kernel} if kernel is not None else {}))
         except pm.PapermillExecutionError as e:
             raise SPTError(f"chapter {chapter} failed in cell {e.exec_count}: {e.ename}: {e.evalue}") from None
         tmp_out = output.with_suffix(".ipynb.tmp")

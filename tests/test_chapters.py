@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from spt.book import CHAPTERS, execute_chapter
+from spt.book import CHAPTERS, execute_chapter, shared_kernel
 from spt.report.verdicts import WORDS
 
 SRC = __import__("pathlib").Path(__file__).resolve().parents[1] / "book" / "src"
@@ -26,17 +26,26 @@ def _glued(nb: dict) -> dict:
 _EXECUTED = {}
 
 
-def executed(chapter: str, tmp_path_factory) -> dict:
+@pytest.fixture(scope="module")
+def kernel():
+    """One kernel for every chapter of this file, each from a reset namespace (``spt.book.shared_kernel``):
+    the chapters' own work is what a test then takes, not a kernel's start and torch's import."""
+    with shared_kernel() as km:
+        yield km
+
+
+def executed(chapter: str, tmp_path_factory, kernel) -> dict:
     """The chapter executed at the smoke profile (once per test session)."""
     if chapter not in _EXECUTED:
-        path = execute_chapter(chapter, {"PROFILE": "smoke"}, tmp_path_factory.mktemp("nb") / f"{chapter}.ipynb")
+        path = execute_chapter(chapter, {"PROFILE": "smoke"}, tmp_path_factory.mktemp("nb") / f"{chapter}.ipynb",
+                               kernel=kernel)
         _EXECUTED[chapter] = json.loads(path.read_text())
     return _EXECUTED[chapter]
 
 
 @pytest.fixture(scope="module")
-def results_notebook(tmp_path_factory):
-    return executed("results", tmp_path_factory)
+def results_notebook(tmp_path_factory, kernel):
+    return executed("results", tmp_path_factory, kernel)
 
 
 # the verdict words each chapter glues (the summary all four; each claim's chapter its own)
@@ -45,14 +54,15 @@ VERDICTS = {"summary": ("verdict1_word", "verdict2_word", "verdict3_word", "verd
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS)
-def test_every_chapter_executes_at_smoke_and_glues_what_its_prose_reads(chapter, tmp_path_factory):
-    glued = _glued(executed(chapter, tmp_path_factory))
+def test_every_chapter_executes_at_smoke_and_glues_what_its_prose_reads(chapter, tmp_path_factory, kernel):
+    glued = _glued(executed(chapter, tmp_path_factory, kernel))
     wanted = set(re.findall(r"\{glue:md\}`([^`]+)`", (SRC / f"{chapter}.md").read_text()))
     assert wanted <= set(glued), f"{chapter}: prose reads values nothing glued: {sorted(wanted - set(glued))}"
     broken = {k: v for k, v in glued.items() if not (v or "").strip() or re.search(r"\bnan\b|\bNone\b", v)}
     assert not broken, f"{chapter}: glued values that do not read as text: {broken}"
     if chapter not in ("reexecute", "labnotebook"):  # the main part labels rows by planner; run IDs are the appendix's
-        html = "".join("".join(o.get("data", {}).get("text/html", "")) for c in executed(chapter, tmp_path_factory)["cells"]
+        cells = executed(chapter, tmp_path_factory, kernel)["cells"]
+        html = "".join("".join(o.get("data", {}).get("text/html", "")) for c in cells
                        for o in c.get("outputs", []))
         ids = re.findall(r"<t[dh][^>]*>\s*((?:spt|vin|gppn|mapper)-[a-z]+\d+-\w+-[0-9a-f]{12})", html)
         assert not ids, f"{chapter}: run IDs as table cells {ids[:3]}"
@@ -60,10 +70,11 @@ def test_every_chapter_executes_at_smoke_and_glues_what_its_prose_reads(chapter,
     assert set(words) <= set(WORDS), f"{chapter}: verdict words {words}"
 
 
-def test_the_smoke_summary_calls_every_claim_inconclusive_or_answers_it_from_what_smoke_stores(tmp_path_factory):
-    glued = _glued(executed("summary", tmp_path_factory))
+def test_the_smoke_summary_calls_every_claim_inconclusive_or_answers_it_from_what_smoke_stores(tmp_path_factory,
+                                                                                               kernel):
+    glued = _glued(executed("summary", tmp_path_factory, kernel))
     for n, chapter in ((1, "results"), (2, "ablations"), (3, "mapping")):  # one verdict, wherever it is shown
-        assert _glued(executed(chapter, tmp_path_factory))[f"claim{n}_word"] == glued[f"verdict{n}_word"]
+        assert _glued(executed(chapter, tmp_path_factory, kernel))[f"claim{n}_word"] == glued[f"verdict{n}_word"]
     # claims 1-3 rest on cpu-profile experiments: at smoke they are not run, so they cannot be judged; the reproduction's
     # 84 % is re-scored at any profile, and its metric fails a perfect planner there too
     assert [glued[f"verdict{n}_word"] for n in (1, 2, 3)] == ["inconclusive"] * 3
