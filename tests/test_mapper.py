@@ -383,3 +383,24 @@ def test_the_regime_summary_judges_each_kind_and_names_where_the_upper_bound_bea
     assert "not learned at this budget (at or below the obstacle-blind heuristic) (1): no handicap" in head
     assert "above classical mapping on hard cells (1): depth noise 1 cells" in head
     assert "above classical mapping's under depth noise 1 cells:" in upper and "under none" not in upper
+
+
+def test_the_regime_views_split_the_mappers_by_kind_and_format_mean_and_interval():
+    import pandas as pd
+
+    from spt.report.regimes import METRICS, regime_views
+    nan = float("nan")
+    rows = []
+    for mapper, means in (("planning loss", (97.0, nan)), ("map supervision", (98.0, 98.5))):
+        for point, mean in zip(("no handicap", "depth noise 1 cells"), means):
+            row = {"point": point, "mapper": mapper, "seeds run": 0 if mean != mean else 3, "seeds planned": 3,
+                   "CPU-minutes a run": 1.25, "learned": None if mean != mean else True, "verdict": "inconclusive",
+                   "classical plans unseen cells as": "blocked"}
+            for name in METRICS.values():
+                row.update({name: mean, f"{name} ±": 0.5, f"classical {name}": 90.0})
+            rows.append(row)
+    planning, supervised, classical = regime_views(pd.DataFrame(rows))
+    assert "mapper" not in planning.columns and list(planning["handicap"]) == ["no handicap", "depth noise 1 cells"]
+    assert list(planning["action %"]) == ["97.00 ± 0.50", "not run"] and list(planning["learned?"]) == ["yes", "—"]
+    assert list(planning["seeds"]) == ["3 of 3", "0 of 3"] and list(supervised["action %"])[1] == "98.50 ± 0.50"
+    assert len(classical) == 2 and list(classical["action %"]) == [90.0, 90.0]

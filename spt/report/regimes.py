@@ -234,18 +234,21 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
     return fig
 
 
-def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The regime table as a reader reads it, narrow enough for the page: the mappers' rows (each metric's mean ±
-    95 % t-interval over seeds, whether they learned, the verdict) and classical mapping's, one row per handicap."""
+def regime_views(table: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """The regime table as a reader reads it, narrow enough for the page: the planning-loss mapper's rows and the
+    map-supervised mapper's (each metric's mean ± 95 % t-interval over seeds, whether it learned, the verdict), and
+    classical mapping's, one row per handicap."""
     mappers = pd.DataFrame({
         "handicap": table["point"], "mapper": table["mapper"],
         "seeds": [f"{a} of {b}" for a, b in zip(table["seeds run"], table["seeds planned"])],
         **{name: [mean_pm(m, h) if m == m else "not run" for m, h in zip(table[name], table[f"{name} ±"])]
            for name in METRICS.values()},
-        "CPU-minutes a run": [f"{v:.1f}" if v == v else "—" for v in table["CPU-minutes a run"]],
+        "CPU-min a run": [f"{v:.1f}" if v == v else "—" for v in table["CPU-minutes a run"]],
         "learned?": [{True: "yes", False: "no"}.get(v, "—") for v in table["learned"]],
         "verdict": table["verdict"]})
+    kind = lambda name: mappers[mappers["mapper"] == name].drop(columns="mapper").reset_index(drop=True)
     classical = table.drop_duplicates(["point"])[
         ["point", *(f"classical {m}" for m in METRICS.values()), "classical plans unseen cells as"]]
-    return mappers, classical.rename(columns=lambda c: c.removeprefix("classical ")).rename(
-        columns={"point": "handicap", "plans unseen cells as": "unseen cells planned as"})
+    return kind("planning loss"), kind("map supervision"), classical.rename(
+        columns=lambda c: c.removeprefix("classical ")).rename(
+        columns={"point": "handicap", "plans unseen cells as": "unseen cells planned as"}).reset_index(drop=True)
