@@ -9,6 +9,8 @@ import pandas as pd
 from spt.config import field_defaults
 from spt.fileio import ROOT
 from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
+from spt.models.vin import PRODUCT_FROM_Q
+from spt.report.glue import seeds_cell
 from spt.store import RunStore
 from spt.runs.sweep import load_results, load_spec
 
@@ -61,6 +63,44 @@ def tuning_sweep_table() -> pd.DataFrame | None:
 
 
 CHOSEN = 2  # points per baseline that train three seeds
+SEEDS = 3  # seed 0 in the tuning sweep, seeds 1 and 2 in its seed sweep
+SEEDS_SWEEP = f"{TUNING_SWEEP}_seeds"
+
+
+def vin_path_md(store: RunStore | None = None) -> str:
+    """Which VIN points of the tuning sweep have enough Q-maps for the product path (their stored runs trained before
+    it, on the convolutions), and whether a chosen point is among them."""
+    df = load_results(TUNING_SWEEP)
+    if df is None:
+        return ""
+    vin = df[(df["model"] == "vin") & (df["status"] == "complete")]
+    wide = vin[vin["q_channels"].fillna(600) >= PRODUCT_FROM_Q]  # the authors' 600 where the point leaves it out
+    chosen = tuning_sweep_table()
+    chosen_wide = sorted(set(chosen[chosen["chosen"] != ""]["point"]) & set(wide["label"]))
+    names = ", ".join(f"{p} ({q:g})" for p, q in zip(wide["label"], wide["q_channels"].fillna(600)))
+    return (f"The VIN points with {PRODUCT_FROM_Q} Q-maps or more ({names}) trained on the convolutions, several "
+            "times slower, so they saw fewer maps in their 40 CPU-minutes than VIN would see now; "
+            + (f"{' and '.join(chosen_wide)} among the chosen points." if chosen_wide else
+               "the chosen VIN points have fewer Q-maps and are not affected."))
+
+
+def chosen_seeds_table() -> pd.DataFrame | None:
+    """The chosen points over their seeds (seed 0 from the tuning sweep, the others from ``SEEDS_SWEEP``):
+    validation hard-cell and action accuracy, mean ± 95 % t-interval over the seeds stored."""
+    tuning = tuning_sweep_table()
+    if tuning is None:
+        return None
+    runs = pd.concat([f for f in (load_results(TUNING_SWEEP), load_results(SEEDS_SWEEP)) if f is not None],
+                     ignore_index=True)
+    runs = runs[runs["status"] == "complete"]
+    rows = []
+    for _, point in tuning[tuning["chosen"] != ""].iterrows():
+        mine = runs[runs["label"] == point["point"]]
+        rows.append({"point": point["point"], "planner": point["planner"], "chosen": point["chosen"],
+                     "seeds": f"{len(mine)} of {SEEDS}",
+                     "val hard-cell %": seeds_cell(mine["val_hard_action_accuracy"]),
+                     "val action %": seeds_cell(mine["val_action_accuracy"])})
+    return pd.DataFrame(rows)
 
 
 def recipes_frame() -> pd.DataFrame:
