@@ -1,9 +1,9 @@
 # Claim 1's protocol, step 2 (issue 35): the two points of each baseline best on validation hard-cell accuracy in
 # sweeps/tune_baselines_nav15.yaml, seeds 1 and 2 (seed 0 is the tuning run itself), at the same 40 CPU-minutes of one
-# core. The models chapter marks the chosen points (`chosen`) from the tuning sweep's stored runs; these four are the
-# best two of each after 14 of its 16 points (GPPN 64 fb1 K20 F5 and GPPN 150 fb1 K20 F9; VIN q10 and VIN q10 lr3e-3):
-# re-check against the chapter once its last two points are in. The best point of each runs first: it stays in the
-# top two whatever the last two points score. The same runs are the baselines' arms of
+# core. The models chapter marks the chosen points (`chosen`) from the tuning sweep's stored runs; with all 16 of its
+# points in, the best two of each are GPPN 64 fb1 K20 F5 and GPPN 150 fb1 K20 F9, VIN q10 and VIN q10 lr3e-3 (the
+# VIN points with 32 Q-maps or more are being retrained on the product path, sweeps/tune_vin_product.yaml: re-check
+# the choice once they are in). The best point of each runs first. The same runs are the baselines' arms of
 # sweeps/protocol_nav15.yaml (same data, budget and seeds: one run serves both).
 # Run: spt sweep --workers 2 sweeps/tune_baselines_nav15_seeds.yaml   (8 runs x 40 CPU-minutes: about 2.7 hours)
 train: {task: nav, map_size: 15, profile: cpu}
