@@ -359,3 +359,17 @@ def test_matched_sweeps_under_an_older_spt_recipe_are_named(tmp_path, monkeypatc
     assert "`then` under `lean`" in text and "`now`" not in text and profile_recipe("cpu") in text
     monkeypatch.setattr(matched, "CLAIM2_MATCHED", {})
     assert matched.outdated_recipes_md("cpu") == ""  # VIN's own recipe is not the SPT recipe: it does not count
+
+
+def test_the_protocol_arm_of_each_baseline_is_its_point_best_on_validation_over_seeds():
+    from spt.report.protocol import choice_md, protocol_choice
+    df = pd.DataFrame([dict(model=m, label=l, status=s, val_hard_action_accuracy=v) for m, l, s, v in (
+        ("spt", "SPT", "complete", 99.0),
+        ("gppn", "GPPN a", "complete", 80.0), ("gppn", "GPPN a", "complete", 70.0),  # mean 75
+        ("gppn", "GPPN b", "complete", 78.0), ("gppn", "GPPN b", "not stored", None),  # mean 78: the arm
+        ("vin", "VIN a", "complete", 97.0), ("vin", "VIN b", "complete", 96.0))])
+    choice = protocol_choice(df)
+    assert choice == {"gppn": "GPPN b", "vin": "VIN a"}
+    text = choice_md(choice, df)
+    assert "GPPN b (1 seed) over GPPN a (2 seeds)" in text and "VIN a (1 seed) over VIN b (1 seed)" in text
+    assert protocol_choice(df[df["model"] == "spt"]) == {} and "No baseline run" in choice_md({}, df)
