@@ -404,3 +404,65 @@ def test_the_regime_views_split_the_mappers_by_kind_and_format_mean_and_interval
     assert list(planning["action %"]) == ["97.00 ± 0.50", "not run"] and list(planning["learned?"]) == ["yes", "—"]
     assert list(planning["seeds"]) == ["3 of 3", "0 of 3"] and list(supervised["action %"])[1] == "98.50 ± 0.50"
     assert len(classical) == 2 and list(classical["action %"]) == [90.0, 90.0]
+
+
+def _cast_rays_one_by_one(z, positions, M, fov_degrees, offsets=None, turns=None, hits=None, ends=None):
+    """``cast_rays`` written ray by ray and sample by sample: the reference its vectorised form must equal."""
+    import math
+
+    from spt.data.sim.base import HEADINGS
+    N, K, _, W = z.shape
+    out = np.full((N, M, M), 0.5)
+    half = math.tan(math.radians(fov_degrees) / 2)
+    lateral = (np.arange(W) / W * 2 - 1) * half
+    for i in range(N):
+        occupied, free = np.zeros((M, M), bool), np.zeros((M, M), bool)
+        for k in range(K):
+            if positions[i, k] < 0:
+                continue
+            r0, c0 = divmod(int(positions[i, k]), M)
+            origin = np.array([r0 + 0.5, c0 + 0.5]) + (offsets[i, k] if offsets is not None else 0.0)
+            turn = float(turns[i, k]) if turns is not None else 0.0
+            cos, sin = math.cos(turn), math.sin(turn)
+            rr, cc = np.floor(origin).astype(int)
+            if 0 <= rr < M and 0 <= cc < M:
+                free[rr, cc] = True
+            for h, (dr, dc) in enumerate(HEADINGS):
+                true_fwd, true_side = np.array([dr, dc], float), np.array([dc, -dr], float)
+                fwd, side = cos * true_fwd + sin * true_side, cos * true_side - sin * true_fwd
+                for w in range(W):
+                    length = z[i, k, h, w]
+                    direction = fwd + lateral[w] * side
+                    steps = max(1, int(np.ceil(length * np.linalg.norm(direction) * 2)))
+                    for t in np.linspace(0, 1, steps, endpoint=False)[1:]:
+                        rr, cc = np.floor(origin + t * length * direction).astype(int)
+                        if 0 <= rr < M and 0 <= cc < M:
+                            free[rr, cc] = True
+                    if hits is not None and not hits[i, k, h, w]:
+                        continue
+                    end = length if ends is None else ends[i, k, h, w]
+                    inner = origin + end * direction + 0.05 * direction / np.linalg.norm(direction)
+                    rr, cc = np.floor(inner).astype(int)
+                    if 0 <= rr < M and 0 <= cc < M:
+                        occupied[rr, cc] = True
+        out[i][occupied] = 1.0
+        out[i][free] = 0.0
+    return out
+
+
+@pytest.mark.parametrize("handicap", ["none", "pose", "hits"])
+def test_vectorised_ray_casting_equals_casting_ray_by_ray(handicap):
+    from spt.models.mapper import cast_rays
+    rng = np.random.default_rng(3)
+    N, K, W, M = 3, 5, 8, 11
+    z = rng.uniform(0.2, 9.0, (N, K, 4, W))
+    positions = rng.integers(0, M * M, (N, K))
+    positions[0, 1] = -1  # a position without a view
+    kw = {}
+    if handicap == "pose":
+        kw = dict(offsets=rng.normal(0, 0.3, (N, K, 2)), turns=rng.normal(0, 0.1, (N, K)))
+    if handicap == "hits":
+        kw = dict(hits=rng.random((N, K, 4, W)) < 0.6, ends=z * rng.uniform(0.8, 1.0, z.shape))
+    fast = cast_rays(z, positions, M, 90.0, **kw)
+    slow = _cast_rays_one_by_one(z, positions, M, 90.0, **kw)
+    assert np.array_equal(fast, slow) and (fast == 0.0).any() and (fast == 0.5).any()

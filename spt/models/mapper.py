@@ -183,47 +183,51 @@ def cast_rays(z: np.ndarray, positions: np.ndarray, map_size: int, fov_degrees: 
               hits: np.ndarray | None = None, ends: np.ndarray | None = None) -> np.ndarray:
     """The occupancy grid of rays of length ``z`` ``(N, K, 4, W)`` (cells, one per pixel column) from ``positions``:
     cells before each ray's end free, and where ``hits`` (default: every ray) says the ray ended on a surface, the
-    cell just past ``ends`` (default ``z``) occupied. See ``project_depth``."""
+    cell just past ``ends`` (default ``z``) occupied. See ``project_depth``. Every ray of a map at once: each is
+    sampled at ``j / steps`` of its length (``j = 1 .. steps - 1``, ``steps`` two per cell it spans), as
+    ``tests/test_mapper.py``'s ray-by-ray reference does."""
     N, K, _, W = z.shape
     M = map_size
     out = np.full((N, M, M), 0.5)
     half = math.tan(math.radians(fov_degrees) / 2)
     lateral = (np.arange(W) / W * 2 - 1) * half  # tan of each column's ray angle (the renderer samples pixel corners)
+    true_fwd = np.array(HEADINGS, float)                               # (4, 2) in (row, col)
+    true_side = np.stack([true_fwd[:, 1], -true_fwd[:, 0]], 1)          # the camera's right
     for i in range(N):
-        occupied = np.zeros((M, M), bool)
+        seen = positions[i] >= 0
+        if not seen.any():
+            continue
+        pos = positions[i][seen].astype(int)
+        origin = np.stack([pos // M + 0.5, pos % M + 0.5], 1) + (offsets[i][seen] if offsets is not None else 0.0)
+        turn = turns[i][seen].astype(float) if turns is not None else np.zeros(len(pos))
+        cos, sin = np.cos(turn)[:, None, None], np.sin(turn)[:, None, None]
+        fwd, side = cos * true_fwd + sin * true_side, cos * true_side - sin * true_fwd   # (V, 4, 2)
+        direction = fwd[:, :, None] + lateral[None, None, :, None] * side[:, :, None]    # (V, 4, W, 2)
+        length = z[i][seen]                                                            # (V, 4, W)
+        norm = np.sqrt((direction ** 2).sum(-1))
+        steps = np.maximum(1, np.ceil(length * norm * 2).astype(int))
+        j = np.arange(1, steps.max())
+        t = j * (1.0 / steps[..., None])                                               # (V, 4, W, S)
+        inside = j < steps[..., None]
+        points = (t * length[..., None])[..., None] * direction[..., None, :] + origin[:, None, None, None]
         free = np.zeros((M, M), bool)
-        for k in range(K):
-            if positions[i, k] < 0:
-                continue
-            r0, c0 = divmod(int(positions[i, k]), M)
-            origin = np.array([r0 + 0.5, c0 + 0.5]) + (offsets[i, k] if offsets is not None else 0.0)
-            turn = float(turns[i, k]) if turns is not None else 0.0
-            cos, sin = math.cos(turn), math.sin(turn)
-            rr, cc = np.floor(origin).astype(int)
-            if 0 <= rr < M and 0 <= cc < M:
-                free[rr, cc] = True                                # where it believes it stood
-            for h, (dr, dc) in enumerate(HEADINGS):
-                true_fwd = np.array([dr, dc], float)
-                true_side = np.array([dc, -dr], float)             # the camera's right, in (row, col)
-                fwd, side = cos * true_fwd + sin * true_side, cos * true_side - sin * true_fwd
-                for w in range(W):
-                    length = z[i, k, h, w]
-                    direction = fwd + lateral[w] * side
-                    steps = max(1, int(np.ceil(length * np.linalg.norm(direction) * 2)))
-                    for t in np.linspace(0, 1, steps, endpoint=False)[1:]:
-                        rr, cc = np.floor(origin + t * length * direction).astype(int)
-                        if 0 <= rr < M and 0 <= cc < M:
-                            free[rr, cc] = True
-                    if hits is not None and not hits[i, k, h, w]:
-                        continue
-                    end = length if ends is None else ends[i, k, h, w]
-                    inner = origin + end * direction + 0.05 * direction / np.linalg.norm(direction)  # past the surface
-                    rr, cc = np.floor(inner).astype(int)
-                    if 0 <= rr < M and 0 <= cc < M:
-                        occupied[rr, cc] = True
+        _mark(free, np.floor(origin).astype(int))                       # where it believes it stood
+        _mark(free, np.floor(points[inside]).astype(int))
+        occupied = np.zeros((M, M), bool)
+        end = length if ends is None else ends[i][seen]
+        inner = origin[:, None, None] + end[..., None] * direction + 0.05 * direction / norm[..., None]
+        ended = np.ones(length.shape, bool) if hits is None else hits[i][seen]
+        _mark(occupied, np.floor(inner[ended]).astype(int))
         out[i][occupied] = 1.0
         out[i][free] = 0.0
     return out
+
+
+def _mark(grid: np.ndarray, cells: np.ndarray) -> None:
+    """Set ``grid`` at the (row, col) ``cells`` ``(n, 2)`` that fall inside it."""
+    M = grid.shape[0]
+    ok = (cells >= 0).all(1) & (cells < M).all(1)
+    grid[cells[ok, 0], cells[ok, 1]] = True
 
 
 def floor_depth(rgb: np.ndarray, fov_degrees: float, camera_height: float, tolerance: int = 8):
