@@ -43,9 +43,10 @@ def tuning_effort(store: RunStore | None = None, profile: str = "cpu") -> pd.Dat
     return pd.DataFrame(rows)
 
 
-def tuning_sweep_table() -> pd.DataFrame | None:
-    """The baselines' tuning sweep as it stands (points not yet trained say so): validation scores only."""
-    df = load_results(TUNING_SWEEP)
+def tuning_sweep_table(results: pd.DataFrame | None = None) -> pd.DataFrame | None:
+    """The baselines' tuning sweep as it stands (points not yet trained say so): validation scores only.
+    ``results``: the sweep's ``load_results`` frame, where the caller has read it already."""
+    df = load_results(TUNING_SWEEP) if results is None else results
     if df is None:
         return None
     cols = {"label": "point", "model": "planner", "status": "status", "val_action_accuracy": "val action %",
@@ -67,17 +68,18 @@ SEEDS = 3  # seed 0 in the tuning sweep, seeds 1 and 2 in its seed sweep
 SEEDS_SWEEP = f"{TUNING_SWEEP}_seeds"
 
 
-def vin_path_md(store: RunStore | None = None) -> str:
+def vin_path_md() -> str:
     """Which VIN points of the tuning sweep have enough Q-maps for the product path (their stored runs trained before
     it, on the convolutions), and whether a chosen point is among them."""
     df = load_results(TUNING_SWEEP)
     if df is None:
         return ""
     vin = df[(df["model"] == "vin") & (df["status"] == "complete")]
-    wide = vin[vin["q_channels"].fillna(600) >= PRODUCT_FROM_Q]  # the authors' 600 where the point leaves it out
-    chosen = tuning_sweep_table()
+    q = vin["q_channels"].fillna(600)  # the authors' 600 where the point leaves it out
+    wide = vin[q >= PRODUCT_FROM_Q]
+    chosen = tuning_sweep_table(df)
     chosen_wide = sorted(set(chosen[chosen["chosen"] != ""]["point"]) & set(wide["label"]))
-    names = ", ".join(f"{p} ({q:g})" for p, q in zip(wide["label"], wide["q_channels"].fillna(600)))
+    names = ", ".join(f"{p} ({n:g})" for p, n in zip(wide["label"], q[q >= PRODUCT_FROM_Q]))
     return (f"The VIN points with {PRODUCT_FROM_Q} Q-maps or more ({names}) trained on the convolutions, several "
             "times slower, so they saw fewer maps in their 40 CPU-minutes than VIN would see now; "
             + (f"{' and '.join(chosen_wide)} among the chosen points." if chosen_wide else
@@ -87,11 +89,11 @@ def vin_path_md(store: RunStore | None = None) -> str:
 def chosen_seeds_table() -> pd.DataFrame | None:
     """The chosen points over their seeds (seed 0 from the tuning sweep, the others from ``SEEDS_SWEEP``):
     validation hard-cell and action accuracy, mean ± 95 % t-interval over the seeds stored."""
-    tuning = tuning_sweep_table()
+    first = load_results(TUNING_SWEEP)
+    tuning = tuning_sweep_table(first)
     if tuning is None:
         return None
-    runs = pd.concat([f for f in (load_results(TUNING_SWEEP), load_results(SEEDS_SWEEP)) if f is not None],
-                     ignore_index=True)
+    runs = pd.concat([f for f in (first, load_results(SEEDS_SWEEP)) if f is not None], ignore_index=True)
     runs = runs[runs["status"] == "complete"]
     rows = []
     for _, point in tuning[tuning["chosen"] != ""].iterrows():

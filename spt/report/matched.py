@@ -156,17 +156,17 @@ def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
 
 
 def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None,
-                   name: str | None = None, labels=None) -> dict:
+                   name: str | None = None, arms=None) -> dict:
     """Everything the results chapter shows for one setting's matched sweep: the runs, the per-planner summary,
     the differences with intervals, the verdict, the curves and the heuristic bars. ``available`` is False
     (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run. ``name``
-    picks another sweep file of the setting (e.g. a longer budget); by default the setting's own. ``labels``: only
+    picks another sweep file of the setting (e.g. a longer budget); by default the setting's own. ``arms``: only
     these planner labels (the protocol's chosen arms), in the sweep's order."""
     name = name or SWEEPS[(task, map_size)]
     spec, configs = load_sweep(name)
     # a staged sweep also holds its earlier stages (e.g. M=15 before M=30): only this setting's points are compared
     kept = [(p, c) for p, c in zip(spec["points"], configs) if (c.task, c.map_size) == (task, map_size)
-            and (labels is None or p.get("label", c.model) in labels)]
+            and (arms is None or p.get("label", c.model) in arms)]
     spec, configs = dict(spec, points=[p for p, _ in kept]), [c for _, c in kept]
     labels, seeds, sweep_profile = planned(spec, configs)
     out = dict(name=name, setting=SETTING_LABELS.get((task, map_size), f"{task.capitalize()} M={map_size}"), planners=labels, seeds_planned=seeds,

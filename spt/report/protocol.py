@@ -30,8 +30,8 @@ def _seeds(n: int) -> str:
 
 def choice_md(choice: dict[str, str], results: pd.DataFrame | None = None) -> str:
     """The arms chosen on validation, with the seeds each choice rests on."""
-    df = load_results(PROTOCOL) if results is None else results
-    if not choice or df is None:
+    df = None if not choice else load_results(PROTOCOL) if results is None else results
+    if df is None:
         return "No baseline run of the protocol is stored yet."
     done = df[df["status"] == "complete"]
     parts = []
@@ -45,9 +45,10 @@ def choice_md(choice: dict[str, str], results: pd.DataFrame | None = None) -> st
 
 def protocol_report(profile: str = "cpu") -> dict:
     """``matched_report`` of the protocol sweep, SPT against each baseline's chosen arm."""
-    choice = protocol_choice()
-    report = matched_report("nav", 15, profile, name=PROTOCOL, labels=[SUBJECT, *choice.values()])
+    results = load_results(PROTOCOL)
+    choice = protocol_choice(results) if results is not None else {}
+    report = matched_report("nav", 15, profile, name=PROTOCOL, arms=[SUBJECT, *choice.values()])
     if report["available"] and SUBJECT not in set(report["summary"]["planner"]):
         report["verdict"] = (f"{report['setting']}: {SUBJECT}'s arm is not trained yet (`spt sweep --workers 2 "
                              f"sweeps/{PROTOCOL}.yaml`), so there is no comparison.")
-    return dict(report, choice=choice, choice_text=choice_md(choice))
+    return dict(report, choice=choice, choice_text=choice_md(choice, results))

@@ -163,7 +163,7 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
         for key, name in METRICS.items():
             v = np.array([r.metric(key) for r in runs], float)
             row[name] = float(v.mean()) if len(v) else float("nan")
-            row[f"{name} ±"] = t_half_width(v) if len(v) else float("nan")
+            row[f"{name} ±"] = t_half_width(v)  # NaN under two seeds
             row[f"classical {name}"] = classical.get(key, float("nan"))
         row["CPU-minutes a run"] = (float(np.mean([r.cpu_seconds for r in runs])) / 60 if runs else float("nan"))
         row["classical plans unseen cells as"] = "free" if classical.get("unknown_free") else "blocked"
