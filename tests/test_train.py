@@ -28,8 +28,15 @@ def test_resume_equals_uninterrupted(tmp_data):
         train(cfg, store, progress=False, stop_after_steps=4)  # killed after step 4; state saved at step 2
     rec = json.loads((store.folder(cfg) / "run.json").read_text())
     assert rec["status"] == "running"
+    earlier = dict(rec, git_commit="e" * 40, git_dirty=False)  # as if the first steps ran in a sitting at another commit
+    (store.folder(cfg) / "run.json").write_text(json.dumps(earlier))
+    saved_at = torch.load(store.folder(cfg) / "state.pt", weights_only=False)["step"]
     resumed = train(cfg, store, progress=False)
     assert resumed["status"] == "complete"
+    first, second = resumed["code_segments"]  # the record keeps both code versions and where the second took over
+    assert (first["git_commit"], first["from_step"]) == ("e" * 40, 0)
+    assert second["git_commit"] == resumed["git_commit"] != "e" * 40 and second["from_step"] == saved_at > 0
+    assert "code_segments" not in whole
     assert resumed["metrics"] == whole["metrics"]
     assert [h["val_loss"] for h in resumed["history"]] == [h["val_loss"] for h in whole["history"]]
     a = torch.load(RunStore(tmp_data / "a").folder(cfg) / "best.pt", weights_only=False)["state_dict"]

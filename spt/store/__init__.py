@@ -16,4 +16,4 @@ from spt.fileio import (FILE_MODE, ROOT, atomic_write, data_dir, load_torch, rea
 from spt.store.records import FINISHED, RunRecord, Status  # noqa: F401
 from spt.store.results import (cached_json, eval_folder, load_bench, save_bench, sweep_folder,  # noqa: F401
                       write_if_changed)
-from spt.store.runs import RunLock, RunStore, code_version  # noqa: F401
+from spt.store.runs import RunLock, RunStore, code_segments, code_version  # noqa: F401

@@ -34,6 +34,23 @@ def code_version() -> dict:
     return dict(spt_version=__version__, git_commit=commit or None, git_dirty=dirty, torch_version=torch.__version__)
 
 
+CODE_KEYS = ("spt_version", "git_commit", "git_dirty", "torch_version")
+
+
+def code_segments(record_path: Path, now: dict, step: int) -> list | None:
+    """The code versions a resumed run trained under, oldest first, each with the step it took over from; None while
+    it is one. A run resumed in a later sitting under a later commit keeps the record of both (its record's own code
+    fields are the last segment's)."""
+    try:
+        before = read_json(record_path)
+    except SPTError:
+        return None
+    segments = before.get("code_segments") or [dict({k: before.get(k) for k in CODE_KEYS}, from_step=0)]
+    if {k: segments[-1].get(k) for k in CODE_KEYS} != {k: now.get(k) for k in CODE_KEYS}:
+        segments = [*segments, dict({k: now.get(k) for k in CODE_KEYS}, from_step=step)]
+    return segments if len(segments) > 1 else None
+
+
 def _process_start(pid: int):
     """The start time of process ``pid`` (clock ticks since boot), or None where it cannot be read."""
     try:

@@ -22,11 +22,10 @@ from spt.models.inference import default_device, load_weights, model_inputs, pre
 from spt.data.augment import augment_batch
 from spt.evaluation.metrics import evaluate, hard_cells
 from spt.models import build_model, model_kwargs
-from spt.store import (RunStore, Status, code_version, data_dir, load_torch, remove_stale_temporaries,
-                   save_torch, write_json)
+from spt.store import (RunStore, Status, code_segments, code_version, data_dir, load_torch, read_json,
+                       remove_stale_temporaries, save_torch, write_json)
 from spt.machine import one_thread_gflops
 from spt.training.objectives import difference_loss, loss_fn, lr_at, make_optimizer
-from spt.store import read_json
 
 CHECKPOINT_SECONDS = 120  # also save resumable state this often (wall clock; does not change results)
 
@@ -194,6 +193,9 @@ class Run:
                 self.model.load_state_dict(st["model"])
                 self.opt.load_state_dict(st["optimizer"])
                 torch.set_rng_state(st["torch_rng"])
+                segments = code_segments(self.folder / "run.json", self.base, st["step"])
+                if segments:
+                    self.base["code_segments"] = segments
                 return _Progress(st["step"], st["history"], st["best"], st["train_seconds"], st["loss_sum"],
                                  st["loss_n"], st.get("cpu_seconds", st["train_seconds"]))
             except (SPTError, KeyError, RuntimeError, ValueError) as e:
