@@ -47,6 +47,17 @@ def test_a_baseline_below_the_heuristic_does_not_count():
     assert {c.metric for c in compared} == {"action_accuracy", "hard_action_accuracy", "pct_opt"}
 
 
+def test_the_learned_gate_reads_validation_not_test():
+    runs = _runs([98.0, 98.2, 98.1], [97.5, 97.6, 97.55], [97.5, 97.6, 97.55])
+    # on validation VIN sits under the heuristic's score on the same maps, GPPN above it; the test scores (all above
+    # the test bar of 97) decide nothing; a planner without validation scores falls back to its test scores
+    val = {"SPT": 99.0, "VIN": 96.0, "GPPN": 97.9}
+    runs = runs.assign(val_action_accuracy=runs["planner"].map(val).fillna(math.nan), val_bar=97.8)
+    assert list(matched_summary(runs, bar=97.0)["learned?"]) == ["yes", "not learned at this budget", "yes"]
+    runs.loc[runs["planner"] == "VIN", "val_action_accuracy"] = math.nan
+    assert list(matched_summary(runs, bar=97.0)["learned?"]) == ["yes", "yes", "yes"]
+
+
 def test_overlapping_seeds_are_not_distinguishable():
     runs = _runs([98.0, 98.5, 97.5], [98.4, 97.6, 98.0], [98.1, 97.9, 98.3])
     compared = from_differences(differences(runs, matched_summary(runs, bar=90.0)))

@@ -96,6 +96,20 @@ def score_on(spec: str, dcfg, force: bool = False, profile: str = "") -> dict:
     return cached_json(_score_file(spec, dcfg), compute, force=force)
 
 
+def validation_score(spec: str, dcfg, maps: int = 0) -> dict:
+    """Metrics of predictor ``spec`` on the first ``maps`` validation maps of ``dcfg`` (all of them for 0): the
+    maps a run chooses its checkpoint on, so a gate read there (e.g. "above the heuristic") spends no test data.
+    Cached in the evaluation store; without intervals (a gate's bar is a point)."""
+
+    def compute():
+        data = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["val"]
+        data = data.subset(slice(0, maps)) if maps else data
+        return dict(model=spec, task=dcfg.task, map_size=dcfg.map_size, split="val", maps=len(data),
+                    data_config=dcfg.__dict__, split_sha256=data.sha256,
+                    metrics=evaluate_predictions(load_predictor(spec)(data), data, intervals=False))
+    return cached_json(eval_folder() / f"{_tag(spec)}-{dcfg.key}-val{maps or 'all'}.json", compute)
+
+
 def peer_score(task: str, map_size: int, profile: str = "cpu", peer_dir=None):
     """The reproduction's checkpoint for a setting scored on the profile's test split: from the evaluation
     store when it holds the score (committed, so a clone without the checkpoints keeps it), else scored

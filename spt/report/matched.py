@@ -3,9 +3,9 @@
 A matched sweep (``sweeps/matched_<setting>.yaml``) gives every planner the same ``budget_minutes`` on the
 same data; this module reads its runs from the store (finished points only, so a half-run sweep reads
 too), summarises each planner over seeds, lines the seeds' validation curves up, and computes the
-difference SPT minus each baseline with a Welch 95 % interval. A planner whose mean test action accuracy
-is at or below the obstacle-blind Euclidean heuristic has "not learned at this budget": its comparisons
-count neither for nor against the claim.
+difference SPT minus each baseline with a Welch 95 % interval. A planner whose mean validation action accuracy
+(at its chosen checkpoint) is at or below the obstacle-blind Euclidean heuristic's on the same validation maps has
+"not learned at this budget": its comparisons count neither for nor against the claim. The gate spends no test data.
 """
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from spt.store import ROOT, RunStore
 from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_differences
 from spt.report.glue import mean_pm
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
-from spt.evaluation.scoring import score
+from spt.evaluation.scoring import score, validation_score
 from spt.evaluation.metrics import t_half_width, t_quantile
 from spt.paper import SETTING_LABELS
 from spt.recipes import profile_recipe
@@ -56,16 +56,24 @@ def prior_cost(rec, store: RunStore) -> dict:
                 minutes=sum((r.cpu_seconds / 60 if r is not None else math.nan for r in earlier), 0.0))
 
 
-def matched_runs(points: list) -> pd.DataFrame:
-    """One row per finished point: planner label, seed, budget, minutes, maps seen, test metrics; the budget
-    and CPU-minutes include a fine-tuned run's earlier stages."""
+def matched_runs(points: list, val_bar=None) -> pd.DataFrame:
+    """One row per finished point: planner label, seed, budget, minutes, maps seen, test metrics, the chosen
+    checkpoint's validation action accuracy and, given ``val_bar(cfg)``, the heuristic's on the same validation maps;
+    the budget and CPU-minutes include a fine-tuned run's earlier stages."""
     return pd.DataFrame([dict(planner=label, seed=cfg.seed, run=rec.name,
                               budget_minutes=cfg.budget_minutes + prior["budget"],
                               cpu_minutes=rec.cpu_seconds / 60 + prior["minutes"], wall_minutes=rec.minutes,
                               maps_seen=rec.maps_seen, **{m: rec.metric(m) for m in METRICS},
+                              val_action_accuracy=rec.best_point.get("val_action_accuracy", math.nan),
+                              val_bar=val_bar(cfg) if val_bar else math.nan,
                               warmup_share=rec.warmup_share, core_gflops=rec.core_gflops, core_clock=rec.core_clock,
                               finished_at=rec.finished_at)
                          for label, cfg, rec, prior in points])
+
+
+def validation_bar(cfg) -> float:
+    """The Euclidean heuristic's action accuracy on the validation maps run ``cfg`` chose its checkpoint on."""
+    return validation_score("euclidean", cfg.data, cfg.val_maps)["metrics"]["action_accuracy"]
 
 
 def planned(spec: dict, configs: list) -> tuple[list, int, str]:
@@ -94,7 +102,24 @@ def matched_summary(runs: pd.DataFrame, bar: float) -> pd.DataFrame:
     cost = runs.groupby("planner", sort=False)[["cpu_minutes", "maps_seen"]].mean()
     out.insert(2, "CPU-minutes", cost["cpu_minutes"].to_numpy())
     out.insert(3, "maps seen", cost["maps_seen"].astype(int).to_numpy())
-    out["learned?"] = ["yes" if v > bar else NOT_LEARNED for v in out["action %"]]
+    out["learned?"] = [NOT_LEARNED if not above else "yes" for above in _above_heuristic(runs, out, bar)]
+    return out
+
+
+def _above_heuristic(runs: pd.DataFrame, summary: pd.DataFrame, bar: float) -> list[bool]:
+    """Per planner of ``summary``: is its mean validation action accuracy above the heuristic's on the same
+    validation maps? Where a planner's runs lack either (a record from before validation recorded it), its mean
+    test action accuracy against the test ``bar``."""
+    by = runs.groupby("planner", sort=False)
+    val = (by[["val_action_accuracy", "val_bar"]].mean() if {"val_action_accuracy", "val_bar"} <= set(runs)
+           else pd.DataFrame(columns=["val_action_accuracy", "val_bar"]))
+    out = []
+    for planner, test in zip(summary["planner"], summary["action %"]):
+        v = val.loc[planner] if planner in val.index else None
+        if v is not None and v.notna().all():
+            out.append(bool(v["val_action_accuracy"] > v["val_bar"]))
+        else:
+            out.append(bool(test > bar))
     return out
 
 
@@ -158,7 +183,8 @@ def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
 def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None,
                    name: str | None = None, arms=None) -> dict:
     """Everything the results chapter shows for one setting's matched sweep: the runs, the per-planner summary,
-    the differences with intervals, the verdict, the curves and the heuristic bars. ``available`` is False
+    the differences with intervals, the verdict, the curves and the heuristic bars (``bar`` on test, ``val_bar`` on
+    the validation maps the learned gate reads). ``available`` is False
     (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run. ``name``
     picks another sweep file of the setting (e.g. a longer budget); by default the setting's own. ``arms``: only
     these planner labels (the protocol's chosen arms), in the sweep's order."""
@@ -176,7 +202,7 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
                           f"this page was built at the {profile} profile.")
         return out
     points = finished_points(spec, configs, store)
-    runs = matched_runs(points)
+    runs = matched_runs(points, validation_bar)
     if not len(runs):
         out["verdict"] = f"{out['setting']}: not run yet (`spt sweep --workers 2 sweeps/{name}.yaml`)."
         return out
@@ -185,6 +211,7 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     diffs = differences(runs, summary)
     budget = float(runs["budget_minutes"].iloc[0])
     out.update(available=True, runs=runs, summary=summary, differences=diffs, budget=budget, bar=bar,
+               val_bar=float(runs["val_bar"].mean()),
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,
                verdict=comparisons_md(out["setting"], budget, from_differences(diffs)) + warmup_caveat(runs), machine=machine_speeds(runs),
