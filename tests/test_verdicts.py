@@ -36,10 +36,30 @@ def test_claim1_reads_the_matched_report_into_fields():
     assert v.word == "inconclusive" and v.learned == ("SPT",) and not any(c.counts for c in v.comparisons)
 
 
+def _protocol(final: bool, complete: bool = True):
+    r = _report({"SPT", "VIN", "GPPN"}, {"VIN": (-4, -1), "GPPN": (-3, -2)})
+    names = {"SPT": "SPT", "VIN": "VIN q10", "GPPN": "GPPN 64 fb1 K20 F5"}
+    r["summary"]["planner"] = r["summary"]["planner"].map(names)
+    r["differences"]["comparison"] = [f"SPT − {names[o]}" for o in ("VIN", "GPPN")]
+    return dict(r, final=final, complete=complete, choice={"vin": "VIN q10", "gppn": "GPPN 64 fb1 K20 F5"})
+
+
+def test_claim1_reads_the_protocol_once_its_sweep_has_finished():
+    matched = _report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (10, 30)})
+    v = claim1(report=matched, protocol=_protocol(final=True))
+    assert v.word == "not supported" and "from scratch" in v.test
+    assert v.learned == ("SPT", "VIN q10", "GPPN 64 fb1 K20 F5") and "VIN 80.00 ± 2.00" in v.ours
+    assert {c.other for c in v.comparisons} == {"VIN q10", "GPPN 64 fb1 K20 F5"}
+    # a protocol whose arms may still change (a point unfinished), or whose chosen arms lack seeds: the matched report
+    for unfinished in (_protocol(final=False), _protocol(final=True, complete=False)):
+        v = claim1(report=matched, protocol=unfinished)
+        assert v.word == "supported" and "same CPU-minutes" in v.test
+
+
 def test_the_committed_claims_are_records_with_their_runs():
     for v in claims("cpu"):
         assert v.word in WORDS and v.claim and v.test
     c1 = claims("cpu")[0]
     assert c1.runs and all(isinstance(r, str) for r in c1.runs)
-    assert {c.other for c in c1.comparisons} <= {"VIN", "GPPN"}
+    assert all(c.other.split()[0] in {"VIN", "GPPN"} for c in c1.comparisons)
     assert c1.word == decide(c1.comparisons) or "SPT" not in c1.learned

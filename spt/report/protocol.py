@@ -44,11 +44,13 @@ def choice_md(choice: dict[str, str], results: pd.DataFrame | None = None) -> st
 
 
 def protocol_report(profile: str = "cpu") -> dict:
-    """``matched_report`` of the protocol sweep, SPT against each baseline's chosen arm."""
+    """``matched_report`` of the protocol sweep, SPT against each baseline's chosen arm; ``final`` once every point
+    of the sweep has finished (the validation choice of arms can no longer change)."""
     results = load_results(PROTOCOL)
     choice = protocol_choice(results) if results is not None else {}
     report = matched_report("nav", 15, profile, name=PROTOCOL, arms=[SUBJECT, *choice.values()])
     if report["available"] and SUBJECT not in set(report["summary"]["planner"]):
         report["verdict"] = (f"{report['setting']}: {SUBJECT}'s arm is not trained yet (`spt sweep --workers 2 "
                              f"sweeps/{PROTOCOL}.yaml`), so there is no comparison.")
-    return dict(report, choice=choice, choice_text=choice_md(choice, results))
+    final = results is not None and bool((results["status"] == "complete").all())
+    return dict(report, choice=choice, choice_text=choice_md(choice, results), final=final)

@@ -15,6 +15,7 @@ from spt.report.comparisons import from_differences
 from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
+from spt.report.protocol import protocol_report
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -86,17 +87,36 @@ def _pm(row: dict, column: str) -> str:
     return f"{mean:.2f}" if half is None or pd.isna(half) else f"{mean:.2f} ± {half:.2f}"
 
 
-def claim1(profile: str = "cpu", report=None) -> Verdict:
-    """SPT against VIN and GPPN at matched compute on navigation M=15 (the hard-cell difference counts only where
-    both planners learned)."""
-    r = report or matched_report("nav", 15, profile)
+def protocol_ready(protocol: dict) -> bool:
+    """Whether Claim 1 reads the protocol: its sweep has finished (the arms are final) and holds every seed of them."""
+    return bool(protocol.get("available") and protocol.get("final") and protocol.get("complete"))
+
+
+def claim1_report(profile: str = "cpu") -> dict:
+    """The report Claim 1's verdict reads: the protocol's once ``protocol_ready``, else the first matched sweep's."""
+    p = protocol_report(profile)
+    return p if protocol_ready(p) else matched_report("nav", 15, profile)
+
+
+def claim1(profile: str = "cpu", report=None, protocol=None) -> Verdict:
+    """SPT against VIN and GPPN on navigation M=15 (the hard-cell difference counts only where both planners
+    learned): under the protocol (tuned baselines, 40 CPU-minutes from scratch, 3 seeds) once its sweep has finished,
+    else at the first matched compute. ``report`` forces a matched report, ``protocol`` a protocol report."""
+    p = protocol if protocol is not None else (protocol_report(profile) if report is None else {})
+    if protocol_ready(p):
+        r, arms = p, {"VIN": p["choice"].get("vin"), "GPPN": p["choice"].get("gppn")}
+        test = f"{p['budget']:g} CPU-minutes of one core from scratch, tuned baselines, 3 seeds (nav M=15)"
+        scope = "navigation M=15 only; per CPU-minute of one core, the baselines' arms chosen on validation"
+    else:
+        r, arms = report or matched_report("nav", 15, profile), {"VIN": "VIN", "GPPN": "GPPN"}
+        test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
+        scope = "per CPU-minute on two cores, not at convergence"
     paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
-    test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
     if not r.get("available"):
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, "not run at this profile", paper,
                        "inconclusive", "the matched-compute runs are not in the store")
     s = r["summary"]
-    spt, vin, gppn = (_row(s, p) for p in ("SPT", "VIN", "GPPN"))
+    spt, vin, gppn = _row(s, "SPT"), _row(s, arms["VIN"]), _row(s, arms["GPPN"])
     ours = (f"hard cells: SPT {_pm(spt, 'hard-cell %')}, VIN {_pm(vin, 'hard-cell %')}, GPPN "
             f"{_pm(gppn, 'hard-cell %')} % ({r['budget']:g} CPU-min)")
     runs = tuple(r["runs"]["run"])
@@ -108,7 +128,7 @@ def claim1(profile: str = "cpu", report=None) -> Verdict:
                                "tuned, converged runs under way", runs), runs, learned_planners(r), comparisons(r))
     word = decide(comparisons(r))
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
-                   _marked("per CPU-minute on two cores, not at convergence", runs), runs, learned_planners(r),
+                   _marked(scope, runs), runs, learned_planners(r),
                    comparisons(r))
 
 
