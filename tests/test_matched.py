@@ -119,11 +119,15 @@ def test_when_only_spt_clears_the_heuristic_no_comparison_counts():
 
 def test_the_longest_budget_with_finished_runs_is_the_one_judged():
     from spt.report.matched import longest_available
-    short, long_, empty = (dict(available=True, budget=5.0), dict(available=True, budget=15.0),
-                           dict(available=False, budget=None, verdict="not run"))
+    short, long_, empty = (dict(available=True, budget=5.0, complete=True), dict(available=True, budget=15.0,
+                           complete=True), dict(available=False, budget=None, verdict="not run", complete=False))
     assert longest_available([short, long_]) is long_
     assert longest_available([short, empty]) is short
     assert longest_available([empty]) is empty
+    # a longer sweep with some seeds still missing waits until it holds them all; alone, it is what there is
+    started = dict(available=True, budget=40.0, complete=False)
+    assert longest_available([short, long_, started]) is long_
+    assert longest_available([started, empty]) is started
 
 
 def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():

@@ -26,7 +26,7 @@ from spt.recipes import profile_recipe
 SWEEP_DIR = ROOT / "sweeps"
 MATCHED = {("nav", 15): "matched_nav15", ("manip", 18): "matched_manip18", ("nav", 30): "matched_nav30"}
 # Claim 2's harder family (the ablations chapter), at each budget tried, shortest first
-CLAIM2_MATCHED = {("maze", 15): ("matched_maze15", "matched_maze15_long")}
+CLAIM2_MATCHED = {("maze", 15): ("matched_maze15", "matched_maze15_long", "protocol_maze15")}
 SWEEPS = {**MATCHED, **{k: v[0] for k, v in CLAIM2_MATCHED.items()}}
 
 
@@ -181,13 +181,14 @@ def curve_bands(curves: pd.DataFrame, metric: str) -> pd.DataFrame:
 
 
 def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunStore | None = None,
-                   name: str | None = None, arms=None) -> dict:
+                   name: str | None = None, arms=None, planner_of=None) -> dict:
     """Everything the results chapter shows for one setting's matched sweep: the runs, the per-planner summary,
     the differences with intervals, the verdict, the curves and the heuristic bars (``bar`` on test, ``val_bar`` on
     the validation maps the learned gate reads). ``available`` is False
     (with a reason in ``verdict``) where the sweep belongs to another profile or has no finished run. ``name``
     picks another sweep file of the setting (e.g. a longer budget); by default the setting's own. ``arms``: only
-    these planner labels (the protocol's chosen arms), in the sweep's order."""
+    these planner labels (the protocol's chosen arms), in the sweep's order; ``planner_of(label)``: the planner name a
+    label is shown and compared under (a staged sweep's labels name their setting too)."""
     name = name or SWEEPS[(task, map_size)]
     spec, configs = load_sweep(name)
     # a staged sweep also holds its earlier stages (e.g. M=15 before M=30): only this setting's points are compared
@@ -195,13 +196,14 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
             and (arms is None or p.get("label", c.model) in arms)]
     spec, configs = dict(spec, points=[p for p, _ in kept]), [c for _, c in kept]
     labels, seeds, sweep_profile = planned(spec, configs)
+    labels, planner_of = ([planner_of(lab) for lab in labels], planner_of) if planner_of else (labels, lambda lab: lab)
     out = dict(name=name, setting=SETTING_LABELS.get((task, map_size), f"{task.capitalize()} M={map_size}"), planners=labels, seeds_planned=seeds,
                profile=sweep_profile, available=False, recipes=recipes_md(spec, configs))
     if sweep_profile != profile:
         out["verdict"] = (f"{out['setting']}: the matched-compute sweep is a {sweep_profile}-profile experiment; "
                           f"this page was built at the {profile} profile.")
         return out
-    points = finished_points(spec, configs, store)
+    points = [(planner_of(label), *rest) for label, *rest in finished_points(spec, configs, store)]
     runs = matched_runs(points, validation_bar)
     if not len(runs):
         out["verdict"] = f"{out['setting']}: not run yet (`spt sweep --workers 2 sweeps/{name}.yaml`)."
@@ -373,8 +375,9 @@ def budget_reports(task: str, map_size: int, profile: str = "cpu", store: RunSto
 
 
 def longest_available(reports: list) -> dict:
-    """The report with the largest budget that has finished runs (else the first, which says why it has none)."""
-    ready = [r for r in reports if r["available"]]
+    """The report with the largest budget whose sweep holds every seed, else with any finished run (else the first,
+    which says why it has none)."""
+    ready = [r for r in reports if r["available"] and r["complete"]] or [r for r in reports if r["available"]]
     return max(ready, key=lambda r: r["budget"]) if ready else reports[0]
 
 

@@ -4,9 +4,13 @@ best two points of their tuning sweep; each baseline's arm is the one of its two
 hard-cell accuracy over its seeds, so the test split scores only that choice."""
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
-from spt.report.matched import matched_report
+from spt.paper import OVERALL
+from spt.report.glue import mean_pm
+from spt.report.matched import matched_report, welch_interval
 from spt.runs.sweep import load_results
 
 PROTOCOL = "protocol_nav15"
@@ -54,3 +58,62 @@ def protocol_report(profile: str = "cpu") -> dict:
                              f"sweeps/{PROTOCOL}.yaml`), so there is no comparison.")
     final = results is not None and bool((results["status"] == "complete").all())
     return dict(report, choice=choice, choice_text=choice_md(choice, results), final=final)
+
+
+# Table 1 under the protocol (issue 36): the same runs give every cell, 3 seeds each, fine-tunes counting their stages.
+TABLE1_PROTOCOL = "protocol_table1"
+TABLE1_SETTINGS = (("nav", 15), ("nav", 30), ("nav", 50), ("manip", 18), ("manip", 36))
+PAPER_MARGINS = {"VIN": OVERALL["SPT (paper)"] - OVERALL["VIN (paper)"],
+                 "GPPN": OVERALL["SPT (paper)"] - OVERALL["GPPN (paper)"]}  # "7-19 points": its Overall margins
+
+
+def planner_name(label: str) -> str:
+    """The planner a point of the protocol's Table 1 trains ("VIN nav30" -> "VIN")."""
+    return label.split()[0]
+
+
+def protocol_table1_reports(profile: str = "cpu", store=None) -> list[dict]:
+    """``matched_report`` of every Table 1 setting from the protocol's Table 1 sweep, in the paper's column order."""
+    return [matched_report(task, size, profile, store, TABLE1_PROTOCOL, planner_of=planner_name)
+            for task, size in TABLE1_SETTINGS]
+
+
+def protocol_table1(reports: list[dict], metric: str = "hard-cell %") -> pd.DataFrame:
+    """Planners by settings on one metric: mean ± 95 % half-width over seeds (with the seeds where fewer than
+    planned), "not learned" where the validation gate says so, "not run" where no seed is stored."""
+    planners = list(dict.fromkeys(p for r in reports for p in r.get("planners", ())))
+    table = pd.DataFrame(index=pd.Index(planners, name="planner"))
+    for r in reports:
+        cells = {}
+        for planner in planners:
+            rows = r["summary"][r["summary"]["planner"] == planner] if r.get("available") else ()
+            if not len(rows):
+                cells[planner] = "not run"
+                continue
+            row = rows.iloc[0]
+            cell = mean_pm(row[metric], row[f"{metric} ±"])
+            cell += "" if row["seeds"] == r["seeds_planned"] else f" ({row['seeds']} of {r['seeds_planned']} seeds)"
+            cells[planner] = cell if row["learned?"] == "yes" else f"{cell}, not learned"
+        table[r["setting"]] = pd.Series(cells)
+    return table.reset_index()
+
+
+def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.DataFrame:
+    """The paper's "7-19 points" as it was meant: SPT's margin over each baseline on the Overall (the mean over the
+    five settings) of ``metric``. Each seed's Overall is the mean of its chain's five cells (seed s at every setting),
+    so the margin carries a Welch interval over seeds. Empty until every setting holds the planner's seeds."""
+    if not all(r.get("available") and r.get("complete") for r in reports):
+        return pd.DataFrame()
+    runs = pd.concat([r["runs"] for r in reports])
+    overall = runs.groupby(["planner", "seed"])[metric].mean()
+    rows = []
+    for other in (p for p in overall.index.unique(0) if p != SUBJECT):
+        d, lo, hi = welch_interval(overall[SUBJECT], overall[other])
+        rows.append({"comparison": f"{SUBJECT} − {other}", "ours": d, "95 % interval": f"{lo:+.2f} to {hi:+.2f}",
+                     "paper": PAPER_MARGINS.get(other, math.nan)})
+    return pd.DataFrame(rows)
+
+
+def table1_verdicts(reports: list[dict]) -> str:
+    """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet."""
+    return " ".join(r["verdict"] for r in reports)

@@ -1,0 +1,47 @@
+"""Claim 1's protocol across Table 1: cells over seeds, the validation gate, the paper's Overall margins."""
+import math
+
+import pandas as pd
+
+from spt.report.protocol import PAPER_MARGINS, overall_margins, planner_name, protocol_table1
+
+
+def _report(setting, action, seeds=3, learned=("SPT", "VIN", "GPPN")):
+    """A setting's report: per planner ``action[planner]`` is the list of its seeds' test action accuracies."""
+    runs = pd.DataFrame([dict(planner=p, seed=s, action_accuracy=v) for p, vals in action.items()
+                         for s, v in enumerate(vals)])
+    summary = pd.DataFrame([{"planner": p, "seeds": len(v), "action %": sum(v) / len(v), "action % ±": 1.0,
+                             "learned?": "yes" if p in learned else "not learned at this budget"}
+                            for p, v in action.items()])
+    complete = all(len(v) == seeds for v in action.values()) and len(action) == 3
+    return dict(available=True, complete=complete, setting=setting, planners=["SPT", "VIN", "GPPN"],
+                seeds_planned=seeds, summary=summary, runs=runs)
+
+
+def test_a_cell_says_its_seeds_its_gate_and_what_is_not_run():
+    reports = [_report("Nav M=15", {"SPT": [99, 99, 99], "VIN": [98, 97], "GPPN": [90, 91, 92]}, learned=("SPT", "VIN")),
+               dict(available=False, setting="Nav M=30", planners=["SPT", "VIN", "GPPN"], seeds_planned=3)]
+    table = protocol_table1(reports, "action %").set_index("planner")
+    assert table.loc["SPT", "Nav M=15"] == "99.00 ± 1.00"
+    assert table.loc["VIN", "Nav M=15"] == "97.50 ± 1.00 (2 of 3 seeds)"
+    assert table.loc["GPPN", "Nav M=15"].endswith("not learned")
+    assert (table["Nav M=30"] == "not run").all()
+
+
+def test_overall_margins_average_each_seeds_chain_over_the_settings():
+    a = _report("Nav M=15", {"SPT": [99, 98, 97], "VIN": [90, 91, 92], "GPPN": [95, 95, 95]})
+    b = _report("Nav M=30", {"SPT": [97, 98, 99], "VIN": [80, 81, 82], "GPPN": [93, 93, 93]})
+    m = overall_margins([a, b]).set_index("comparison")
+    # SPT's seeds average to 98 in both settings; VIN's Overall per seed is 85, 86, 87 (mean 86): margin 12
+    assert math.isclose(m.loc["SPT − VIN", "ours"], 12.0) and math.isclose(m.loc["SPT − GPPN", "ours"], 4.0)
+    assert m.loc["SPT − VIN", "paper"] == PAPER_MARGINS["VIN"]
+    low, high = (float(x) for x in m.loc["SPT − VIN", "95 % interval"].split(" to "))
+    assert low < 12 < high
+    # one setting short of its seeds: no Overall yet
+    short = _report("Nav M=50", {"SPT": [99, 99], "VIN": [80, 81, 82], "GPPN": [93, 93, 93]})
+    assert overall_margins([a, b, short]).empty
+
+
+def test_the_points_name_their_planner_first():
+    assert [planner_name(x) for x in ("SPT nav15", "VIN manip36", "GPPN nav50")] == ["SPT", "VIN", "GPPN"]
+    assert round(PAPER_MARGINS["GPPN"]) == 7 and round(PAPER_MARGINS["VIN"]) == 19  # the paper's "7-19 points"
