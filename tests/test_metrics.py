@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -244,3 +246,15 @@ def test_hard_map_panels_draw_every_planner(rng):
     fig = plot_hard_maps({"true": d.labels[idx].astype(float), "noise": action_scores}, d.subset(idx), range(2))
     titles = [ax.get_title() for ax in fig.axes]
     assert titles[0].startswith("true: 0 wrong cells") and "optimal" in titles[0]
+
+
+def test_welch_p_matches_scipy_and_holm_steps_down():
+    from scipy import stats
+    from spt.evaluation.metrics import holm, welch_p
+    a, b = [98.0, 98.4, 97.9], [96.0, 96.9, 95.5, 96.2]
+    assert welch_p(a, b) == pytest.approx(stats.ttest_ind(a, b, equal_var=False).pvalue)
+    assert math.isnan(welch_p([1.0], [2.0, 3.0])) and welch_p([1, 1], [1, 1]) == 1.0 and welch_p([1, 1], [2, 2]) == 0.0
+    # Holm: the smallest of m p-values times m, the next times m-1, ..., kept monotone and at most 1; NaN left out
+    assert holm([0.01, 0.04, 0.03, float("nan"), 0.5]) == pytest.approx([0.04, 0.09, 0.09, float("nan"), 0.5],
+                                                                        nan_ok=True)
+    assert holm([]) == [] and holm([0.6, 0.6]) == [1.0, 1.0]

@@ -8,6 +8,8 @@ cell one step closer to the goal. Cell metrics are pooled over all counted cells
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from spt.errors import SPTError
@@ -224,6 +226,33 @@ def t_half_width(values, level: float = 0.95) -> float:
     if len(v) < 2:
         return float("nan")
     return t_quantile(level, len(v) - 1) * float(v.std(ddof=1)) / len(v) ** 0.5
+
+
+def welch_p(a, b) -> float:
+    """Two-sided p-value of Welch's t-test of equal means (NaN with fewer than two of either; 1 or 0 when both
+    samples are constant and equal or not)."""
+    from scipy.special import stdtr  # as in t_quantile: only tests of differences need it
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if len(a) < 2 or len(b) < 2:
+        return float("nan")
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    diff = a.mean() - b.mean()
+    if va + vb == 0:
+        return 1.0 if diff == 0 else 0.0
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return float(2 * stdtr(df, -abs(diff) / math.sqrt(va + vb)))
+
+
+def holm(pvalues) -> list[float]:
+    """Holm's step-down adjustment of a family of p-values (NaN entries stay NaN and do not count in the family):
+    reject where the adjusted value is below the level, and the family-wise error stays at the level."""
+    p = [float(x) for x in pvalues]
+    order = sorted((i for i, x in enumerate(p) if not math.isnan(x)), key=lambda i: p[i])
+    out, running = [float("nan")] * len(p), 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(order) - rank) * p[i]))
+        out[i] = running
+    return out
 
 
 def evaluate(pred: np.ndarray, labels: np.ndarray, goals: np.ndarray, wrap: bool, chunk: int = 512,

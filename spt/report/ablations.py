@@ -14,6 +14,7 @@ from spt.models import build_model, model_kwargs
 from spt.runs.sweep import load_spec, sweep_file, sweep_points
 from spt.recipes import make_config
 import dataclasses
+from spt.evaluation.metrics import holm, welch_p
 from spt.evaluation.scoring import score, score_on
 
 SWEEP = "ablations"
@@ -196,43 +197,59 @@ def twelve_layer_verdict(points: pd.DataFrame, profile: str = "cpu") -> str:
     return text
 
 
-def axis_findings(points: pd.DataFrame) -> str:
-    """What each axis changes, from the stored seeds: every value against the default on action and hard-cell
-    accuracy (Welch's 95 % interval of the difference of means); a value "changes" a metric only where its
-    interval excludes zero. Axes with fewer than two seeds on either side are said to be undecided."""
+AXIS_METRICS = (("action_accuracy", "action"), ("hard_action_accuracy", "hard-cell"))
+
+
+def axis_differences(points: pd.DataFrame, level: float = 0.05) -> pd.DataFrame:
+    """Every point of the grid's recipe against its default, on action and hard-cell accuracy: the difference of
+    means, Welch's 95 % interval, its p-value and Holm's adjustment over the whole family (every point and both
+    metrics), and whether it "changes" the metric (adjusted p below ``level``). Points with fewer than two seeds on
+    either side are listed, untested."""
     base = grid_base(points)
-    default = points[points.label == "default"].dropna(subset=["action_accuracy"])
-    ours = points[points.recipe == base.recipe]
+    done = points[points.recipe == base.recipe].dropna(subset=["action_accuracy"])
+    default = done[done.label == "default"]
+    rows = []
+    for label, g in done[done.label != "default"].groupby("label", sort=False):
+        for metric, name in AXIS_METRICS:
+            d, lo, hi = welch_interval(g[metric], default[metric])
+            rows.append(dict(point=label, axis=g["axis"].iloc[0], value=g["value"].iloc[0], metric=name,
+                             seeds=len(g), difference=d, low=lo, high=hi, p=welch_p(g[metric], default[metric])))
+    out = pd.DataFrame(rows, columns=["point", "axis", "value", "metric", "seeds", "difference", "low", "high", "p"])
+    out["Holm p"] = holm(out["p"]) if len(out) else []
+    out["changes?"] = [("untested (fewer than two seeds)" if math.isnan(q) else "yes" if q < level else "no")
+                       for q in out["Holm p"]]
+    return out
+
+
+def _value(v) -> str:
+    return f"{int(v)}" if float(v).is_integer() else f"{v:g}"
+
+
+def axis_findings(points: pd.DataFrame) -> str:
+    """What each axis changes, from the stored seeds (``axis_differences``): a value "changes" a metric only where
+    its difference from the default survives Holm's correction over the whole grid; the Welch interval is given
+    beside. Values with fewer than two seeds on either side are said to be undecided."""
+    base = grid_base(points)
+    table = axis_differences(points)
     sentences = []
-    for axis, values in REPRO_ABLATIONS.items():
-        found, unchanged, undecided = [], [], []
-        for value in values:
-            if value == getattr(base, axis):
-                continue
-            g = ours[(ours.axis == axis) & (ours.value == value)].dropna(subset=["action_accuracy"])
-            if len(g) < 2 or len(default) < 2:
-                undecided.append(f"{value}")
-                continue
-            moved = []
-            for metric, name in (("action_accuracy", "action"), ("hard_action_accuracy", "hard-cell")):
-                d, lo, hi = welch_interval(g[metric], default[metric])
-                if lo > 0 or hi < 0:
-                    moved.append(f"{axis} {value} {'raises' if d > 0 else 'lowers'} {name} accuracy by "
-                                 f"{abs(d):.2f} points ({lo:+.2f} to {hi:+.2f})")
-            found += moved
-            unchanged += [] if moved else [f"{value}"]
+    n_tests = int(table["Holm p"].notna().sum()) if len(table) else 0
+    for axis in REPRO_ABLATIONS:
+        mine = table[table["axis"] == axis]
+        found = [f"{axis} {_value(r['value'])} {'raises' if r['difference'] > 0 else 'lowers'} {r['metric']} accuracy "
+                 f"by {abs(r['difference']):.2f} points ({r['low']:+.2f} to {r['high']:+.2f}, Holm-adjusted p "
+                 f"{r['Holm p']:.3f})" for r in mine[mine["changes?"] == "yes"].to_dict("records")]
+        values = list(dict.fromkeys(mine["value"]))
+        undecided = [v for v in values if (mine[mine["value"] == v]["changes?"].str.startswith("untested")).all()]
+        unchanged = [v for v in values if v not in undecided and not (mine[mine["value"] == v]["changes?"] == "yes").any()]
         default_value = getattr(base, axis)
         if found:
             sentences.append("; ".join(found) + f" against {axis} {default_value}.")
         if unchanged:
-            if not found and not undecided:
-                sentences.append(f"No tested value of {axis} moves action or hard-cell accuracy beyond its interval "
-                                 f"from {axis} {default_value}.")
-            else:
-                many = len(unchanged) > 1
-                sentences.append(f"{axis} {', '.join(unchanged)} {'move' if many else 'moves'} neither action nor "
-                                 f"hard-cell accuracy beyond {'their intervals' if many else 'its interval'} from "
-                                 f"{axis} {default_value}.")
+            many = len(unchanged) > 1
+            sentences.append(f"{axis} {', '.join(map(_value, unchanged))} {'move' if many else 'moves'} neither action nor "
+                             f"hard-cell accuracy significantly from {axis} {default_value}.")
         if undecided:
-            sentences.append(f"{axis} {', '.join(undecided)}: fewer than two seeds stored, undecided.")
+            sentences.append(f"{axis} {', '.join(map(_value, undecided))}: fewer than two seeds stored, undecided.")
+    if n_tests:
+        sentences.append(f"(Holm's correction over the {n_tests} tests of the grid, at a family-wise level of 5 %.)")
     return " ".join(sentences)
