@@ -63,3 +63,14 @@ def test_the_committed_claims_are_records_with_their_runs():
     assert c1.runs and all(isinstance(r, str) for r in c1.runs)
     assert all(c.other.split()[0] in {"VIN", "GPPN"} for c in c1.comparisons)
     assert c1.word == decide(c1.comparisons) or "SPT" not in c1.learned
+
+
+def test_claim2_decides_like_claim1_once_every_planner_learned():
+    from spt.report.verdicts import claim2
+    v = claim2(report=_report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (-1, 3)}))
+    assert v.word == "partly supported" and "random valid action" not in v.caveat
+    v = claim2(report=_report({"SPT", "GPPN"}, {"VIN": (5, 15), "GPPN": (1, 3)}))
+    assert v.word == "inconclusive" and v.caveat.startswith("VIN not learned")
+    weak = _report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (1, 3)})
+    weak["summary"].loc[0, "hard-cell %"] = 10.0  # below a random valid action on mazes
+    assert "at or below a random valid action" in claim2(report=weak).caveat

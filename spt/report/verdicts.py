@@ -133,7 +133,9 @@ def claim1(profile: str = "cpu", report=None, protocol=None) -> Verdict:
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
-    """SPT on GPPN-style mazes (long detours) against the baselines at matched compute."""
+    """SPT on GPPN-style mazes (long detours) against the baselines at matched compute: decided on hard cells like
+    Claim 1 where every planner learned, else inconclusive; the caveat says where SPT's hard-cell accuracy is at or
+    below a random valid action's on the same maps."""
     r = report or longest_available(budget_reports("maze", 15, profile))
     test = "mazes M=15, matched compute, 3 seeds"
     paper = "stays accurate"
@@ -142,12 +144,20 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
                        "inconclusive", "the maze runs are not in the store")
     s = r["summary"]
     spt = _row(s, "SPT")
-    others = [p for p in ("VIN", "GPPN") if _row(s, p).get("learned?") != "yes"]
+    others = [p for p in s["planner"] if p != "SPT" and _row(s, p).get("learned?") != "yes"]
     ours = f"SPT %Opt {_pm(spt, '%Opt')}, hard cells {_pm(spt, 'hard-cell %')} % ({r['budget']:g} CPU-min)"
     runs = tuple(r["runs"]["run"])
-    return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
-                   _marked((f"{' and '.join(others)} not learned at this budget: no comparison; " if others
-                            else "") + "longer, tuned runs under way", runs), runs, learned_planners(r), comparisons(r))
+    chance = score("random", "maze", 15, profile)["metrics"]["hard_action_accuracy"]
+    below_chance = (f"SPT's hard cells ({spt['hard-cell %']:.2f} %) are at or below a random valid action's "
+                    f"({chance:.2f} %); " if spt.get("hard-cell %", 100.0) <= chance else "")
+    if spt.get("learned?") != "yes" or others:
+        who = " and ".join(others) if spt.get("learned?") == "yes" else "SPT"
+        return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
+                       _marked(below_chance + f"{who} not learned at this budget: no comparison; longer, tuned runs "
+                               "under way", runs), runs, learned_planners(r), comparisons(r))
+    return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, decide(comparisons(r)),
+                   _marked(below_chance + "per CPU-minute of one core on mazes", runs), runs, learned_planners(r),
+                   comparisons(r))
 
 
 def claim3(profile: str = "cpu") -> Verdict:
