@@ -45,3 +45,16 @@ def test_overall_margins_average_each_seeds_chain_over_the_settings():
 def test_the_points_name_their_planner_first():
     assert [planner_name(x) for x in ("SPT nav15", "VIN manip36", "GPPN nav50")] == ["SPT", "VIN", "GPPN"]
     assert round(PAPER_MARGINS["GPPN"]) == 7 and round(PAPER_MARGINS["VIN"]) == 19  # the paper's "7-19 points"
+
+
+def test_the_per_cpu_minute_statement_takes_each_seeds_best_evaluation_so_far():
+    from spt.report.protocol import per_cpu_minute
+    curves = pd.DataFrame([dict(planner=p, seed=s, cpu_minutes=t, hard_action_accuracy=v)
+                           for p, s, series in (("SPT", 0, [(5.2, 60), (15.3, 80), (40.1, 79)]),
+                                                ("SPT", 1, [(5.1, 62), (15.2, 78), (40.2, 90)]),
+                                                ("VIN", 0, [(10.0, 50), (40.0, 70)]))
+                           for t, v in series])
+    table = per_cpu_minute(curves).set_index("planner")
+    assert table.loc["SPT", "at 5 CPU-minutes"].startswith("61.00 ± ")  # 60 and 62: evaluated just after 5
+    assert table.loc["SPT", "full budget"].startswith("85.00 ± ")  # the best so far: 80 and 90
+    assert table.loc["VIN", "at 5 CPU-minutes"] == "—" and table.loc["VIN", "full budget"] == "70.00"

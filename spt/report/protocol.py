@@ -9,7 +9,7 @@ import math
 import pandas as pd
 
 from spt.paper import OVERALL
-from spt.report.glue import mean_pm
+from spt.report.glue import mean_pm, seeds_cell
 from spt.report.matched import matched_report, welch_interval
 from spt.runs.sweep import load_results
 
@@ -117,3 +117,22 @@ def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.
 def table1_verdicts(reports: list[dict]) -> str:
     """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet."""
     return " ".join(r["verdict"] for r in reports)
+
+
+def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy") -> pd.DataFrame:
+    """The per-CPU-minute statement from the same runs: per planner, the validation ``metric`` a run would have
+    chosen had its budget ended at each of ``at`` CPU-minutes (its best evaluation up to then) and at its full budget,
+    as mean ± 95 % half-width over seeds ("—" where no evaluation falls that early). An evaluation scheduled at t
+    is recorded after its own validation, so those up to 10 % past t count as at t."""
+    if not len(curves):
+        return pd.DataFrame()
+    rows = []
+    for planner, mine in curves.groupby("planner", sort=False):
+        row = {"planner": planner}
+        for limit in (*at, None):
+            best = [g.loc[g["cpu_minutes"] <= 1.1 * limit if limit else slice(None), metric].max()
+                    for _, g in mine.groupby("seed")]
+            best = [b for b in best if b == b]
+            row[f"at {limit:g} CPU-minutes" if limit else "full budget"] = seeds_cell(best, missing="—")
+        rows.append(row)
+    return pd.DataFrame(rows)
