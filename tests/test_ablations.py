@@ -34,4 +34,4 @@ def test_a_point_with_one_seed_is_untested():
     points = pd.concat([_points({}), _points({("d_model 32", "d_model", 32): -2.0}, seeds=1).query("label != 'default'")])
     table = axis_differences(points)
     assert set(table["changes?"]) == {"untested (fewer than two seeds)"} and table["Holm p"].isna().all()
-    assert "d_model 32: fewer than two seeds stored, undecided" in axis_findings(points)
+    assert "d_model 32, 128: fewer than two seeds stored, undecided" in axis_findings(points)

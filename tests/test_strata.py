@@ -102,7 +102,7 @@ def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeyp
     assert ablations.twelve_layer_verdict(pd.DataFrame(rows[:2])) == "Neither 12-layer point is stored yet."
 
 
-def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
+def test_axis_findings_name_only_differences_that_survive_the_correction():
     import pandas as pd
 
     from spt.report.ablations import axis_findings
@@ -121,11 +121,11 @@ def test_axis_findings_name_only_differences_whose_interval_excludes_zero():
     assert grid_base(pd.DataFrame(rows)).heads == 4 and grid_base(pd.DataFrame(rows)).recipe == "lean"
     rows = [r for r in rows if r["label"] != "d_model 128"]
     text = axis_findings(pd.DataFrame(rows))
-    assert "d_model 32 moves neither action nor hard-cell accuracy beyond its interval from d_model 64." in text
+    assert "d_model 32 moves neither action nor hard-cell accuracy significantly from d_model 64." in text
     assert "d_model 128: fewer than two seeds stored, undecided." in text and "No tested value" not in text
     flat = [r for r in rows if r["label"] in ("default", "d_model 32")]
     flat += [pt("d_model 128", "d_model", 128, a, h) for a, h in ((97.3, 40.1), (96.9, 41.2), (97.1, 40.0))]
-    assert ("No tested value of d_model moves action or hard-cell accuracy beyond its interval from d_model 64."
+    assert ("No tested value of d_model moves action or hard-cell accuracy significantly from d_model 64."
             in axis_findings(pd.DataFrame(flat)))
 
 
@@ -336,3 +336,19 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     assert list(side["recipe"]) == ["local", "local_l1"] and set(side["setting"]) == {"nav M=7"}
     assert side["action %"].between(0, 100).all() and list(side["ff"]) == [32, 32]
     assert list(side["val action %"]) == [store.run(n).best_point["val_action_accuracy"] for n in side["run"]]
+
+
+def test_seed_means_average_each_bin_over_seeds_and_the_detour_text_says_so():
+    import pandas as pd
+    from spt.report.judgements import detours_md, judge_detours
+    from spt.report.strata import DETOUR_LABELS, seed_means
+    rows = [dict(predictor=p, seed=s, stratum="detour ratio", bin=b, maps=10, cells=100,
+                 action_accuracy=base - (10 * drop * i if b != DETOUR_LABELS[0] else 0) + s)
+            for p, base, drop in (("SPT", 99.0, 0.1), ("VIN", 98.0, 0.5)) for s in (0, 1, 2)
+            for i, b in enumerate(DETOUR_LABELS)]
+    means = seed_means(pd.DataFrame(rows)).set_index(["predictor", "bin"])
+    assert means.loc[("SPT", DETOUR_LABELS[0]), "action_accuracy"] == 100.0  # 99, 100, 101
+    assert means.loc[("SPT", DETOUR_LABELS[0]), "seeds"] == 3 and means["action_accuracy ±"].gt(0).all()
+    j = judge_detours(means.reset_index())
+    assert j.seeds == 3 and j.spt_loses_less_than == ("VIN",)
+    assert "means over 3 seeds" in detours_md(j)

@@ -238,13 +238,17 @@ def axis_findings(points: pd.DataFrame) -> str:
         found = [f"{axis} {_value(r['value'])} {'raises' if r['difference'] > 0 else 'lowers'} {r['metric']} accuracy "
                  f"by {abs(r['difference']):.2f} points ({r['low']:+.2f} to {r['high']:+.2f}, Holm-adjusted p "
                  f"{r['Holm p']:.3f})" for r in mine[mine["changes?"] == "yes"].to_dict("records")]
-        values = list(dict.fromkeys(mine["value"]))
+        default_value = getattr(base, axis)
+        values = [v for v in REPRO_ABLATIONS[axis] if v != default_value] + \
+            [v for v in dict.fromkeys(mine["value"]) if v not in REPRO_ABLATIONS[axis]]
         undecided = [v for v in values if (mine[mine["value"] == v]["changes?"].str.startswith("untested")).all()]
         unchanged = [v for v in values if v not in undecided and not (mine[mine["value"] == v]["changes?"] == "yes").any()]
-        default_value = getattr(base, axis)
         if found:
             sentences.append("; ".join(found) + f" against {axis} {default_value}.")
-        if unchanged:
+        if unchanged and not found and not undecided:
+            sentences.append(f"No tested value of {axis} moves action or hard-cell accuracy significantly from "
+                             f"{axis} {default_value}.")
+        elif unchanged:
             many = len(unchanged) > 1
             sentences.append(f"{axis} {', '.join(map(_value, unchanged))} {'move' if many else 'moves'} neither action nor "
                              f"hard-cell accuracy significantly from {axis} {default_value}.")

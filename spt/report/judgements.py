@@ -119,6 +119,7 @@ class DetourJudgement:
     """Claim 2 on Table 1's navigation M=15 runs: each planner's action accuracy on cells with no detour and on
     cells with the longest detours, and where SPT loses less or more than each baseline (one run each)."""
     drops: dict = field(default_factory=dict)        # planner -> (no-detour accuracy, longest-detour accuracy)
+    seeds: int = 1                                   # runs per planner behind each accuracy (their mean)
 
     @property
     def lost(self) -> dict:
@@ -136,8 +137,10 @@ class DetourJudgement:
 
 def judge_detours(strata: pd.DataFrame) -> DetourJudgement:
     """The record from a strata table (``spt.report.strata.stratified``); reference predictors are left out."""
+    counted = strata[(strata["predictor"] == "SPT") & (strata["seeds"] > 0)] if "seeds" in strata else ()
+    seeds = int(counted["seeds"].min()) if len(counted) else 1
     return DetourJudgement({k: v for k, v in detour_drops(strata).items() if k in ("SPT",) + BASELINES
-                            and not np.isnan(v[0])})
+                            and not np.isnan(v[0])}, seeds=seeds)
 
 
 def detours_md(j: DetourJudgement) -> str:
@@ -149,7 +152,7 @@ def detours_md(j: DetourJudgement) -> str:
     said = ([f"less than {' and '.join(j.spt_loses_less_than)}"] if j.spt_loses_less_than else []) + \
            ([f"more than {' and '.join(j.spt_loses_more_than)}"] if j.spt_loses_more_than else [])
     if said:
-        text += f" SPT loses {j.lost['SPT']:.2f} points on long detours, {' but '.join(said)} (one run each, no interval)."
+        text += f" SPT loses {j.lost['SPT']:.2f} points on long detours, {' but '.join(said)} ({'one run each, no interval' if j.seeds < 2 else f'means over {j.seeds} seeds'})."
     return text
 
 

@@ -11,6 +11,7 @@ import pandas as pd
 from spt.paper import OVERALL
 from spt.report.glue import mean_pm, seeds_cell
 from spt.report.matched import matched_report, welch_interval
+from spt.report.strata import seed_means, stratified, stratified_seeds
 from spt.runs.sweep import load_results
 
 PROTOCOL = "protocol_nav15"
@@ -58,6 +59,21 @@ def protocol_report(profile: str = "cpu") -> dict:
                              f"sweeps/{PROTOCOL}.yaml`), so there is no comparison.")
     final = results is not None and bool((results["status"] == "complete").all())
     return dict(report, choice=choice, choice_text=choice_md(choice, results), final=final)
+
+
+def protocol_ready(protocol: dict) -> bool:
+    """Whether Claim 1 reads the protocol: its sweep has finished (the arms are final) and holds every seed of them."""
+    return bool(protocol.get("available") and protocol.get("final") and protocol.get("complete"))
+
+
+def claim2_strata(profile: str = "cpu", protocol: dict | None = None) -> pd.DataFrame:
+    """Claim 2's strata (``spt.report.strata``): over the protocol's seeds of every planner once ``protocol_ready``
+    (means over seeds, planners by their first name), else on the setting's Table 1 runs, one each."""
+    p = protocol if protocol is not None else protocol_report(profile)
+    if not protocol_ready(p):
+        return stratified("nav", 15, profile)
+    means = seed_means(stratified_seeds(p["runs"], "nav", 15, profile))
+    return means.assign(predictor=[n if n.startswith("Euclidean") else planner_name(n) for n in means["predictor"]])
 
 
 # Table 1 under the protocol (issue 36): the same runs give every cell, 3 seeds each, fine-tunes counting their stages.

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy import ndimage
 
-from spt.evaluation.metrics import heuristic_distance, right_cells
+from spt.evaluation.metrics import heuristic_distance, right_cells, t_half_width
 from spt.report.glue import seeds_cell
 from spt.recipes import make_config
 from spt.data.datasets import load_or_make_splits
@@ -93,6 +93,42 @@ def stratified(task: str = "nav", map_size: int = 15, profile: str = "cpu") -> p
     rec = cached_json(eval_folder() / f"strata-{dcfg.key}-{profile}.json", compute,
                       lambda r: r.get("signatures") == signatures)
     return pd.DataFrame(rec["rows"])
+
+
+def stratified_seeds(runs: pd.DataFrame, task: str = "nav", map_size: int = 15, profile: str = "cpu") -> pd.DataFrame:
+    """Every run of ``runs`` (columns planner, seed, run: a protocol report's runs) stratified on the setting's test
+    split, one row per run and bin, beside the Euclidean heuristic (seed -1); each run's rows are kept in the
+    evaluation store (``strata-<run>-<data>.json``), recomputed when the run changes."""
+    dcfg = make_config(task, map_size, profile).data
+    store = RunStore()
+    test = None
+
+    def split():
+        nonlocal test
+        if test is None:
+            test = load_or_make_splits(dcfg, root=data_dir() / "datasets", progress=False)["test"]
+        return test
+
+    def rows_of(name: str, spec: str, signature: str):
+        def compute():
+            return dict(run=name, signature=signature, data_sha256=split().sha256,
+                        rows=strata_rows(name, load_predictor(spec)(split()), split()))
+        return cached_json(eval_folder() / f"strata-{name}-{dcfg.key}.json", compute,
+                           lambda r: r.get("signature") == signature)["rows"]
+    out = [dict(r, predictor="Euclidean heuristic", seed=-1) for r in rows_of("euclidean", "euclidean", "euclidean")]
+    for planner, seed, run in runs[["planner", "seed", "run"]].itertuples(index=False):
+        out += [dict(r, predictor=planner, seed=int(seed)) for r in rows_of(run, f"run:{run}", store.run(run).signature)]
+    return pd.DataFrame(out)
+
+
+def seed_means(per_seed: pd.DataFrame) -> pd.DataFrame:
+    """``stratified_seeds`` in ``stratified``'s form: per predictor and bin the mean action accuracy over seeds,
+    with ``seeds`` and the 95 % half-width (``action_accuracy ±``) beside it."""
+    keys = ["predictor", "stratum", "bin"]
+    grouped = per_seed.groupby(keys, sort=False)
+    out = grouped[["maps", "cells"]].first().join(grouped["action_accuracy"].agg(["mean", "count", t_half_width]))
+    return out.rename(columns={"mean": "action_accuracy", "count": "seeds",
+                               "t_half_width": "action_accuracy ±"}).reset_index()
 
 
 def strata_table(df: pd.DataFrame, stratum: str) -> pd.DataFrame:

@@ -15,7 +15,7 @@ from spt.report.comparisons import from_differences
 from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import protocol_report
+from spt.report.protocol import protocol_ready, protocol_report
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -85,11 +85,6 @@ def _pm(row: dict, column: str) -> str:
     if mean is None or pd.isna(mean):
         return "—"
     return f"{mean:.2f}" if half is None or pd.isna(half) else f"{mean:.2f} ± {half:.2f}"
-
-
-def protocol_ready(protocol: dict) -> bool:
-    """Whether Claim 1 reads the protocol: its sweep has finished (the arms are final) and holds every seed of them."""
-    return bool(protocol.get("available") and protocol.get("final") and protocol.get("complete"))
 
 
 def claim1_report(profile: str = "cpu") -> dict:
