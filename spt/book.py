@@ -191,6 +191,8 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
     chapters = chapters or EXECUTION_ORDER
     if output and len(chapters) != 1:
         raise SPTError("--out names one notebook; give exactly one --chapter with it")
+    if output and Path(output).is_dir():
+        raise SPTError(f"--out {output} is a folder; name the notebook to write (e.g. {Path(output) / chapters[0]}.ipynb)")
     for ch in chapters:
         check_parameters(ch, params)
     for ch in chapters:

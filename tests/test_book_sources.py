@@ -205,3 +205,10 @@ def test_no_chapter_types_a_measured_ratio_or_duration_into_prose(chapter):
     text = prose((SRC / f"{chapter}.md").read_text())
     typed = re.findall(r"[^\n]{0,40}about \d+(?:\.\d+)?(?:×| minutes)[^\n]{0,20}", text)
     assert not typed, f"{chapter}: {typed}"
+
+
+def test_an_out_that_is_a_folder_is_refused_before_anything_runs(tmp_path):
+    import spt.book as book
+    with pytest.raises(SPTError, match="is a folder; name the notebook"):
+        book.execute("smoke", chapters=["paper"], output=tmp_path)
+    assert not list(tmp_path.iterdir()) and not list(tmp_path.parent.glob(f"{tmp_path.name}.ipynb.tmp"))

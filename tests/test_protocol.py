@@ -58,3 +58,13 @@ def test_the_per_cpu_minute_statement_takes_each_seeds_best_evaluation_so_far():
     assert table.loc["SPT", "at 5 CPU-minutes"].startswith("61.00 ± ")  # 60 and 62: evaluated just after 5
     assert table.loc["SPT", "full budget"].startswith("85.00 ± ")  # the best so far: 80 and 90
     assert table.loc["VIN", "at 5 CPU-minutes"] == "—" and table.loc["VIN", "full budget"] == "70.00"
+
+
+def test_the_per_setting_verdicts_say_what_is_missing():
+    from spt.report.protocol import table1_verdicts
+    started = _report("Nav M=15", {"VIN": [98, 97], "GPPN": [90, 91]})
+    done = dict(_report("Manip M=18", {"SPT": [99] * 3, "VIN": [98] * 3, "GPPN": [90] * 3}), verdict="Manip M=18: X.")
+    empty = [dict(available=False, setting=s) for s in ("Nav M=30", "Nav M=50")]
+    text = table1_verdicts([started, *empty, done])
+    assert text == ("Nav M=15: SPT not trained yet (4 baseline runs stored). Manip M=18: X. "
+                    "Nav M=30 and Nav M=50: not run yet (`spt sweep --workers 2 sweeps/protocol_table1.yaml`).")

@@ -131,8 +131,20 @@ def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.
 
 
 def table1_verdicts(reports: list[dict]) -> str:
-    """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet."""
-    return " ".join(r["verdict"] for r in reports)
+    """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet (the
+    settings with no run stored named once)."""
+    parts, waiting = [], []
+    for r in reports:
+        if not r.get("available"):
+            waiting.append(r["setting"])
+        elif SUBJECT not in set(r["summary"]["planner"]):
+            parts.append(f"{r['setting']}: {SUBJECT} not trained yet ({len(r['runs'])} baseline runs stored).")
+        else:
+            parts.append(r["verdict"])
+    if waiting:
+        names = waiting[0] if len(waiting) == 1 else ", ".join(waiting[:-1]) + f" and {waiting[-1]}"
+        parts.append(f"{names}: not run yet (`spt sweep --workers 2 sweeps/{TABLE1_PROTOCOL}.yaml`).")
+    return " ".join(parts)
 
 
 def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy") -> pd.DataFrame:
