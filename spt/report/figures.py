@@ -153,7 +153,7 @@ def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
     for ax, (m, label) in zip(axes, METRICS.items()):
         for planner in dict.fromkeys(curves["planner"]):
             b = curve_bands(curves[curves.planner == planner], m)
-            colour = PLANNER_COLOURS.get(planner)
+            colour = PLANNER_COLOURS.get(planner.split()[0])  # a tuned arm ("VIN q10") keeps its planner's colour
             ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=3, color=colour,
                     label=f"{planner} ({int(b['seeds'].min())} seeds)")
             ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
@@ -175,7 +175,7 @@ def plot_headline(curves, title: str = ""):
     low, high = 100.0, 0.0
     for planner in dict.fromkeys(curves["planner"]):
         b = curve_bands(curves[curves.planner == planner], "hard_action_accuracy")
-        colour = PLANNER_COLOURS.get(planner)
+        colour = PLANNER_COLOURS.get(planner.split()[0])
         ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=4, lw=2, color=colour,
                 label=f"{planner} ({int(b['seeds'].min())} seeds)")
         ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
