@@ -58,6 +58,8 @@ def test_the_per_cpu_minute_statement_takes_each_seeds_best_evaluation_so_far():
     assert table.loc["SPT", "at 5 CPU-minutes"].startswith("61.00 ± ")  # 60 and 62: evaluated just after 5
     assert table.loc["SPT", "full budget"].startswith("85.00 ± ")  # the best so far: 80 and 90
     assert table.loc["VIN", "at 5 CPU-minutes"] == "—" and table.loc["VIN", "full budget"] == "70.00"
+    assert table.loc["SPT", "still rising"] == "1 of 2 seeds" and table.loc["VIN", "still rising"] == "1 of 1 seeds"
+    assert table.loc["SPT", "last interval's gain"].startswith("5.50 ± ")  # -1 and +12
 
 
 def test_the_per_setting_verdicts_say_what_is_missing():

@@ -147,11 +147,14 @@ def table1_verdicts(reports: list[dict]) -> str:
     return " ".join(parts)
 
 
-def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy") -> pd.DataFrame:
+def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy",
+                   rising: float = 0.5) -> pd.DataFrame:
     """The per-CPU-minute statement from the same runs: per planner, the validation ``metric`` a run would have
     chosen had its budget ended at each of ``at`` CPU-minutes (its best evaluation up to then) and at its full budget,
     as mean ± 95 % half-width over seeds ("—" where no evaluation falls that early). An evaluation scheduled at t
-    is recorded after its own validation, so those up to 10 % past t count as at t."""
+    is recorded after its own validation, so those up to 10 % past t count as at t. Beside them, the last evaluation
+    interval's gain and the seeds still rising at the end (gaining more than ``rising`` points): where a planner
+    is, the budget did not reach its plateau."""
     if not len(curves):
         return pd.DataFrame()
     rows = []
@@ -162,5 +165,8 @@ def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_
                     for _, g in mine.groupby("seed")]
             best = [b for b in best if b == b]
             row[f"at {limit:g} CPU-minutes" if limit else "full budget"] = seeds_cell(best, missing="—")
+        gains = [float(g[metric].iloc[-1] - g[metric].iloc[-2]) for _, g in mine.groupby("seed") if len(g) > 1]
+        row["last interval's gain"] = seeds_cell(gains, missing="—")
+        row["still rising"] = f"{sum(x > rising for x in gains)} of {len(gains)} seeds"
         rows.append(row)
     return pd.DataFrame(rows)
