@@ -89,3 +89,15 @@ def test_the_lab_notebook_indexes_every_sweep_and_every_run(tmp_path):
     n = write_runs_csv(tmp_path / "runs.csv")
     runs = pd.read_csv(tmp_path / "runs.csv")
     assert n == len(runs) == len(list((ROOT / "data" / "runs").glob("*-cpu-*/run.json"))) and runs["name"].is_unique
+
+
+def test_each_claims_cost_counts_a_run_shared_by_two_sweeps_once():
+    from spt.report.effort import CLAIM_SWEEPS, claim_costs
+    from spt.runs.sweep import SWEEPS, sweep_point_records
+    costs = claim_costs().set_index("claim")
+    assert list(costs.index) == list(CLAIM_SWEEPS) and (costs["CPU-hours"] > 0).all()
+    assert all((SWEEPS / f"{n}.yaml").is_file() for names in CLAIM_SWEEPS.values() for n in names)
+    # protocol_nav15's baseline runs are the tuning sweeps' own: the claim counts fewer runs than its sweeps list
+    per_sweep = sum(sum(1 for *_, rec in sweep_point_records(SWEEPS / f"{n}.yaml") if rec and rec.get("status") ==
+                        "complete") for n in CLAIM_SWEEPS[costs.index[0]])
+    assert 0 < costs.iloc[0]["runs stored"] < per_sweep

@@ -12,7 +12,7 @@ from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.models.vin import PRODUCT_FROM_Q
 from spt.report.glue import seeds_cell
 from spt.store import RunStore
-from spt.runs.sweep import load_results, load_spec
+from spt.runs.sweep import SWEEPS, load_results, load_spec, sweep_point_records
 
 PLANNERS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
 TUNING_SWEEP = "tune_baselines_nav15"
@@ -123,4 +123,37 @@ def recipes_frame() -> pd.DataFrame:
              "sets (beyond the configuration's defaults)": ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
                                for k, v in fields.items() if defaults.get(k) != v)}
             for name, fields in RECIPE_DEFAULTS.items()]
+    return pd.DataFrame(rows)
+
+
+# The sweeps whose runs each claim's evidence and its tuning drew on (today's and the ones they replace).
+CLAIM_SWEEPS = {
+    "1. SPT plans more accurately than VIN and GPPN": (
+        "tune_baselines_nav15", "tune_baselines_nav15_seeds", "tune_vin_product", "protocol_nav15", "protocol_table1",
+        "matched_nav15", "matched_manip18", "matched_nav30", "table1_cpu"),
+    "2. SPT stays accurate on harder obstacles": (
+        "protocol_maze15", "matched_maze15", "matched_maze15_long", "anchors_maze15", "ablations_protocol",
+        "ablations_local", "ablations"),
+    "3. A mapper trains through the frozen SPT": ("mappers", "mapper_levers", "mapper_levers_budget", "mapper_regimes"),
+}
+
+
+def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
+    """Per claim: the stored runs of its sweeps (each run counted once, where sweeps share it), their CPU-hours
+    (one core's time), and the runs its sweeps still plan."""
+    store = store or RunStore()
+    rows = []
+    for claim, names in CLAIM_SWEEPS.items():
+        done, planned = {}, set()
+        for name in names:
+            path = SWEEPS / f"{name}.yaml"
+            if not path.is_file():
+                continue
+            for _, _, run, rec in sweep_point_records(path, store):
+                planned.add(run)
+                if rec and rec.get("status") == "complete":
+                    done[run] = rec
+        rows.append({"claim": claim, "sweeps": len([n for n in names if (SWEEPS / f"{n}.yaml").is_file()]),
+                     "runs stored": len(done), "runs still planned": len(planned - set(done)),
+                     "CPU-hours": round(sum(_cpu_hours(r) for r in done.values()), 1)})
     return pd.DataFrame(rows)
