@@ -15,6 +15,7 @@ from spt.models.inference import model_inputs
 from spt.training.loop import output_spread
 from spt.training.objectives import loss_fn
 from spt.models.gppn import GPPN
+from spt.store import cached_json, eval_folder
 
 
 def state_washout(task: str = "manip", map_size: int = 18, forget_bias: float = 0.0, hidden: int = 16,
@@ -29,9 +30,14 @@ def state_washout(task: str = "manip", map_size: int = 18, forget_bias: float = 
                 spread=output_spread(out.detach().numpy()), input_gradient=float(net.hid.weight.grad.norm()))
 
 
-def washout_table(forget_biases=(0.0, 1.0, 3.0)) -> list[dict]:
-    """``state_washout`` on the torus (manipulation M=18) and on navigation M=15, for each forget-gate bias."""
-    return [state_washout(task, M, fb) for task, M in (("manip", 18), ("nav", 15)) for fb in forget_biases]
+def washout_table(forget_biases=(0.0, 1.0, 3.0), force: bool = False) -> list[dict]:
+    """``state_washout`` on the torus (manipulation M=18) and on navigation M=15, for each forget-gate bias; kept in
+    the evaluation store (``gppn-washout.json``, with the code version), so a chapter reads it instead of training."""
+    def compute():
+        return dict(forget_biases=list(forget_biases),
+                    rows=[state_washout(task, M, fb) for task, M in (("manip", 18), ("nav", 15)) for fb in forget_biases])
+    return cached_json(eval_folder() / "gppn-washout.json", compute,
+                       lambda rec: rec.get("forget_biases") == list(forget_biases), force=force)["rows"]
 
 
 def sci(x: float) -> str:
