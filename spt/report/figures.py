@@ -148,8 +148,14 @@ PLANNER_COLOURS = {"SPT": "tab:blue", "VIN": "tab:orange", "GPPN": "tab:green"}
 
 def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
     """Validation accuracy against CPU-minutes at matched compute: per planner the mean over seeds and its 95 %
-    t-band; ``bars`` maps a metric to the Euclidean heuristic's score, drawn as a dashed line."""
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(5 * len(METRICS), 3.8))
+    t-band; ``bars`` maps a metric to the Euclidean heuristic's score, drawn as a dashed line. Sized so that its text
+    is about 10 px at the book's page width."""
+    with plt.rc_context({"font.size": 12, "legend.fontsize": 10}):
+        return _matched_curves(curves, bars, title)
+
+
+def _matched_curves(curves, bars, title):
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.4 * len(METRICS), 4.0))
     for ax, (m, label) in zip(axes, METRICS.items()):
         for planner in dict.fromkeys(curves["planner"]):
             b = curve_bands(curves[curves.planner == planner], m)
@@ -157,12 +163,12 @@ def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
             ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=3, color=colour,
                     label=f"{planner} ({int(b['seeds'].min())} seeds)")
             ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
-        if bars and m in bars:
+        if bars and m in bars and bars[m] > 0:  # on hard cells it scores 0 by construction: no line pins the axis there
             ax.axhline(bars[m], color="grey", ls="--", lw=1, label="Euclidean heuristic")
         ax.set_xlabel("CPU-minutes")
         ax.set_ylabel(f"validation {label}")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    axes[0].legend()
     if title:
         fig.suptitle(title)
     return _done(fig)
