@@ -53,3 +53,16 @@ def test_wrong_shapes_are_named(tmp_path):
     save(d, tmp_path / "s.npz")
     with pytest.raises(SPTError, match="obstacles has shape"):
         load(tmp_path / "s.npz")
+
+
+def test_the_data_chapters_statistics_are_drawn_once_and_read_back_in_order(tmp_data):
+    from spt.report.analysis import dataset_statistics
+    from spt.store import eval_folder
+    settings = (("nav", 15), ("manip", 18))
+    first = dataset_statistics(20, 3, settings)
+    assert list(first.index) == ["Nav M=15", "Manip M=18"] and list(first.columns)[0] == "maps"
+    assert first["maps"].tolist() == [20, 20] and first["maps"].dtype.kind == "i"
+    path = eval_folder() / "dataset-statistics-n20-s3.json"
+    assert path.is_file()
+    assert dataset_statistics(20, 3, settings).equals(first)  # read back, not redrawn
+    assert list(dataset_statistics(20, 3, settings[:1]).index) == ["Nav M=15"]  # other settings: drawn anew

@@ -18,7 +18,17 @@ from spt.models.inference import load_run_model, predict
 
 
 def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.DataFrame:
-    """Per setting, over ``num`` fresh maps: obstacle density, unreachable share, distances, hard cells."""
+    """Per setting, over ``num`` fresh maps: obstacle density, unreachable share, distances, hard cells; kept in the
+    evaluation store (``dataset-statistics-n<num>-s<seed>.json``), so a chapter reads the draw instead of making it."""
+    key = [list(s) for s in settings]
+    rec = cached_json(eval_folder() / f"dataset-statistics-n{int(num)}-s{int(seed)}.json",
+                      lambda: dict(settings=key, **_draw_statistics(num, seed, settings)),
+                      lambda r: r.get("settings") == key and "columns" in r)
+    table = pd.DataFrame(rec["rows"], index=rec["index"])[rec["columns"]].round(2)  # the store sorts keys: reorder
+    return table.astype({c: int for c in ("maps", "max steps to goal")})
+
+
+def _draw_statistics(num: int, seed: int, settings) -> dict:
     rows = {}
     for task, M in settings:
         d = generate(task, M, num, seed, progress=False)
@@ -34,7 +44,9 @@ def dataset_statistics(num: int = 1000, seed: int = 0, settings=SETTINGS) -> pd.
             "hard cells (% of counted)": 100 * hard.sum() / counted.sum(),
             "maps with no hard cell (%)": 100 * (hard.reshape(num, -1).sum(1) == 0).mean(),
         }
-    return pd.DataFrame(rows).T.round(2)
+    columns = list(next(iter(rows.values())))
+    return dict(index=list(rows), columns=columns,
+                rows=[{k: v.item() if hasattr(v, "item") else v for k, v in row.items()} for row in rows.values()])
 
 
 def metric_comparison(profile: str = "cpu", settings=SETTINGS, specs=("oracle", "euclidean", "manhattan")) -> pd.DataFrame:
