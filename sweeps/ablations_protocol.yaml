@@ -1,4 +1,4 @@
-# The reproduction's ablation grid (navigation M=15) where the default has learned to plan (issue 36): every axis of
+# The reproduction's ablation grid (navigation M=15) where the default has learned to plan: every axis of
 # the seed report varied one at a time from the profile's recipe (detour_2head: 2 heads, d_model 64, 5 layers,
 # encoder depth 2, 0-5 obstacles), plus 1 and 4 heads, and the reproduction's combined best (8 encoder layers,
 # d_model 128, 4 heads, 8 layers); each point gets the work of the profile's M=15 cell (that cell trained 19

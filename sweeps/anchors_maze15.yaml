@@ -1,4 +1,4 @@
-# The baselines against their authors' own anchors (issue 35): GPPN's repository reports %Opt 99.7 (GPPN) and 92.6
+# The baselines against their authors' own anchors: GPPN's repository reports %Opt 99.7 (GPPN) and 92.6
 # (VIN) on 15x15 mazes after 30 epochs of 100 000 mazes. Here each baseline trains on GPPN-style mazes at M=15
 # (`--task maze`, 100 000 training mazes) for 60 CPU-minutes of one core under the authors' recipe (GPPN's code:
 # RMSprop lr 1e-3, eps 1e-6, batch 32, clip 40; VIN 150 hidden and 600 Q-maps, K 30, F 3; GPPN an LSTM of 150,

@@ -1,4 +1,4 @@
-# Claim 3's planning-loss collapse (issue 37): through the profile SPT the planning-loss mapper ends with an empty map
+# Claim 3's planning-loss collapse: through the profile SPT the planning-loss mapper ends with an empty map
 # in every handicap (obstacle IoU 0). spt.evaluation.landscape shows why: between an empty map and one with every
 # cell at ~0.2 obstacle probability the planning loss is flat, and its gradient there points away from obstacles,
 # while at ~0.25-0.3 it is negative at obstacle cells and positive at free ones (the "live zone"); a mapper at

@@ -1,4 +1,4 @@
-# Claim 3 (issue 37), after sweeps/mapper_levers.yaml: the chosen planning-loss start (view features flattened, every
+# Claim 3, after sweeps/mapper_levers.yaml: the chosen planning-loss start (view features flattened, every
 # cell at obstacle probability 0.25) still ends at or under the obstacle-blind heuristic's action accuracy, with an
 # obstacle IoU near 11 %, in every handicap. These points ask whether that is the budget or the loss: the same start
 # trained 2x and 4x longer (epochs over the same 2 000 maps with views), and at 3x the recipe's learning rate.

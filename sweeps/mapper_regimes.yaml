@@ -1,4 +1,4 @@
-# Claim 3 where mapping is hard (issue 37): the mapper trained through the frozen profile SPT (the cpu profile's Table 1
+# Claim 3 where mapping is hard: the mapper trained through the frozen profile SPT (the cpu profile's Table 1
 # navigation M=15 cell) against classical mapping with exact planning on exactly the same observations, under one
 # handicap at a time (spt.data.handicaps; the views are rendered at the true poses and cached once):
 #   depth noise (cells), pose noise (odometry: the believed position's error in cells and heading's in degrees),

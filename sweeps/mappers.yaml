@@ -1,4 +1,4 @@
-# Claim 3 (issue 37): the mapper (first-person views -> obstacle map -> the frozen profile SPT, the cpu profile's
+# Claim 3: the mapper (first-person views -> obstacle map -> the frozen profile SPT, the cpu profile's
 # Table 1 navigation M=15 cell -> distances), three seeds for each supervision and two robustness variants, at the
 # cpu profile's mapper budget (2 000 rendered training maps x 4 epochs, 100 validation and 500 test maps; views
 # rendered once and cached). Every kind starts as sweeps/mapper_levers.yaml chose on validation: view features flattened (mapper_pool: flatten) and, under the planning losses, every cell starting at obstacle probability 0.25 (mapper_init: 0.25).

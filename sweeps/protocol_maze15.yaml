@@ -1,4 +1,4 @@
-# Claim 2's mazes under Claim 1's protocol (issue 36): GPPN-style mazes M=15, where the obstacle-blind heuristic fails;
+# Claim 2's mazes under Claim 1's protocol: GPPN-style mazes M=15, where the obstacle-blind heuristic fails;
 # every planner 40 CPU-minutes of one core from scratch (one thread per run, process CPU time, validation included),
 # on the same cpu-profile training mazes, validated 8 times on the first 500 validation mazes, the best checkpoint
 # scored on the maze test split; 3 seeds each. Each planner under the configuration the protocol gives it at

@@ -1,4 +1,4 @@
-# Claim 1's protocol at navigation M=15 (issue 36): every planner from scratch for the same 40 CPU-minutes of one
+# Claim 1's protocol at navigation M=15: every planner from scratch for the same 40 CPU-minutes of one
 # core (one thread per run, process CPU time, validation included), on the cpu profile's 100 000 training maps,
 # validated on the first 500 validation maps 8 times at even fractions of the budget, the best of those checkpoints
 # scored on the test split; 3 seeds each. SPT trains under the profile's recipe (detour_2head); VIN and GPPN get the

@@ -1,4 +1,4 @@
-# Claim 1's protocol across Table 1 (issue 36): the three planners at every setting, 3 seeds each, every run one
+# Claim 1's protocol across Table 1: the three planners at every setting, 3 seeds each, every run one
 # thread and one budget of CPU time per setting, validation included: 40 CPU-minutes from scratch at navigation M=15
 # and manipulation M=18, 30 more per fine-tuned size (navigation M=30 from the same seed's M=15 run, M=50 from its
 # M=30 run, manipulation M=36 from its M=18 run), so a fine-tuned cell's budget counts its earlier stages.

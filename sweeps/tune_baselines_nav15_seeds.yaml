@@ -1,4 +1,4 @@
-# Claim 1's protocol, step 2 (issue 35): the two points of each baseline best on validation hard-cell accuracy in
+# Claim 1's protocol, step 2: the two points of each baseline best on validation hard-cell accuracy in
 # sweeps/tune_baselines_nav15.yaml, seeds 1 and 2 (seed 0 is the tuning run itself), at the same 40 CPU-minutes of one
 # core. The models chapter marks the chosen points (`chosen`) from the tuning sweep's stored runs; with all 16 of its
 # points in, the best two of each are GPPN 64 fb1 K20 F5 and GPPN 150 fb1 K20 F9, VIN q10 and VIN q10 lr3e-3 (the
