@@ -50,6 +50,12 @@ def test_claim1_reads_the_protocol_once_its_sweep_has_finished():
     assert v.word == "not supported" and "from scratch" in v.test
     assert v.learned == ("SPT", "VIN q10", "GPPN 64 fb1 K20 F5") and "VIN 80.00 ± 2.00" in v.ours
     assert {c.other for c in v.comparisons} == {"VIN q10", "GPPN 64 fb1 K20 F5"}
+    assert "still rising" not in v.caveat  # no curves in this report
+    curves = pd.DataFrame([dict(planner=p, seed=s, cpu_minutes=t, hard_action_accuracy=a + (gain * t if t > 30 else 0))
+                           for p, gain in (("SPT", 0.0), ("GPPN 64 fb1 K20 F5", 0.2)) for s, a in ((0, 80), (1, 82))
+                           for t in (20, 40)])
+    v = claim1(report=matched, protocol=dict(_protocol(final=True), curves=curves))
+    assert "; GPPN 64 fb1 K20 F5 still rising at the end of the budget" in v.caveat and "SPT still" not in v.caveat
     # a protocol whose arms may still change (a point unfinished), or whose chosen arms lack seeds: the matched report
     for unfinished in (_protocol(final=False), _protocol(final=True, complete=False)):
         v = claim1(report=matched, protocol=unfinished)

@@ -15,7 +15,7 @@ from spt.report.comparisons import from_differences
 from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import protocol_ready, protocol_report
+from spt.report.protocol import per_cpu_minute, protocol_ready, protocol_report
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -93,6 +93,17 @@ def claim1_report(profile: str = "cpu") -> dict:
     return p if protocol_ready(p) else matched_report("nav", 15, profile)
 
 
+def still_rising_md(curves) -> str:
+    """"; X still rising at the end" for the planners whose validation hard-cell accuracy still rose in the last
+    interval in most of their seeds (their budget did not reach a plateau), else ""."""
+    if curves is None or not len(curves):
+        return ""
+    table = per_cpu_minute(curves)
+    rising = [row["planner"] for _, row in table.iterrows()
+              if 2 * int(row["still rising"].split()[0]) > int(row["still rising"].split()[2])]
+    return f"; {' and '.join(rising)} still rising at the end of the budget" if rising else ""
+
+
 def claim1(profile: str = "cpu", report=None, protocol=None) -> Verdict:
     """SPT against VIN and GPPN on navigation M=15 (the hard-cell difference counts only where both planners
     learned): under the protocol (tuned baselines, 40 CPU-minutes from scratch, 3 seeds) once its sweep has finished,
@@ -101,7 +112,8 @@ def claim1(profile: str = "cpu", report=None, protocol=None) -> Verdict:
     if protocol_ready(p):
         r, arms = p, {"VIN": p["choice"].get("vin"), "GPPN": p["choice"].get("gppn")}
         test = f"{p['budget']:g} CPU-minutes of one core from scratch, tuned baselines, 3 seeds (nav M=15)"
-        scope = "navigation M=15 only; per CPU-minute of one core, the baselines' arms chosen on validation"
+        scope = "navigation M=15 only; per CPU-minute of one core, the baselines' arms chosen on validation" + \
+            still_rising_md(p.get("curves"))
     else:
         r, arms = report or matched_report("nav", 15, profile), {"VIN": "VIN", "GPPN": "GPPN"}
         test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
