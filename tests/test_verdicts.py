@@ -80,3 +80,18 @@ def test_claim2_decides_like_claim1_once_every_planner_learned():
     weak = _report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (1, 3)})
     weak["summary"].loc[0, "hard-cell %"] = 10.0  # below a random valid action on mazes
     assert "at or below a random valid action" in claim2(report=weak).caveat
+
+
+def test_claim1_reads_every_table1_setting_once_each_holds_its_seeds():
+    ahead = _report({"SPT", "VIN", "GPPN"}, {"VIN": (1, 3), "GPPN": (2, 9)})
+    behind_vin = _report({"SPT", "VIN", "GPPN"}, {"VIN": (-5, -1), "GPPN": (2, 9)})
+    gppn_unlearned = _report({"SPT", "VIN"}, {"VIN": (1, 4), "GPPN": (20, 30)})
+    reports = [dict(r, complete=True) for r in (ahead, behind_vin, gppn_unlearned)]
+    v = claim1(table1=reports)
+    assert v.word == "partly supported" and "3 settings" in v.test
+    assert "ahead of VIN in 2, behind in 1 of 3 settings" in v.ours
+    assert "ahead of GPPN in 2, behind in 0 of 3 settings" in v.ours  # the unlearned comparison does not count
+    assert v.caveat.startswith("5 of 6 comparisons count") and len(v.comparisons) == 6
+    # one setting short of its seeds: the nav M=15 protocol or the first round decides instead
+    reports[2] = dict(reports[2], complete=False)
+    assert "settings" not in claim1(table1=reports, report=ahead).test

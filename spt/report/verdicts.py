@@ -15,7 +15,7 @@ from spt.report.comparisons import from_differences
 from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import per_cpu_minute, protocol_ready, protocol_report
+from spt.report.protocol import per_cpu_minute, protocol_ready, protocol_report, protocol_table1_reports
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -104,10 +104,37 @@ def still_rising_md(curves) -> str:
     return f"; {' and '.join(rising)} still rising at the end of the budget" if rising else ""
 
 
-def claim1(profile: str = "cpu", report=None, protocol=None) -> Verdict:
-    """SPT against VIN and GPPN on navigation M=15 (the hard-cell difference counts only where both planners
-    learned): under the protocol (tuned baselines, 40 CPU-minutes from scratch, 3 seeds) once its sweep has finished,
-    else at the first matched compute. ``report`` forces a matched report, ``protocol`` a protocol report."""
+def claim1_table1(reports: list[dict]) -> Verdict:
+    """Claim 1 across Table 1 under the protocol (``spt.report.protocol.protocol_table1_reports``, every setting
+    holding its seeds): every setting's hard-cell differences, SPT minus each baseline, decided together."""
+    compared = [c for r in reports for c in comparisons(r)]
+    settings = len(reports)
+    counts = {}
+    for c in compared:
+        ahead, behind = counts.get(c.other, (0, 0))
+        counts[c.other] = (ahead + (c.counts and c.low > 0), behind + (c.counts and c.high < 0))
+    ours = "hard cells, SPT minus each baseline: " + "; ".join(
+        f"ahead of {o} in {a}, behind in {b} of {settings} settings" for o, (a, b) in counts.items())
+    runs = tuple(run for r in reports for run in r["runs"]["run"])
+    counted = sum(c.counts for c in compared)
+    paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
+    learned = tuple(dict.fromkeys(p for r in reports for p in learned_planners(r)))
+    return Verdict("1. SPT plans more accurately than VIN and GPPN",
+                   f"{reports[0]['budget']:g} CPU-minutes of one core a run (more for fine-tunes), tuned baselines, "
+                   f"3 seeds, {settings} settings", ours, paper, decide(compared),
+                   _marked(f"{counted} of {len(compared)} comparisons count (both planners learned); per CPU-minute "
+                           "of one core", runs), runs, learned, tuple(compared))
+
+
+def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Verdict:
+    """SPT against VIN and GPPN (a hard-cell difference counts only where both planners learned): across Table 1
+    under the protocol once every setting holds its seeds (``claim1_table1``); else at navigation M=15 under the
+    protocol (tuned baselines, 40 CPU-minutes from scratch, 3 seeds) once its sweep has finished; else at the first
+    matched compute. ``report``, ``protocol`` and ``table1`` force those reports."""
+    explicit = report is not None or protocol is not None
+    table1 = table1 if table1 is not None else ([] if explicit else protocol_table1_reports(profile))
+    if table1 and all(r.get("available") and r.get("complete") for r in table1):
+        return claim1_table1(table1)
     p = protocol if protocol is not None else (protocol_report(profile) if report is None else {})
     if protocol_ready(p):
         r, arms = p, {"VIN": p["choice"].get("vin"), "GPPN": p["choice"].get("gppn")}
