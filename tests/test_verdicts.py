@@ -95,3 +95,11 @@ def test_claim1_reads_every_table1_setting_once_each_holds_its_seeds():
     # one setting short of its seeds: the nav M=15 protocol or the first round decides instead
     reports[2] = dict(reports[2], complete=False)
     assert "settings" not in claim1(table1=reports, report=ahead).test
+
+
+def test_the_first_rounds_caveat_says_how_far_the_protocol_has_come():
+    first_round = _report({"SPT"}, {"VIN": (5, 15), "GPPN": (10, 30)})
+    started = dict(_protocol(final=False), planners=["SPT", "VIN q10", "GPPN 64 fb1 K20 F5"], seeds_planned=3)
+    v = claim1(report=first_round, protocol=started)
+    assert v.word == "inconclusive" and "has 3 of its chosen arms' 9 runs stored" in v.caveat
+    assert "runs under way" in claim1(report=first_round).caveat

@@ -104,6 +104,15 @@ def still_rising_md(curves) -> str:
     return f"; {' and '.join(rising)} still rising at the end of the budget" if rising else ""
 
 
+def protocol_progress_md(protocol: dict) -> str:
+    """How far the protocol that will replace the first round has come ("tuned, converged runs under way" until it
+    has a run)."""
+    if not protocol.get("available"):
+        return "tuned, converged runs under way"
+    return (f"the protocol ({protocol['budget']:g} CPU-minutes a run, tuned baselines) has {len(protocol['runs'])} of "
+            f"its chosen arms' {len(protocol['planners']) * protocol['seeds_planned']} runs stored")
+
+
 def claim1_table1(reports: list[dict]) -> Verdict:
     """Claim 1 across Table 1 under the protocol (``spt.report.protocol.protocol_table1_reports``, every setting
     holding its seeds): every setting's hard-cell differences, SPT minus each baseline, decided together."""
@@ -159,7 +168,7 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
         who = " and ".join(unlearned) if unlearned else "SPT"
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
                        _marked(f"{who} not learned at this budget (at or below the obstacle-blind heuristic); "
-                               "tuned, converged runs under way", runs), runs, learned_planners(r), comparisons(r))
+                               + protocol_progress_md(p), runs), runs, learned_planners(r), comparisons(r))
     word = decide(comparisons(r))
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
                    _marked(scope, runs), runs, learned_planners(r),
