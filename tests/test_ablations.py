@@ -35,3 +35,11 @@ def test_a_point_with_one_seed_is_untested():
     table = axis_differences(points)
     assert set(table["changes?"]) == {"untested (fewer than two seeds)"} and table["Holm p"].isna().all()
     assert "d_model 32, 128: fewer than two seeds stored, undecided" in axis_findings(points)
+
+
+def test_the_shown_differences_read_as_signed_numbers_and_one_interval():
+    from spt.report.ablations import shown_axis_differences
+    points = _points({("layers 12", "layers", 12): 1.0})
+    shown = shown_axis_differences(axis_differences(points)).set_index("metric")
+    assert shown.loc["action", "difference"] == "+1.00" and " to " in shown.loc["action", "95 % interval"]
+    assert len(shown.loc["action", "Holm p"]) == 5  # "0.000"-style, three places

@@ -221,6 +221,18 @@ def axis_differences(points: pd.DataFrame, level: float = 0.05) -> pd.DataFrame:
     return out
 
 
+def shown_axis_differences(table: pd.DataFrame) -> pd.DataFrame:
+    """``axis_differences`` for reading: signed differences, the interval as one cell, p-values to three places."""
+    def interval(lo, hi):
+        return "—" if math.isnan(lo) else f"{lo:+.2f} to {hi:+.2f}"
+    return pd.DataFrame({"point": table["point"], "metric": table["metric"], "seeds": table["seeds"],
+                         "difference": [f"{d:+.2f}" for d in table["difference"]],
+                         "95 % interval": [interval(lo, hi) for lo, hi in zip(table["low"], table["high"])],
+                         "Welch p": [f"{p:.3f}" if p == p else "—" for p in table["p"]],
+                         "Holm p": [f"{p:.3f}" if p == p else "—" for p in table["Holm p"]],
+                         "changes?": table["changes?"]})
+
+
 def _value(v) -> str:
     return f"{int(v)}" if float(v).is_integer() else f"{v:g}"
 
