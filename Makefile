@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 lab verify
+.PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 protocol lab verify
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -13,6 +13,7 @@ help:
 	@echo "make book PROFILE=smoke  - re-execute everything small, in minutes"
 	@echo "make bench           - print data-generation and training throughput"
 	@echo "make table1          - train (or resume) the fifteen Table 1 runs of PROFILE, parents before fine-tunes"
+	@echo "make protocol        - train (or resume) the claims' protocol sweeps in order, two runs at a time (many hours)"
 	@echo "make book-check      - execute the cpu book and compare every glued number with tests/data/glued-cpu.json"
 	@echo "make verify          - re-score the headline cells from their committed checkpoints (minutes)"
 	@echo "make lab             - open the chapters (book/src, MyST notebooks via jupytext) in JupyterLab"
@@ -64,6 +65,12 @@ verify: $(STAMP)
 # Table 1: three planners x five settings, parents before the runs fine-tuned from them.
 table1: $(STAMP)
 	$(PY) -m spt table1 --profile $(PROFILE) --quiet
+
+# The claims' protocol, in the order the verdicts need it (Claim 1 at nav M=15, Table 1, the mazes, the grid);
+# every run checkpoints, so a stopped `make protocol` resumes where it stopped.
+PROTOCOL_SWEEPS := protocol_nav15 protocol_table1 protocol_maze15 ablations_protocol
+protocol: $(STAMP)
+	set -e; for s in $(PROTOCOL_SWEEPS); do $(PY) -m spt sweep --workers 2 --quiet sweeps/$$s.yaml; done
 
 # JupyterLab is not in requirements.txt (the book and CI do not need it); installed on first use.
 lab: $(STAMP)
