@@ -466,3 +466,22 @@ def test_vectorised_ray_casting_equals_casting_ray_by_ray(handicap):
     fast = cast_rays(z, positions, M, 90.0, **kw)
     slow = _cast_rays_one_by_one(z, positions, M, 90.0, **kw)
     assert np.array_equal(fast, slow) and (fast == 0.0).any() and (fast == 0.5).any()
+
+
+def test_the_budget_levers_are_read_on_validation_then_scored_against_the_heuristic():
+    import pandas as pd
+    from spt.report.collapse import budget_lever_md
+    chosen = {"validation hard-cell %": 40.0}
+
+    def frame(vals, tests):
+        return pd.DataFrame([{"point": f"planning loss, flattened, init 0.25, {k}", "supervision": "planning",
+                              "validation hard-cell %": v, "validation obstacle IoU %": 10.0, "test action %": t}
+                             for (k, v), t in zip(vals.items(), tests)])
+    text = budget_lever_md(frame({"2x epochs": 45.0, "4x epochs": 50.0}, [97.0, 98.5]), chosen, 97.7)
+    assert "2x epochs 45.00 %, 4x epochs 50.00 %" in text and "The best on validation (4x epochs) scores 98.50 %" in text
+    assert "above the obstacle-blind heuristic's 97.70 %" in text
+    text = budget_lever_md(frame({"2x epochs": 45.0, "4x epochs": 50.0}, [99.0, 97.0]), chosen, 97.7)
+    assert "(4x epochs) scores 97.00 %" in text and "does not make it learn" in text  # validation chose, not test
+    assert "None improves" in budget_lever_md(frame({"2x epochs": 39.0}, [99.0]), chosen, 97.7)
+    partial = pd.concat([frame({"2x epochs": 45.0}, [97.0]), frame({"4x epochs": "not run"}, ["not run"])])
+    assert budget_lever_md(partial, chosen, 97.7).endswith("1 of its 2 points are not run yet.")

@@ -75,11 +75,14 @@ def collapse_md(land: pd.DataFrame | None, first: pd.DataFrame | None = None) ->
     return text
 
 
-def init_levers(store=None) -> pd.DataFrame:
-    """The initialisation sweep's points: validation hard-cell accuracy and obstacle IoU of the checkpoint each run
-    kept, its test scores; "not run" where a point's run is not stored."""
+BUDGET_SWEEP = "mapper_levers_budget"  # the chosen start trained 2x and 4x longer, and at 3x the learning rate
+
+
+def init_levers(store=None, sweep: str = LEVER_SWEEP) -> pd.DataFrame:
+    """A lever sweep's points (the initialisation sweep by default): validation hard-cell accuracy and obstacle IoU
+    of the checkpoint each run kept, its test scores; "not run" where a point's run is not stored."""
     rows, default_lr = [], make_config("nav", 15, "cpu", "mapper").lr  # the sweep's profile and the mapper recipe's rate
-    for point, _, name, rec in sweep_point_records(SWEEPS / f"{LEVER_SWEEP}.yaml", store):
+    for point, _, name, rec in sweep_point_records(SWEEPS / f"{sweep}.yaml", store):
         r = RunRecord.from_dict(rec) if rec else None
         done = r is not None and r.complete
         best = (rec or {}).get("best", {}).get("step")  # the checkpoint the run kept (its own validation loss)
@@ -143,3 +146,25 @@ def lever_outcome_md(chosen: dict | None, levers: pd.DataFrame, heuristic_action
     return text + (f"but its action accuracy ({chosen['test action %']:.2f} %) stays at or under the obstacle-blind "
                    f"heuristic's ({heuristic_action:.2f} %), so by this book's rule it has not learned enough for its "
                    "comparison with classical mapping to count.")
+
+
+def budget_lever_md(budget: pd.DataFrame, chosen: dict | None, heuristic_action: float) -> str:
+    """Whether more training or a higher rate lifts the chosen planning-loss start (``BUDGET_SWEEP``): the point best
+    on validation hard cells against the start itself, then its test action accuracy against the heuristic's."""
+    done = budget[(budget["validation hard-cell %"] != "not run") & (budget["supervision"] == "planning")]
+    if chosen is None or not len(done):
+        return f"Whether more training helps (`sweeps/{BUDGET_SWEEP}.yaml`) is not run yet."
+    best = done.sort_values(["validation hard-cell %", "validation obstacle IoU %"], ascending=False).iloc[0]
+    parts = ", ".join(f"{r['point'].split(', ')[-1]} {r['validation hard-cell %']:.2f} %" for _, r in done.iterrows())
+    text = (f"Trained longer or faster from that start (`sweeps/{BUDGET_SWEEP}.yaml`), its validation hard cells read "
+            f"{parts} (the start itself: {chosen['validation hard-cell %']:.2f} %). ")
+    if best["validation hard-cell %"] <= chosen["validation hard-cell %"]:
+        text += "None improves on the start on validation, so budget is not what holds the mapper back."
+    else:
+        above = best["test action %"] > heuristic_action
+        text += (f"The best on validation ({best['point'].split(', ')[-1]}) scores {best['test action %']:.2f} % action "
+                 f"on the test maps, {'above' if above else 'still at or under'} the obstacle-blind heuristic's "
+                 f"{heuristic_action:.2f} %" + (": more budget lets it learn." if above else ": more budget alone "
+                                                  "does not make it learn."))
+    left = int((budget["validation hard-cell %"] == "not run").sum())
+    return text + (f" {left} of its {len(budget)} points are not run yet." if left else "")
