@@ -81,13 +81,15 @@ def test_the_smoke_summary_calls_every_claim_inconclusive_or_answers_it_from_wha
     assert glued["verdict4_word"] == "not supported"
 
 
-def test_results_chapter_glues_a_verdict_and_numeric_intervals(results_notebook):
+def test_results_chapter_glues_a_verdict_and_the_lab_notebook_numeric_intervals(results_notebook, tmp_path_factory,
+                                                                               kernel):
     glued = _glued(results_notebook)
     assert glued["verdict"].strip() and "Claim 1" in glued["verdict"]
     assert glued["matched_verdict"].strip()
-    value, lo, hi = map(float, re.fullmatch(r"([\d.]+) \[([\d.]+), ([\d.]+)\]", glued["euclid_interval"]).groups())
-    assert lo <= value <= hi and hi - lo < 20
     assert "nan" not in glued["total_hours"].lower()
+    appendix = _glued(executed("labnotebook", tmp_path_factory, kernel))  # the first round's intervals live there
+    value, lo, hi = map(float, re.fullmatch(r"([\d.]+) \[([\d.]+), ([\d.]+)\]", appendix["euclid_interval"]).groups())
+    assert lo <= value <= hi and hi - lo < 20
 
 
 def test_the_injected_parameters_cell_is_kept_but_not_rendered(results_notebook):
