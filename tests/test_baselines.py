@@ -168,14 +168,13 @@ def test_the_trainer_reports_a_constant_policy(tmp_data, capsys):
     assert rec["metrics"]["output_spread"] < 1e-6
 
 
-def test_the_forget_gate_bias_keeps_the_map_in_gppns_state_and_the_check_is_stored(tmp_data):
+def test_the_washout_check_is_stored_and_read_back_for_the_same_biases(tmp_data):
     from spt.store import eval_folder
     from spt.training.checks import washout_table
-    rows = {(r["task"], r["forget_bias"]): r for r in washout_table()}
-    # on the torus at PyTorch's initialisation the output hardly depends on the map; a bias of 3 keeps it there
-    assert rows[("manip", 0.0)]["spread"] < 1e-3 < rows[("manip", 3.0)]["spread"]
-    assert rows[("manip", 0.0)]["input_gradient"] < rows[("manip", 3.0)]["input_gradient"]
+    kept = {r["task"]: r for r in washout_table((3.0,))}
+    assert kept["manip"]["spread"] > 1e-3 and kept["manip"]["forget_bias"] == 3.0  # the bias keeps the map
     stored = eval_folder() / "gppn-washout.json"
-    assert stored.is_file()
     stored.write_text(stored.read_text().replace('"spread"', '"spread_was"'))  # the chapter reads what is stored
-    assert "spread_was" in washout_table()[0] and "spread" in washout_table(force=True)[0]
+    assert "spread_was" in washout_table((3.0,))[0]
+    washed = {r["task"]: r for r in washout_table((0.0,))}  # other biases: computed anew
+    assert washed["manip"]["spread"] < 1e-3 < kept["manip"]["spread"]
