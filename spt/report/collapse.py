@@ -152,9 +152,9 @@ def budget_lever_md(budget: pd.DataFrame, chosen: dict | None, heuristic_action:
     """Whether more training or a higher rate lifts the chosen planning-loss start (``BUDGET_SWEEP``): the point best
     on validation hard cells against the start itself, then its test action accuracy against the heuristic's."""
     done = budget[(budget["validation hard-cell %"] != "not run") & (budget["supervision"] == "planning")]
-    if chosen is None or not len(done):
+    best = chosen_init(budget)  # the same choice as the start's: validation hard cells, then obstacle IoU
+    if chosen is None or best is None:
         return f"Whether more training helps (`sweeps/{BUDGET_SWEEP}.yaml`) is not run yet."
-    best = done.sort_values(["validation hard-cell %", "validation obstacle IoU %"], ascending=False).iloc[0]
     parts = ", ".join(f"{r['point'].split(', ')[-1]} {r['validation hard-cell %']:.2f} %" for _, r in done.iterrows())
     text = (f"Trained longer or faster from that start (`sweeps/{BUDGET_SWEEP}.yaml`), its validation hard cells read "
             f"{parts} (the start itself: {chosen['validation hard-cell %']:.2f} %). ")

@@ -147,8 +147,11 @@ def table1_verdicts(reports: list[dict]) -> str:
     return " ".join(parts)
 
 
+RISING_POINTS = 0.5  # a seed whose last evaluation interval gained more than this is still rising
+
+
 def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy",
-                   rising: float = 0.5) -> pd.DataFrame:
+                   rising: float = None) -> pd.DataFrame:
     """The per-CPU-minute statement from the same runs: per planner, the validation ``metric`` a run would have
     chosen had its budget ended at each of ``at`` CPU-minutes (its best evaluation up to then) and at its full budget,
     as mean ± 95 % half-width over seeds ("—" where no evaluation falls that early). An evaluation scheduled at t
@@ -157,6 +160,7 @@ def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_
     is, the budget did not reach its plateau."""
     if not len(curves):
         return pd.DataFrame()
+    rising = RISING_POINTS if rising is None else rising
     rows = []
     for planner, mine in curves.groupby("planner", sort=False):
         row = {"planner": planner}
@@ -165,8 +169,13 @@ def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_
                     for _, g in mine.groupby("seed")]
             best = [b for b in best if b == b]
             row[f"at {limit:g} CPU-minutes" if limit else "full budget"] = seeds_cell(best, missing="—")
-        gains = [float(g[metric].iloc[-1] - g[metric].iloc[-2]) for _, g in mine.groupby("seed") if len(g) > 1]
+        gains = last_gains(mine, metric)
         row["last interval's gain"] = seeds_cell(gains, missing="—")
         row["still rising"] = f"{sum(x > rising for x in gains)} of {len(gains)} seeds"
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def last_gains(curves: pd.DataFrame, metric: str = "hard_action_accuracy") -> list[float]:
+    """Per seed of ``curves`` (one planner's), how much ``metric`` changed over its last evaluation interval."""
+    return [float(g[metric].iloc[-1] - g[metric].iloc[-2]) for _, g in curves.groupby("seed") if len(g) > 1]

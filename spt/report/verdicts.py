@@ -15,11 +15,12 @@ from spt.report.comparisons import from_differences
 from spt.report.glue import mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import per_cpu_minute, protocol_ready, protocol_report, protocol_table1_reports
+from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
 
+PAPER_OVERALL = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
 WORDS = ("supported", "partly supported", "not supported", "inconclusive")
 NOT_RESCORABLE = "not re-scorable from this repository"
 
@@ -98,9 +99,8 @@ def still_rising_md(curves) -> str:
     interval in most of their seeds (their budget did not reach a plateau), else ""."""
     if curves is None or not len(curves):
         return ""
-    table = per_cpu_minute(curves)
-    rising = [row["planner"] for _, row in table.iterrows()
-              if 2 * int(row["still rising"].split()[0]) > int(row["still rising"].split()[2])]
+    gains = {planner: last_gains(mine) for planner, mine in curves.groupby("planner", sort=False)}
+    rising = [planner for planner, g in gains.items() if 2 * sum(x > RISING_POINTS for x in g) > len(g)]
     return f"; {' and '.join(rising)} still rising at the end of the budget" if rising else ""
 
 
@@ -126,7 +126,7 @@ def claim1_table1(reports: list[dict]) -> Verdict:
         f"ahead of {o} in {a}, behind in {b} of {settings} settings" for o, (a, b) in counts.items())
     runs = tuple(run for r in reports for run in r["runs"]["run"])
     counted = sum(c.counts for c in compared)
-    paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
+    paper = PAPER_OVERALL
     learned = tuple(dict.fromkeys(p for r in reports for p in learned_planners(r)))
     return Verdict("1. SPT plans more accurately than VIN and GPPN",
                    f"{reports[0]['budget']:g} CPU-minutes of one core a run (more for fine-tunes), tuned baselines, "
@@ -154,7 +154,7 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
         r, arms = report or matched_report("nav", 15, profile), {"VIN": "VIN", "GPPN": "GPPN"}
         test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
         scope = "per CPU-minute on two cores, not at convergence"
-    paper = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
+    paper = PAPER_OVERALL
     if not r.get("available"):
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, "not run at this profile", paper,
                        "inconclusive", "the matched-compute runs are not in the store")
