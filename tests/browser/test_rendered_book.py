@@ -50,13 +50,19 @@ def test_results_page_shows_table1_with_numbers(browser):
     assert "Table 1" in page.title() or "Table 1" in page.inner_text("h1")
     tables = page.query_selector_all("table")
     assert tables, "no table rendered"
-    text = tables[0].inner_text()
+    texts = [t.inner_text() for t in tables]
+    # the protocol's Table 1 comes first (cells "not run" until its runs exist), the first round's below it
+    assert any(t.startswith("planner") and "Nav M=15" in t and "GPPN" in t for t in texts), \
+        "the protocol's Table 1 is not rendered"
+    first_round = [i for i, t in enumerate(texts) if "SPT (paper)" in t]
+    assert first_round, "no table holds the paper's row beside ours"
+    text, table = texts[first_round[0]], tables[first_round[0]]
     for row in ("SPT (paper)", "SPT (ours", "Oracle"):
         assert row in text
     assert "99.07" in text  # the paper's value beside ours
     numbers = re.findall(r"\b\d{1,3}\.\d{1,2}\b", text)
     assert len(numbers) > 20
-    oracle_row = next(r for r in tables[0].query_selector_all("tr") if "Oracle" in r.inner_text())
+    oracle_row = next(r for r in table.query_selector_all("tr") if "Oracle" in r.inner_text())
     assert "100.0" in oracle_row.inner_text()
 
 
