@@ -6,7 +6,7 @@ import pytest
 
 from spt.recipes import make_config
 from spt.report.comparisons import comparisons_md, from_differences
-from spt.report.matched import curve_bands, differences, matched_summary, welch_interval
+from spt.report.matched import curve_bands, differences, matched_summary
 from helpers import TINY_RUN
 
 
@@ -17,17 +17,6 @@ def _runs(spt, vin, gppn):
             rows.append(dict(planner=planner, seed=seed, cpu_minutes=5.0, maps_seen=1000, budget_minutes=5.0,
                              action_accuracy=v, hard_action_accuracy=v - 50, pct_opt=v - 5))
     return pd.DataFrame(rows)
-
-
-def test_welch_interval_matches_scipy():
-    from scipy import stats
-    a, b = [98.0, 98.4, 97.9], [96.0, 96.9, 95.5, 96.2]
-    d, lo, hi = welch_interval(a, b)
-    res = stats.ttest_ind(a, b, equal_var=False)
-    ci = res.confidence_interval(0.95)
-    assert d == pytest.approx(sum(a) / 3 - sum(b) / 4)
-    assert (lo, hi) == pytest.approx((ci.low, ci.high))
-    assert math.isnan(welch_interval([1.0], [2.0, 3.0])[1])
 
 
 def _by(compared, other, metric="action_accuracy"):
@@ -138,9 +127,11 @@ def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
                           + [dict(label="layers 8", axis="layers", value=8, recipe="lean", action_accuracy=98.6,
                                   hard_action_accuracy=60.0)])
     fig = plot_ablation_axes(points)
-    # two rows (action, hard cells) per axis, the axis named under the bottom row
-    assert [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()] == [a.replace("_", " ") for a in REPRO_ABLATIONS]
-    assert sum(1 for ax in fig.axes if ax.get_ylabel() == "test hard-cell accuracy %") == 1
+    # one row per axis (action left, hard cells right), each panel named by its axis; text that reads at page width
+    named = [a.replace("_", " ") for a in REPRO_ABLATIONS]
+    assert [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()][::2] == named
+    assert sum(1 for ax in fig.axes if ax.get_ylabel() == "hard-cell %") == len(REPRO_ABLATIONS)
+    assert fig.get_figwidth() <= 10  # 10-point text stays about 10 px when the page scales the figure to its width
     strata = pd.DataFrame([dict(stratum=s, bin=b, predictor=p, action_accuracy=90.0)
                            for s in ("obstacle regions", "detour ratio") for b in ("1", "2") for p in ("SPT", "VIN")])
     assert [ax.get_xlabel() for ax in plot_strata(strata).axes] == ["obstacle regions", "detour ratio"]
@@ -388,3 +379,11 @@ def test_the_protocol_arm_of_each_baseline_is_its_point_best_on_validation_over_
     text = choice_md(choice, df)
     assert "GPPN b (1 seed) over GPPN a (2 seeds)" in text and "VIN a (1 seed) over VIN b (1 seed)" in text
     assert protocol_choice(df[df["model"] == "spt"]) == {} and "No baseline run" in choice_md({}, df)
+
+
+def test_a_figure_wider_than_the_page_is_scaled_to_it_keeping_its_proportions():
+    import matplotlib.pyplot as plt
+    from spt.report.figures import PAGE_INCHES, _done
+    fig = _done(plt.subplots(1, 5, figsize=(20, 4))[0])
+    assert tuple(fig.get_size_inches()) == pytest.approx((PAGE_INCHES, 4 * PAGE_INCHES / 20))
+    assert tuple(_done(plt.subplots(figsize=(6, 3))[0]).get_size_inches()) == pytest.approx((6, 3))

@@ -258,3 +258,15 @@ def test_welch_p_matches_scipy_and_holm_steps_down():
     assert holm([0.01, 0.04, 0.03, float("nan"), 0.5]) == pytest.approx([0.04, 0.09, 0.09, float("nan"), 0.5],
                                                                         nan_ok=True)
     assert holm([]) == [] and holm([0.6, 0.6]) == [1.0, 1.0]
+
+
+def test_welch_interval_matches_scipy():
+    from scipy import stats
+    from spt.evaluation.metrics import welch_interval
+    a, b = [98.0, 98.4, 97.9], [96.0, 96.9, 95.5, 96.2]
+    d, lo, hi = welch_interval(a, b)
+    res = stats.ttest_ind(a, b, equal_var=False)
+    ci = res.confidence_interval(0.95)
+    assert d == pytest.approx(sum(a) / 3 - sum(b) / 4)
+    assert (lo, hi) == pytest.approx((ci.low, ci.high))
+    assert math.isnan(welch_interval([1.0], [2.0, 3.0])[1])

@@ -125,7 +125,11 @@ def test_axis_findings_name_only_differences_that_survive_the_correction():
     assert "d_model 128: fewer than two seeds stored, undecided." in text and "No tested value" not in text
     flat = [r for r in rows if r["label"] in ("default", "d_model 32")]
     flat += [pt("d_model 128", "d_model", 128, a, h) for a, h in ((97.3, 40.1), (96.9, 41.2), (97.1, 40.0))]
-    assert ("No tested value of d_model moves action or hard-cell accuracy significantly from d_model 64."
+    assert ("No tested value of d_model (from 64) moves action or hard-cell accuracy significantly."
+            in axis_findings(pd.DataFrame(flat)))
+    flat += [pt("heads 8", "heads", 8, a, h) for a, h in ((97.2, 40.3), (97.0, 40.9), (97.1, 40.2))]
+    flat += [pt("heads 16", "heads", 16, a, h) for a, h in ((97.1, 40.6), (97.2, 40.1), (97.0, 41.0))]
+    assert ("No tested value of d_model (from 64) or heads (from 4) moves action or hard-cell accuracy significantly."
             in axis_findings(pd.DataFrame(flat)))
 
 

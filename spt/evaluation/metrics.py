@@ -228,19 +228,40 @@ def t_half_width(values, level: float = 0.95) -> float:
     return t_quantile(level, len(v) - 1) * float(v.std(ddof=1)) / len(v) ** 0.5
 
 
+def _welch(a, b) -> tuple[float, float, float]:
+    """(mean of a minus mean of b, its standard error, Welch-Satterthwaite degrees of freedom); NaN error and df
+    with fewer than two of either, df NaN where the error is 0."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    diff = float(a.mean() - b.mean())
+    if len(a) < 2 or len(b) < 2:
+        return diff, float("nan"), float("nan")
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    if va + vb == 0:
+        return diff, 0.0, float("nan")
+    return diff, math.sqrt(va + vb), (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+
+
 def welch_p(a, b) -> float:
     """Two-sided p-value of Welch's t-test of equal means (NaN with fewer than two of either; 1 or 0 when both
     samples are constant and equal or not)."""
     from scipy.special import stdtr  # as in t_quantile: only tests of differences need it
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    if len(a) < 2 or len(b) < 2:
+    diff, se, df = _welch(a, b)
+    if math.isnan(se):
         return float("nan")
-    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
-    diff = a.mean() - b.mean()
-    if va + vb == 0:
+    if se == 0:
         return 1.0 if diff == 0 else 0.0
-    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-    return float(2 * stdtr(df, -abs(diff) / math.sqrt(va + vb)))
+    return float(2 * stdtr(df, -abs(diff) / se))
+
+
+def welch_interval(a, b, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean of ``a`` minus mean of ``b`` and its Welch t-interval (NaN bounds with fewer than two of either)."""
+    diff, se, df = _welch(a, b)
+    if math.isnan(se):
+        return diff, math.nan, math.nan
+    if se == 0:
+        return diff, diff, diff
+    h = t_quantile(level, df) * se
+    return diff, diff - h, diff + h
 
 
 def holm(pvalues) -> list[float]:

@@ -9,7 +9,8 @@ import pandas as pd
 from spt.paper import REPRO_ABLATIONS
 from spt.store import RunStore
 from spt.report.glue import seeds_cell
-from spt.report.matched import NOT_LEARNED, SWEEP_DIR, welch_interval
+from spt.evaluation.metrics import welch_interval
+from spt.report.matched import NOT_LEARNED, SWEEP_DIR
 from spt.models import build_model, model_kwargs
 from spt.runs.sweep import load_spec, sweep_file, sweep_points
 from spt.recipes import make_config
@@ -243,7 +244,7 @@ def axis_findings(points: pd.DataFrame) -> str:
     beside. Values with fewer than two seeds on either side are said to be undecided."""
     base = grid_base(points)
     table = axis_differences(points)
-    sentences = []
+    sentences, quiet = [], []  # quiet: the axes none of whose values changes anything, said in one sentence
     n_tests = int(table["Holm p"].notna().sum()) if len(table) else 0
     for axis in REPRO_ABLATIONS:
         mine = table[table["axis"] == axis]
@@ -258,14 +259,16 @@ def axis_findings(points: pd.DataFrame) -> str:
         if found:
             sentences.append("; ".join(found) + f" against {axis} {default_value}.")
         if unchanged and not found and not undecided:
-            sentences.append(f"No tested value of {axis} moves action or hard-cell accuracy significantly from "
-                             f"{axis} {default_value}.")
+            quiet.append(f"{axis} (from {default_value})")
         elif unchanged:
             many = len(unchanged) > 1
             sentences.append(f"{axis} {', '.join(map(_value, unchanged))} {'move' if many else 'moves'} neither action nor "
                              f"hard-cell accuracy significantly from {axis} {default_value}.")
         if undecided:
             sentences.append(f"{axis} {', '.join(map(_value, undecided))}: fewer than two seeds stored, undecided.")
+    if quiet:
+        listed = quiet[0] if len(quiet) == 1 else ", ".join(quiet[:-1]) + " or " + quiet[-1]
+        sentences.insert(0, f"No tested value of {listed} moves action or hard-cell accuracy significantly.")
     if n_tests:
         sentences.append(f"(Holm's correction over the {n_tests} tests of the grid, at a family-wise level of 5 %.)")
     return " ".join(sentences)

@@ -12,8 +12,16 @@ from spt.report.matched import METRICS, curve_bands
 from spt.report.ablations import grid_base
 
 
+PAGE_INCHES = 10.0  # the widest figure whose 10-point text still reads at about 10 px once the page scales it
+
+
 def _done(fig):
-    """Lay out and close the figure: returned as a cell's last value, a notebook draws it once."""
+    """Fit the figure to the page's width (a wider one is scaled down, its text kept in points, so that text stays
+    readable where the page shrinks the image), lay it out and close it: returned as a cell's last value, a notebook
+    draws it once."""
+    width, height = fig.get_size_inches()
+    if width > PAGE_INCHES:
+        fig.set_size_inches(PAGE_INCHES, height * PAGE_INCHES / width)
     fig.tight_layout()
     plt.close(fig)
     return fig
@@ -290,17 +298,18 @@ def _zoom(ax, values, floor=0.0, ceiling=100.0) -> None:
 
 
 def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
-    """One column per ablation axis; the top row our test action accuracy per value (mean over seeds with 95 %
+    """One row per ablation axis; the left panel our test action accuracy per value (mean over seeds with 95 %
     t-interval bars; the default point stands at the default's value) beside the reproduction's one-seed accuracy
-    and ``heuristic(max_obstacles)``, the Euclidean heuristic on each point's split, where given; the bottom row the
-    hard-cell accuracy. Each panel's y-axis follows its data."""
+    and ``heuristic(max_obstacles)``, the Euclidean heuristic on each point's split, where given; the right panel the
+    hard-cell accuracy. Each panel's y-axis follows its data; the figure stays narrow enough that its text reads at
+    page width."""
     repro = REPRO_ABLATIONS if repro is None else repro
     base = grid_base(points)
     default = points[points.label == "default"]
-    fig, axes = plt.subplots(2, len(repro), figsize=(3.4 * len(repro), 6.4), squeeze=False)
-    for col, (axis, values) in enumerate(repro.items()):
+    fig, axes = plt.subplots(len(repro), 2, figsize=(9.5, 2.5 * len(repro)), squeeze=False)
+    for row, (axis, values) in enumerate(repro.items()):
         xs = sorted(values)
-        for row, (metric, colour, label) in enumerate((("action_accuracy", "tab:blue", "ours: action"),
+        for col, (metric, colour, label) in enumerate((("action_accuracy", "tab:blue", "ours: action"),
                                                        ("hard_action_accuracy", "tab:orange", "ours: hard cells"))):
             ax, shown = axes[row, col], []
             means, halves = [], []
@@ -312,13 +321,11 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
                 halves.append(t_half_width(vals) if len(vals) > 1 else 0.0)
             ax.errorbar(range(len(xs)), means, yerr=halves, marker="o", capsize=4, color=colour, label=label)
             shown += [m - h for m, h in zip(means, halves)] + [m + h for m, h in zip(means, halves)]
-            if row == 0:  # the reproduction's numbers are on its own metric: their own axis, on the right
+            if col == 0:  # the reproduction's numbers are on its own metric: their own axis, on the right
                 twin = ax.twinx()
                 twin.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey")
                 _zoom(twin, [values[v][0] for v in xs])
-                twin.tick_params(axis="y", labelsize=9, colors="grey")
-                if col == len(repro) - 1:
-                    twin.set_ylabel("reproduction, 1 seed, its metric %", fontsize=10, color="grey")
+                twin.tick_params(axis="y", labelsize=10, colors="grey")
                 if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
                     bars = [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs]
                     ax.plot(range(len(xs)), bars, ":", color="black", label="Euclidean heuristic (action)")
@@ -327,10 +334,10 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
             ax.set_xticks(range(len(xs)), [str(v) for v in xs], fontsize=10)
             ax.tick_params(axis="y", labelsize=10)
             ax.grid(alpha=0.3)
-            if row == 1:
-                ax.set_xlabel(axis.replace("_", " "), fontsize=11)
-    axes[0, 0].set_ylabel("test action accuracy %", fontsize=11)
-    axes[1, 0].set_ylabel("test hard-cell accuracy %", fontsize=11)
+            ax.set_xlabel(axis.replace("_", " "), fontsize=11)
+            ax.set_ylabel(("action %" if col == 0 else "hard-cell %"), fontsize=11)
+    axes[0, 0].set_title("test action accuracy (grey, right axis: the reproduction, 1 seed, its metric)", fontsize=10)
+    axes[0, 1].set_title("test hard-cell accuracy", fontsize=11)
     axes[0, 0].plot([], [], "s--", color="grey", label="reproduction (right axis)")
     axes[0, 0].legend(fontsize=9, loc="best")
     return _done(fig)

@@ -10,7 +10,8 @@ from spt.report.tables import recipe_label
 from spt.store import RunStore
 from spt.recipes import make_config
 from spt.report.glue import seeds_cell
-from spt.report.matched import cores_differ, welch_interval
+from spt.evaluation.metrics import welch_interval
+from spt.report.matched import cores_differ
 from spt.report.analysis import goal_verdict
 
 

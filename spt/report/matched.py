@@ -19,7 +19,7 @@ from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_di
 from spt.report.glue import mean_pm
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
 from spt.evaluation.scoring import score, validation_score
-from spt.evaluation.metrics import t_half_width, t_quantile
+from spt.evaluation.metrics import t_half_width, welch_interval
 from spt.paper import SETTING_LABELS
 from spt.recipes import profile_recipe
 
@@ -121,21 +121,6 @@ def _above_heuristic(runs: pd.DataFrame, summary: pd.DataFrame, bar: float) -> l
         else:
             out.append(bool(test > bar))
     return out
-
-
-def welch_interval(a, b, level: float = 0.95) -> tuple[float, float, float]:
-    """Mean of ``a`` minus mean of ``b`` and its Welch t-interval (NaN bounds with fewer than two of either)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    diff = float(a.mean() - b.mean())
-    if len(a) < 2 or len(b) < 2:
-        return diff, math.nan, math.nan
-    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
-    se = math.sqrt(va + vb)
-    if se == 0:
-        return diff, diff, diff
-    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-    h = t_quantile(level, df) * se
-    return diff, diff - h, diff + h
 
 
 def differences(runs: pd.DataFrame, summary: pd.DataFrame, subject: str = "SPT") -> pd.DataFrame:

@@ -10,7 +10,8 @@ import pandas as pd
 
 from spt.paper import OVERALL
 from spt.report.glue import mean_pm, seeds_cell
-from spt.report.matched import matched_report, welch_interval
+from spt.evaluation.metrics import welch_interval
+from spt.report.matched import matched_report
 from spt.report.strata import seed_means, stratified, stratified_seeds
 from spt.runs.sweep import load_results
 

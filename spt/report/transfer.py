@@ -17,7 +17,7 @@ from spt.evaluation.metrics import heuristic_distance, right_cells
 from spt.data.datasets import load_or_make_splits
 from spt.models.inference import load_run_model, predict
 from spt.report.glue import seeds_cell
-from spt.report.matched import welch_interval
+from spt.evaluation.metrics import welch_interval
 
 
 def size_transfer(profile: str = "cpu", source=("nav", 15), targets=(("nav", 30), ("nav", 50)),
