@@ -103,3 +103,37 @@ def test_the_first_rounds_caveat_says_how_far_the_protocol_has_come():
     v = claim1(report=first_round, protocol=started)
     assert v.word == "inconclusive" and "has 3 of its chosen arms' 9 runs stored" in v.caveat
     assert "runs under way" in claim1(report=first_round).caveat
+
+
+def test_claim3_across_regimes_counts_handicaps_and_says_which_points_lack_seeds():
+    import pandas as pd
+    from spt.report.verdicts import _claim3_regimes
+
+    def row(point, handicap, verdict, learned=True, seeds=3):
+        return {"mapper": "planning loss", "point": point, "handicap": handicap, "verdict": verdict,
+                "hard-cell %": 80.0, "hard-cell % ±": 2.0, "seeds run": seeds, "seeds planned": 3,
+                "classical hard-cell %": 75.0, "learned": learned, "obstacle IoU %": 40.0}
+    table = pd.DataFrame([row("none", "none", "supported"), row("depth 1", "depth noise", "not supported"),
+                          row("rgb", "RGB only", "inconclusive", learned=False, seeds=1)])
+    v = _claim3_regimes(table, table)
+    assert v.word == "partly supported"
+    assert "above classical in 1 of 3 handicaps (none), below in 1, not learned in 1" in v.ours
+    assert "not learned in 1 of 3 handicaps" in v.caveat and "below classical: depth 1" in v.caveat
+    assert "1 of 3 points with fewer seeds than planned" in v.caveat and "not trained yet" not in v.caveat
+    assert _claim3_regimes(table.iloc[:1], table.iloc[:1]).word == "supported"
+
+
+def test_the_summary_sentences_read_whole_with_and_without_their_numbers():
+    import math
+    from spt.report.transfer import size_cells_md
+    from spt.report.verdicts import peer_finding_md
+    assert peer_finding_md(None, 99.07).startswith("Its released checkpoint is not re-scored at this profile")
+    text = peer_finding_md({"action_accuracy": 98.37, "repro_accuracy": 82.61, "hard_action_accuracy": 59.03}, 99.07)
+    assert "98.37 % (the paper reports 99.07 %" in text and text.endswith("it reaches 59.03 %.")
+    cols = ["fine-tuned action %", "fine-tuned hard %", "fine-tune CPU-minutes", "zero-shot action %", "zero-shot hard %"]
+    none = pd.DataFrame([[math.nan] * 5, [math.nan] * 5], index=["Nav M=30", "Nav M=50"], columns=cols)
+    assert size_cells_md(none, 29) == "No larger setting is fine-tuned from the M=15 run at this profile."
+    one = pd.DataFrame([[99.26, 85.09, 29.1, 96.93, 61.9], [math.nan] * 5], index=["Nav M=30", "Nav M=50"], columns=cols)
+    text = size_cells_md(one, 29)
+    assert text.startswith("Fine-tuned from the M=15 run for 29 CPU-minutes per larger size, Nav M=30: 99.26 % action")
+    assert text.endswith("Not fine-tuned yet: Nav M=50.")

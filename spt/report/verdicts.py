@@ -234,7 +234,8 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
                                                                  f"{empty}" if empty else "") + "; " if unlearned else "")
     partial = int((table["seeds run"] < table["seeds planned"]).sum())
     caveat += (f"below classical: {where('not supported')}; " if behind else "") + (
-        f"{partial} of {len(table)} points short of their seeds ({untrained} with none)" if partial else "")
+        f"{partial} of {len(table)} points with fewer seeds than planned" + (f", {untrained} not trained yet"
+                                                                           if untrained else "") if partial else "")
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
 
 
@@ -272,6 +273,18 @@ def reproduction(profile: str = "cpu") -> Verdict:
     return Verdict("The reproduction's 84 % is SPT's accuracy", "its metric and checkpoint re-scored (nav M=15)", ours,
                    f"{TABLE1['SPT (reproduction)'][0]:.2f} % (paper {TABLE1['SPT (paper)'][0]:.2f} %)",
                    "not supported", "its metric skips the last row and column and the goal's 0")
+
+
+def peer_finding_md(peer: dict | None, paper_accuracy: float) -> str:
+    """The summary's sentence on the reproduction's released checkpoint re-scored (``peer``: its metrics), or what
+    stands in for it where neither a stored score nor the checkpoint is present."""
+    if not peer:
+        return ("Its released checkpoint is not re-scored at this profile (neither a stored score nor the checkpoint "
+                "is present).")
+    return (f"Re-scored on our test set, its checkpoint's action accuracy is {peer['action_accuracy']:.2f} % (the "
+            f"paper reports {paper_accuracy:.2f} %; the reproduction's function gives the same model "
+            f"{peer['repro_accuracy']:.2f} %), but on the cells that need planning around obstacles it reaches "
+            f"{peer['hard_action_accuracy']:.2f} %.")
 
 
 def claims(profile: str = "cpu") -> list[Verdict]:
