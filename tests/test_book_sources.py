@@ -212,3 +212,22 @@ def test_an_out_that_is_a_folder_is_refused_before_anything_runs(tmp_path):
     with pytest.raises(SPTError, match="is a folder; name the notebook"):
         book.execute("smoke", chapters=["paper"], output=tmp_path)
     assert not list(tmp_path.iterdir()) and not list(tmp_path.parent.glob(f"{tmp_path.name}.ipynb.tmp"))
+
+
+def test_no_shown_code_line_is_wider_than_the_page():
+    """A fenced block a reader sees (not a code cell) keeps its lines to 80 characters, about what the page shows at
+    1400 px before a block scrolls; a file the book includes whole (literalinclude) too."""
+    wide = []
+    for path in sorted(SRC.glob("*.md")):
+        inside = cell = False
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if line.startswith("```"):
+                inside, cell = (not inside), ("{code-cell}" in line or "{literalinclude}" in line) and not inside
+                if "{literalinclude}" in line:
+                    included = (SRC.parent / line.split("}", 1)[1].strip()).resolve()  # relative to the executed book/
+                    wide += [f"{included.name}:{i}" for i, x in enumerate(included.read_text().splitlines(), 1)
+                             if len(x) > 80]
+                continue
+            if inside and not cell and len(line) > 80:
+                wide.append(f"{path.name}:{n}")
+    assert not wide, f"code lines wider than the page: {wide}"
