@@ -14,6 +14,8 @@ def test_the_verdict_word_follows_the_intervals_that_count():
     assert decide([_c("VIN", -3, -1), _c("GPPN", -2, -0.5)]) == "not supported"
     assert decide([_c("VIN", 1, 3), _c("GPPN", -1, 2)]) == "partly supported"
     assert decide([_c("VIN", 1, 3, counts=False)]) == "inconclusive"  # a baseline that did not learn: no comparison
+    assert decide([_c("VIN", -1, 2), _c("GPPN", -3, 5)]) == "inconclusive"  # no difference resolved at these seeds
+    assert decide([_c("VIN", -3, -1), _c("GPPN", -1, 2)]) == "not supported"  # behind one, level with the other
     assert decide([]) == "inconclusive"
 
 

@@ -61,14 +61,15 @@ def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
 
 def decide(compared) -> str:
     """The verdict word from the comparisons that count: supported where SPT is ahead of every baseline (each
-    interval above 0), not supported where it is behind every one, partly supported between; inconclusive where none
-    counts."""
+    interval above 0); partly supported where it is ahead of some; not supported where it is ahead of none and behind
+    at least one; inconclusive where none counts or no interval leaves 0 (the seeds do not resolve a difference)."""
     counted = [c for c in compared if c.counts]
-    if not counted:
+    ahead, behind = sum(c.low > 0 for c in counted), sum(c.high < 0 for c in counted)
+    if not counted or not (ahead or behind):
         return "inconclusive"
-    if all(c.low > 0 for c in counted):
+    if ahead == len(counted):
         return "supported"
-    return "not supported" if all(c.high < 0 for c in counted) else "partly supported"
+    return "partly supported" if ahead else "not supported"
 
 
 def learned_planners(report: dict) -> tuple:
