@@ -194,8 +194,8 @@ def _start(cfg, parent, rec, store) -> str:
     if not cfg.init_from:
         return "scratch"
     if parent is None:
-        return f"fine-tuned from {cfg.init_from} (not in the store)"
-    text = f"fine-tuned from {SETTING_LABELS.get((parent.task, parent.map_size), cfg.init_from)}"
+        return f"from {cfg.init_from} (not in the store)"
+    text = f"from {SETTING_LABELS.get((parent.task, parent.map_size), cfg.init_from)}"
     return text + (" (an earlier version of it: retrain this cell)"
                    if rec and rec.parent_changed(store or RunStore()) else "")
 

@@ -79,3 +79,24 @@ def test_summary_pastes_numbers(browser):
     text = _open(browser, "summary.html").inner_text("main")
     assert "What we found" in text
     assert re.search(r"returns \d+\.\d\d %", text), "the oracle's reproduction-metric score is not pasted"
+
+
+MAIN_PART = ["summary", "paper", "data", "models", "results", "metric", "ablations", "mapping", "discussion"]
+
+
+@pytest.mark.parametrize("name", MAIN_PART)
+def test_no_table_or_code_block_of_the_main_part_is_wider_than_the_page_at_1400_px(browser, name):
+    page = browser.new_page()
+    page.set_viewport_size({"width": 1400, "height": 900})
+    page.goto((HTML / f"{name}.html").as_uri())
+    page.wait_for_load_state("load")
+    # a shown table or code block that scrolls sideways in its own box (a folded code cell is not shown)
+    wide = page.evaluate("""() => {
+        const main = document.querySelector('main');
+        return Array.from(main.querySelectorAll('table, pre'))
+            .filter(e => e.offsetParent !== null && (e.innerText || '').trim())
+            .map(e => [e, e.tagName === 'TABLE' ? e.parentElement : e])
+            .filter(([, box]) => box.scrollWidth > box.clientWidth + 2)
+            .map(([e, box]) => [e.tagName, box.scrollWidth, box.clientWidth, e.innerText.slice(0, 40)]);
+    }""")
+    assert not wide, f"{name}: wider than the text column (tag, width, start): {wide[:4]}"
