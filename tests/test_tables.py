@@ -98,3 +98,15 @@ def test_column_headers_read_as_words():
     import re
     headers = re.findall(r"<th [^>]*>([^<]*)</th>", html)
     assert headers == ["hard-cell %", "training minutes", "some field"]
+
+
+def test_a_long_name_in_a_table_cell_may_break_but_reads_the_same():
+    import re
+
+    import pandas as pd
+    from spt.report.glue import table_html
+    html = table_html(pd.DataFrame({"CSV": ["data/sweeps/tune_baselines_nav15.csv"], "link": ['<a href="x_y">x</a>']}))
+    assert "data/<wbr>sweeps/<wbr>tune_<wbr>baselines_<wbr>nav15.csv" in html
+    assert '<a href="x_y">' in html  # a cell that is already HTML is left alone
+    cells = [re.sub(r"<[^>]+>", "", c) for c in re.findall(r"<td[^>]*>(.*?)</td>", html)]
+    assert cells[0].strip() == "data/sweeps/tune_baselines_nav15.csv"

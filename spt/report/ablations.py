@@ -84,17 +84,17 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
             else:
                 g = ours[(ours.axis == axis) & (ours.value == value)]
             done = g.dropna(subset=["action_accuracy"])
-            row = {"axis": axis, "value": value, "reproduction accuracy %": acc, "reproduction val loss": loss,
+            row = {"axis": axis, "value": value, "theirs %": acc, "their val loss": loss,
                    "seeds": f"{len(done)} of {len(g)}" if len(g) else "not in the grid"}
             for m, label in (("action_accuracy", "action %"), ("hard_action_accuracy", "hard-cell %"),
                              ("pct_opt", "%Opt")):
                 row[label] = seeds_cell(done[m])
             bar = bars(int(g["max_obstacles"].iloc[0]) if len(g) else base.data.max_obstacles)
-            row["heuristic action %"] = bar["heuristic"]
+            row["heuristic %"] = bar["heuristic"]
             row["learned?"] = ("—" if not len(done) else "yes" if done["action_accuracy"].mean() > bar["heuristic"]
                                else NOT_LEARNED)
             row["val loss"] = done["val_loss"].mean() if len(done) else math.nan
-            row["CPU-minutes per run"] = done["minutes"].mean() if len(done) else math.nan
+            row["CPU-min a run"] = done["minutes"].mean() if len(done) else math.nan
             row["parameters"] = int(g["parameters"].iloc[0]) if len(g) else None
             rows.append(row)
     return pd.DataFrame(rows)

@@ -67,13 +67,20 @@ def readable(label):
     return READABLE.get(label, label.replace("_", " ")) if isinstance(label, str) else label
 
 
+def _breakable(v) -> str:
+    """``table_number``, and a text cell may break after "_" and "/" (sweep names, file paths), so that a narrow
+    column wraps instead of pushing the table past the page; <wbr> is not copied with the text."""
+    text = table_number(v)
+    return text.replace("_", "_<wbr>").replace("/", "/<wbr>") if isinstance(v, str) and "<" not in v else text
+
+
 def table_html(df) -> str:
     """A DataFrame as the book shows it: numbers by ``table_number``, no index column when the index is only
     row numbers, inside a container that scrolls sideways instead of being cut off."""
     if not isinstance(df.columns, pd.MultiIndex) and df.columns.is_unique:
         renamed = df.rename(columns=readable)
         df = renamed if renamed.columns.is_unique else df
-    styler = df.style.format(table_number).set_table_attributes('class="dataframe"')
+    styler = df.style.format(_breakable).set_table_attributes('class="dataframe"')
     counts = [c for c in df.columns if pd.api.types.is_float_dtype(df[c]) and len(df[c].dropna())
               and (df[c].dropna() % 1 == 0).all() and (df[c].dropna().abs() >= 1).all()]
     if counts:  # a column of whole numbers (counts stored as floats) reads as integers

@@ -29,7 +29,7 @@ def question(path: Path) -> str:
     return _short(" ".join(words).split(". ")[0].rstrip(".") + ".") if words else ""
 
 
-def _short(text: str, limit: int = 150) -> str:
+def _short(text: str, limit: int = 110) -> str:
     """``text`` cut at a word before ``limit`` characters, with an ellipsis where it was cut."""
     return text if len(text) <= limit else text[:limit].rsplit(" ", 1)[0].rstrip(",;:(") + " …"
 
@@ -59,7 +59,7 @@ def sweep_index(store: RunStore | None = None) -> pd.DataFrame:
             rows.append({"sweep": path.stem, "part": part, "question": question(path), "points": len(points),
                          "runs stored": len(done),
                          "CPU-minutes": _cpu_minutes(r for _, r in done),
-                         "best on validation (hard cells)": _point_name(*best) if best else "—",
+                         "best on validation": _point_name(*best) if best else "—",
                          "CSV": _csv(path.stem, done)})
     return pd.DataFrame(rows)
 
