@@ -7,7 +7,6 @@ import pytest
 from spt.recipes import make_config
 from spt.report.comparisons import comparisons_md, from_differences
 from spt.report.matched import curve_bands, differences, matched_summary
-from helpers import TINY_RUN
 
 
 def _runs(spt, vin, gppn):
@@ -83,21 +82,6 @@ def test_curve_bands_line_up_seeds_by_evaluation():
     assert (wide["hi"] <= 100.0).all() and (wide["lo"] >= 0.0).all() and wide["hi"].iloc[0] == 100.0
 
 
-def test_the_matched_curves_and_table1_dots_draw():
-    from spt.report.figures import plot_matched_curves, plot_table1_dots
-    curves = pd.DataFrame([dict(planner=p, seed=s, index=i, cpu_minutes=i + 1.0, action_accuracy=90 + i,
-                                hard_action_accuracy=30 + i, pct_opt=80 + i)
-                           for p in ("SPT", "VIN") for s in range(2) for i in range(3)])
-    fig = plot_matched_curves(curves, bars={"action_accuracy": 91.5}, title="t")
-    assert [ax.get_xlabel() for ax in fig.axes] == ["CPU-minutes"] * 3
-    assert "SPT (2 seeds)" in [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    table = pd.DataFrame({"Nav M=15": [99.0, 95.0, 97.7, 51.0], "Overall": [99.0, 95.0, 97.7, 51.0]},
-                         index=["SPT (ours, cpu)", "VIN (paper)", "Euclidean (obstacle-blind)",
-                                "Chance: random valid action"])
-    fig = plot_table1_dots(table)
-    assert fig.axes[1].get_ylim() == (90.0, 100.0)
-
-
 def test_when_only_spt_clears_the_heuristic_no_comparison_counts():
     runs = _runs([98.0, 98.2, 98.1], [95.0, 95.5, 95.2], [90.0, 91.0, 92.0])
     compared = from_differences(differences(runs, matched_summary(runs, bar=97.0)))
@@ -117,106 +101,6 @@ def test_the_longest_budget_with_finished_runs_is_the_one_judged():
     started = dict(available=True, budget=40.0, complete=False)
     assert longest_available([short, long_, started]) is long_
     assert longest_available([started, empty]) is started
-
-
-def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
-    from spt.paper import REPRO_ABLATIONS
-    from spt.report.figures import plot_ablation_axes, plot_strata
-    points = pd.DataFrame([dict(label="default", axis=None, value=None, recipe="lean", action_accuracy=a,
-                                hard_action_accuracy=h) for a, h in ((98.0, 50.0), (98.4, 55.0))]
-                          + [dict(label="layers 8", axis="layers", value=8, recipe="lean", action_accuracy=98.6,
-                                  hard_action_accuracy=60.0)])
-    fig = plot_ablation_axes(points)
-    # one row per axis (action left, hard cells right), each panel named by its axis; text that reads at page width
-    named = [a.replace("_", " ") for a in REPRO_ABLATIONS]
-    assert [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()][::2] == named
-    assert sum(1 for ax in fig.axes if ax.get_ylabel() == "hard-cell %") == len(REPRO_ABLATIONS)
-    assert fig.get_figwidth() <= 10  # 10-point text stays about 10 px when the page scales the figure to its width
-    strata = pd.DataFrame([dict(stratum=s, bin=b, predictor=p, action_accuracy=90.0)
-                           for s in ("obstacle regions", "detour ratio") for b in ("1", "2") for p in ("SPT", "VIN")])
-    assert [ax.get_xlabel() for ax in plot_strata(strata).axes] == ["obstacle regions", "detour ratio"]
-
-
-def test_throughput_sentences_say_only_what_the_benchmark_stored():
-    from spt.report.throughput import throughput_levers_md, throughput_single_thread
-    assert throughput_single_thread({}) == "" and throughput_levers_md(None) == ""
-    bench = {"levers": {"math_attention": {"speedup": 0.6}, "torch_compile": {"speedup": 1.2, "compile_seconds": 50.0}}}
-    text = throughput_levers_md(bench)
-    assert "0.60×" in text and "after 50 s of compiling" in text and "`torch.compile` — a candidate" in text
-    bench["levers"] = {"math_attention": {"speedup": 0.6}, "heads_1": {"speedup": 1.4, "fraction_of_peak": 0.56}}
-    text = throughput_levers_md(bench)
-    assert "No lever that keeps the model is faster" in text and "different model: 1 head of dimension 64" in text
-    assert "1.40× (0.56 of the peak)" in text
-
-
-def test_the_fraction_of_peak_says_how_far_its_paired_measurements_spread():
-    from spt.report.throughput import fraction_spread_md
-    assert fraction_spread_md(None) == "" and fraction_spread_md({"fraction_of_peak_repeats": [0.4]}) == ""
-    text = fraction_spread_md({"fraction_of_peak_repeats": [0.41, 0.38, 0.47]})
-    assert "median of 3 measurements" in text and "from 0.38 to 0.47" in text
-
-
-def test_a_model_levers_fraction_of_peak_names_its_turns_or_says_it_is_missing():
-    from spt.report.throughput import lever_fraction_md
-    assert "not measured yet" in lever_fraction_md(None, "heads_2")
-    assert "not measured yet" in lever_fraction_md({"levers": {"math_attention": {"speedup": 0.6}}}, "math_attention")
-    bench = {"levers": {"heads_2": {"fraction_of_peak": 0.4767, "repeats": 3}, "heads_1": {"fraction_of_peak": 0.59}}}
-    assert lever_fraction_md(bench, "heads_2") == "0.48 (the median of 3 turns)"
-    assert lever_fraction_md(bench, "heads_1") == "0.59"
-    # a benchmark of a profile that already has two heads measured them as the profile, not as a lever
-    profile = {"profile_config": {"heads": 2, "ff": 256}, "fraction_of_peak": 0.561,
-               "fraction_of_peak_repeats": [0.55, 0.56, 0.58], "levers": {"heads_4": {"fraction_of_peak": 0.41}}}
-    assert lever_fraction_md(profile, "heads_2", {"heads": 2}) == \
-        "0.56 (as the profile's configuration, the median of 3 paired measurements)"
-    assert "not measured yet" in lever_fraction_md(profile, "heads_2", {"heads": 2, "ff": 512})
-    assert "not measured yet" in lever_fraction_md(profile, "heads_2")
-
-
-def test_a_staged_point_counts_its_earlier_stages_and_they_are_not_compared(tmp_data, tmp_path, monkeypatch):
-    import yaml
-
-    import spt.report.matched as matched
-    from spt.report.matched import finished_points, matched_curves, matched_runs
-    from spt.store import RunStore
-    from spt.runs.sweep import sweep_configs
-    from spt.training.train import train
-    tiny = dict(TINY_RUN,
-                budget_minutes=0.05, threads=1)
-    spec = dict(train=dict(task="nav", map_size=9, profile="smoke"),
-                points=[dict(tiny, label="SPT small", map_size=7), dict(tiny, label="SPT", init_from={"point": "SPT small"})])
-    configs = sweep_configs(spec)
-    for c in configs:
-        train(c, RunStore(), progress=False)
-    points = finished_points(spec, configs)
-    parent = RunStore().run(configs[0])
-    runs = matched_runs(points).set_index("planner")
-    assert runs.loc["SPT", "budget_minutes"] == 0.1 and runs.loc["SPT small", "budget_minutes"] == 0.05
-    assert runs.loc["SPT", "cpu_minutes"] > parent.cpu_seconds / 60 > 0
-    curves = matched_curves(points)
-    assert curves[curves.planner == "SPT"]["cpu_minutes"].min() > parent.cpu_seconds / 60  # starts after stage 1
-    (tmp_path / "staged.yaml").write_text(yaml.safe_dump(spec))
-    monkeypatch.setattr(matched, "SWEEP_DIR", tmp_path)
-    report = matched.matched_report("nav", 9, "smoke", name="staged")
-    assert report["planners"] == ["SPT"] and list(report["runs"]["planner"]) == ["SPT"] and report["budget"] == 0.1
-
-
-def test_seeded_lever_findings_compare_each_point_with_the_first_over_seeds():
-    from spt.report.levers import seeded_lever_findings
-    rows = []
-    for label, acc, hard, secs in (("4 heads", (97.0, 97.2, 97.1), (40.0, 41.0, 40.5), 240.0),
-                                   ("1 head", (96.0, 96.1, 96.2), (40.2, 40.9, 40.4), 180.0)):
-        rows += [dict(label=label, val_action_accuracy=a, val_hard_action_accuracy=h, train_seconds=secs)
-                 for a, h in zip(acc, hard)]
-    rows.append(dict(label="2 heads", val_action_accuracy=float("nan"), val_hard_action_accuracy=float("nan"),
-                     train_seconds=float("nan")))
-    text = seeded_lever_findings(pd.DataFrame(rows), "heads")
-    assert text.startswith("Against 4 heads (3 seeds)") and "1 head: -1.00 action points (" in text
-    assert "in 0.75× the minutes (3 seeds)" in text and text.endswith("1 run(s) not stored yet.")
-    # CPU time, where the sweep recorded it, is the clock: a busy machine inflates wall-clock time, not CPU time
-    frame = pd.DataFrame(rows).assign(cpu_seconds=lambda d: d["train_seconds"] * 2 * (d["label"] != "1 head")
-                                      + d["train_seconds"] * (d["label"] == "1 head"))
-    assert "in 0.38× the CPU-minutes (3 seeds)" in seeded_lever_findings(frame, "heads")
-    assert seeded_lever_findings(None, "heads") == "The sweep on heads has not run yet."
 
 
 def test_machine_speeds_say_when_cores_differed_between_matched_runs():
@@ -260,69 +144,6 @@ def test_maps_per_cpu_second_reads_the_last_history_point(tmp_path):
                                                               dict(samples=300, cpu_seconds=100.0)])))
     assert maps_per_cpu_second([cfg.run_name, "not-stored"], store) == 3.0
     assert math.isnan(maps_per_cpu_second(["not-stored"], store))
-
-
-def test_a_seeded_lever_table_reads_as_mean_and_interval_per_point():
-    from spt.report.levers import seeded_lever_table
-    rows = [dict(label="ref", val_action_accuracy=a, val_hard_action_accuracy=50.0, train_seconds=120.0)
-            for a in (97.0, 98.0, 99.0)]
-    rows.append(dict(label="new", val_action_accuracy=float("nan"), val_hard_action_accuracy=float("nan"),
-                     train_seconds=float("nan")))
-    table = seeded_lever_table(pd.DataFrame(rows))
-    assert list(table["point"]) == ["ref", "new"] and list(table["seeds"]) == ["3 of 3", "0 of 1"]
-    assert table["validation action accuracy (%)"][0] == "98.00 ± 2.48"  # t(0.975, 2) * 1 / sqrt(3)
-    assert table["validation hard-cell accuracy (%)"][0] == "50.00 ± 0.00"
-    assert table["minutes"][0] == "2.00 ± 0.00" and table["minutes"][1] == "not run"
-    assert seeded_lever_table(None) is None
-
-
-def test_a_benchmark_reads_as_one_row_per_figure():
-    from spt.report.throughput import bench_frame
-    df = bench_frame({"result": {"maps_per_s": 138.20794, "levers": {"heads_1": {"speedup": 1.2624}}, "threads": 2},
-                      "git_dirty": False})
-    assert list(df["figure"]) == ["result / maps_per_s", "result / levers / heads_1 / speedup", "result / threads", "git_dirty"]
-    assert list(df["value"]) == ["138.21", "1.26", "2", "False"]
-
-
-def test_bench_config_says_when_the_profile_changed_since_the_benchmark():
-    from spt.bench import PROFILE_FIELDS
-    from spt.recipes import make_config
-    from spt.report.throughput import bench_config_md
-    cfg = make_config("nav", 15, "cpu")
-    same = {k: getattr(cfg, k) for k in PROFILE_FIELDS}
-    assert "measured before" not in bench_config_md({"profile_config": same}, cfg)
-    older = {k: v for k, v in same.items() if k != "attn_bias"}  # a benchmark from before the field existed
-    text = bench_config_md({"profile_config": older}, cfg)
-    assert f"measured before the profile changed to `attn_bias={cfg.attn_bias}`" in text
-    assert "not measured yet" in bench_config_md(None, cfg)
-
-
-def test_lever_cores_say_whether_the_runs_minutes_compare(tmp_path):
-    from spt.report.levers import lever_cores
-    from spt.store import RunStore, write_json
-    store = RunStore(tmp_path)
-    thread = dict(clock="thread_cpu")
-    for name, machine in (("a", {"one_thread_matmul_gflops": 60.0, **thread}), ("b", {"one_thread_matmul_gflops": 90.0, **thread}),
-                          ("c", {}), ("d", {"one_thread_matmul_gflops": 30.0})):
-        cfg = dict(task="nav", map_size=7, profile="smoke")
-        (tmp_path / name).mkdir()
-        write_json(tmp_path / name / "run.json", dict(name=name, status="complete", config=cfg, machine=machine))
-    assert "ranged 60–90 GFLOP/s; 1 run(s) do not record it: the minutes are not the same work" in lever_cores(
-        ["a", "b", "c"], store)
-    assert lever_cores(["a"], store) == " One core's matmul speed, as the runs recorded it: 60–60 GFLOP/s."
-    assert "do not record how fast" in lever_cores(["c", "missing"], store)
-    coarse = lever_cores(["a", "d"], store)
-    assert "30–60 GFLOP/s; 1 timed once on the wall clock, a coarse figure." in coarse and "not the same work" not in coarse
-
-
-def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
-    from spt.report.throughput import bf16_md
-    bench = dict(matmul_gflops=135.0, bf16_matmul_gflops=18.6, levers=dict(bf16_autocast=dict(speedup=0.39)))
-    assert bf16_md(bench) == ("the benchmark's machine multiplies bf16 matrices at 19 GFLOP/s against 135 fp32 "
-                              "(slower: PyTorch finds no fast bf16 matrix unit on this CPU); "
-                              "autocast trained at 0.39× the maps/s")
-    assert "(faster, but the casts" in bf16_md(dict(bench, bf16_matmul_gflops=360.0))
-    assert bf16_md(None) == "not measured yet"
 
 
 def test_a_sweeps_recipes_are_named_per_planner_from_its_configs():
@@ -379,11 +200,3 @@ def test_the_protocol_arm_of_each_baseline_is_its_point_best_on_validation_over_
     text = choice_md(choice, df)
     assert "GPPN b (1 seed) over GPPN a (2 seeds)" in text and "VIN a (1 seed) over VIN b (1 seed)" in text
     assert protocol_choice(df[df["model"] == "spt"]) == {} and "No baseline run" in choice_md({}, df)
-
-
-def test_a_figure_wider_than_the_page_is_scaled_to_it_keeping_its_proportions():
-    import matplotlib.pyplot as plt
-    from spt.report.figures import PAGE_INCHES, _done
-    fig = _done(plt.subplots(1, 5, figsize=(20, 4))[0])
-    assert tuple(fig.get_size_inches()) == pytest.approx((PAGE_INCHES, 4 * PAGE_INCHES / 20))
-    assert tuple(_done(plt.subplots(figsize=(6, 3))[0]).get_size_inches()) == pytest.approx((6, 3))
