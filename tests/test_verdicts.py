@@ -139,3 +139,10 @@ def test_the_summary_sentences_read_whole_with_and_without_their_numbers():
     text = size_cells_md(one, 29)
     assert text.startswith("Fine-tuned from the M=15 run for 29 CPU-minutes per larger size, Nav M=30: 99.26 % action")
     assert text.endswith("Not fine-tuned yet: Nav M=50.")
+
+
+def test_the_standing_names_each_baseline_ahead_behind_or_level():
+    from spt.report.verdicts import standing_md
+    text = standing_md([_c("GPPN", 2, 23), _c("VIN", -4.5, -1.6), _c("X", -1, 1), _c("Y", 1, 2, counts=False)])
+    assert text == "SPT ahead of GPPN, behind VIN, level with X on hard cells; "
+    assert standing_md([]) == ""

@@ -172,8 +172,17 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
                                + protocol_progress_md(p), runs), runs, learned_planners(r), comparisons(r))
     word = decide(comparisons(r))
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
-                   _marked(scope, runs), runs, learned_planners(r),
+                   _marked(standing_md(comparisons(r)) + scope, runs), runs, learned_planners(r),
                    comparisons(r))
+
+
+def standing_md(compared) -> str:
+    """"SPT ahead of X, behind Y, level with Z on hard cells; " from the comparisons that count ("" if none)."""
+    counted = [c for c in compared if c.counts]
+    if not counted:
+        return ""
+    where = lambda c: "ahead of" if c.low > 0 else "behind" if c.high < 0 else "level with"
+    return "SPT " + ", ".join(f"{where(c)} {c.other}" for c in counted) + " on hard cells; "
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
