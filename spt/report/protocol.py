@@ -152,7 +152,7 @@ RISING_POINTS = 0.5  # a seed whose last evaluation interval gained more than th
 
 
 def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy",
-                   rising: float = None) -> pd.DataFrame:
+                   rising: float = RISING_POINTS) -> pd.DataFrame:
     """The per-CPU-minute statement from the same runs: per planner, the validation ``metric`` a run would have
     chosen had its budget ended at each of ``at`` CPU-minutes (its best evaluation up to then) and at its full budget,
     as mean ± 95 % half-width over seeds ("—" where no evaluation falls that early). An evaluation scheduled at t
@@ -161,7 +161,6 @@ def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_
     is, the budget did not reach its plateau."""
     if not len(curves):
         return pd.DataFrame()
-    rising = RISING_POINTS if rising is None else rising
     rows = []
     for planner, mine in curves.groupby("planner", sort=False):
         row = {"planner": planner}

@@ -59,12 +59,18 @@ def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
     return from_differences(report.get("differences"), metrics=(metric,))
 
 
+def _resolved(c) -> str:
+    """"ahead" or "behind" where the comparison's interval leaves 0, else "tied" (one seed, no interval: tied; unlike
+    ``Comparison.direction``, a verdict does not read a sign alone)."""
+    return "ahead" if c.low > 0 else "behind" if c.high < 0 else "tied"
+
+
 def decide(compared) -> str:
     """The verdict word from the comparisons that count: supported where SPT is ahead of every baseline (each
     interval above 0); partly supported where it is ahead of some; not supported where it is ahead of none and behind
     at least one; inconclusive where none counts or no interval leaves 0 (the seeds do not resolve a difference)."""
     counted = [c for c in compared if c.counts]
-    ahead, behind = sum(c.low > 0 for c in counted), sum(c.high < 0 for c in counted)
+    ahead, behind = (sum(_resolved(c) == d for c in counted) for d in ("ahead", "behind"))
     if not counted or not (ahead or behind):
         return "inconclusive"
     if ahead == len(counted):
@@ -122,7 +128,8 @@ def claim1_table1(reports: list[dict]) -> Verdict:
     counts = {}
     for c in compared:
         ahead, behind = counts.get(c.other, (0, 0))
-        counts[c.other] = (ahead + (c.counts and c.low > 0), behind + (c.counts and c.high < 0))
+        side = _resolved(c) if c.counts else None
+        counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
     ours = "hard cells, SPT minus each baseline: " + "; ".join(
         f"ahead of {o} in {a}, behind in {b} of {settings} settings" for o, (a, b) in counts.items())
     runs = tuple(run for r in reports for run in r["runs"]["run"])
@@ -170,10 +177,9 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
                        _marked(f"{who} not learned at this budget (at or below the obstacle-blind heuristic); "
                                + protocol_progress_md(p), runs), runs, learned_planners(r), comparisons(r))
-    word = decide(comparisons(r))
-    return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, word,
-                   _marked(standing_md(comparisons(r)) + scope, runs), runs, learned_planners(r),
-                   comparisons(r))
+    compared = comparisons(r)
+    return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, decide(compared),
+                   _marked(standing_md(compared) + scope, runs), runs, learned_planners(r), compared)
 
 
 def standing_md(compared) -> str:
@@ -181,8 +187,8 @@ def standing_md(compared) -> str:
     counted = [c for c in compared if c.counts]
     if not counted:
         return ""
-    where = lambda c: "ahead of" if c.low > 0 else "behind" if c.high < 0 else "level with"
-    return "SPT " + ", ".join(f"{where(c)} {c.other}" for c in counted) + " on hard cells; "
+    where = {"ahead": "ahead of", "behind": "behind", "tied": "level with"}
+    return "SPT " + ", ".join(f"{where[_resolved(c)]} {c.other}" for c in counted) + " on hard cells; "
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
