@@ -1,5 +1,7 @@
 """The mapper: patches land where they belong, the classical baseline sees obstacles, the frozen SPT stays
 frozen, and a mapper run trains, resumes into the store and scores its map."""
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -98,6 +100,31 @@ def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
     run.step(1, np.arange(len(run.train_set)))  # a step with a non-zero learning rate
     assert all(torch.equal(spt_before[k], v) for k, v in run.planner.state_dict().items())
     assert any(not torch.equal(mapper_before[k], v) for k, v in run.model.state_dict().items())
+
+
+def test_an_interrupted_mapper_run_resumes_from_its_state_and_equals_an_uninterrupted_one(tmp_data, capsys):
+    from spt.store import RunStore
+    from spt.training.loop import Interrupted
+    tiny = dict(num_train=24, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=8, epochs=1)
+    planner = train(make_config("nav", 7, "smoke", overrides=tiny), progress=False, wandb_mode="disabled")
+    cfg = make_config("nav", 7, "smoke", "mapper", overrides=dict(
+        num_train=24, num_val=8, num_test=8, train_maps=8, val_maps=4, test_maps=4, image_size=8, views_per_map=6,
+        batch_size=4, epochs=2, evals_per_epoch=2, planner_run=planner["name"]))
+    whole = train(cfg, progress=False, wandb_mode="disabled")
+    store = RunStore(tmp_data / "second")
+    import shutil
+    shutil.copytree(RunStore().root / planner["name"], store.root / planner["name"])  # the frozen planner it reads
+    with pytest.raises(Interrupted):
+        train(cfg, store, progress=False, wandb_mode="disabled", stop_after_steps=3)
+    record = store.folder(cfg) / "run.json"
+    assert (store.folder(cfg) / "state.pt").is_file()
+    record.write_text(json.dumps(dict(json.loads(record.read_text()), git_commit="e" * 40)))  # an earlier sitting
+    capsys.readouterr()
+    resumed = train(cfg, store, progress=False, wandb_mode="disabled")
+    assert "damaged" not in capsys.readouterr().err  # its own state reads back as data (weights_only)
+    assert resumed["code_segments"][1]["from_step"] > 0  # it went on from the saved step, not from 0
+    assert [h["val_loss"] for h in resumed["history"]] == [h["val_loss"] for h in whole["history"]]
+    assert resumed["metrics"]["action_accuracy"] == whole["metrics"]["action_accuracy"]
 
 
 def test_claim3_verdict_reads_seeds_against_the_classical_baseline(monkeypatch):

@@ -155,7 +155,8 @@ def map_scores(prob: np.ndarray, obstacles: np.ndarray) -> dict:
     """Map accuracy (all cells) and IoU of the obstacle cells, thresholding probabilities at 0.5."""
     pred, true = prob > 0.5, obstacles.astype(bool)
     inter, union = (pred & true).sum(), (pred | true).sum()
-    return dict(map_accuracy=100.0 * (pred == true).mean(), obstacle_iou=100.0 * inter / union if union else 100.0)
+    return dict(map_accuracy=float(100.0 * (pred == true).mean()),  # plain floats: they go into state.pt, which
+                obstacle_iou=float(100.0 * inter / union) if union else 100.0)  # is read with weights_only
 
 
 # Bumped when classical mapping changes what it returns, so cached baseline scores are recomputed
