@@ -16,7 +16,6 @@ import pandas as pd
 
 from spt.store import ROOT, RunStore
 from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_differences
-from spt.report.glue import mean_pm
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
 from spt.evaluation.scoring import score, validation_score
 from spt.evaluation.metrics import t_half_width, welch_interval
@@ -318,29 +317,6 @@ def sitting_speed_md(matched: str = "matched_nav15", other: str = "attn_bias_lev
         return ""
     return (f"The same SPT model processed {slow:.0f} training maps per CPU-second in `{matched}`'s runs and "
             f"{fast:.0f} in `{other}`'s, trained in another sitting ({slow / fast:.2f}×).")
-
-
-def shown(summary: pd.DataFrame) -> pd.DataFrame:
-    """The per-planner summary for reading: "mean ± half-width" cells, no index."""
-    out = summary[["planner", "seeds", "CPU-minutes", "maps seen"]].copy()
-    out["CPU-minutes"] = out["CPU-minutes"].round(2)
-    for label in METRICS.values():
-        out[label] = [mean_pm(m, h) for m, h in zip(summary[label], summary[f"{label} ±"])]
-    out["learned?"] = summary["learned?"]
-    return out
-
-
-def shown_differences(diffs: pd.DataFrame) -> pd.DataFrame:
-    """The differences for reading: the mean difference and its interval per metric, and whether it counts."""
-    cols = ["comparison"]
-    for label in METRICS.values():
-        cols += [label, f"{label} 95 % interval"]
-    if not len(diffs):
-        return pd.DataFrame(columns=cols + ["counts?"])
-    out = diffs[cols + ["counts?"]].copy()
-    for label in METRICS.values():
-        out[label] = out[label].map(lambda v: f"{v:+.2f}")
-    return out
 
 
 def matched_verdicts(profile: str, settings=tuple(MATCHED), reports=None) -> str:

@@ -1,0 +1,50 @@
+"""How a matched-compute report reads in a chapter: its tables formatted for reading, and the whole report shown
+in the order every chapter uses (heading, per-planner summary, differences, notes, validation curves)."""
+from __future__ import annotations
+
+import pandas as pd
+from IPython.display import Markdown, display
+
+from spt.report.figures import plot_matched_curves
+from spt.report.glue import mean_pm, show
+from spt.report.matched import METRICS
+
+
+def shown(summary: pd.DataFrame) -> pd.DataFrame:
+    """The per-planner summary for reading: "mean ± half-width" cells, no index."""
+    out = summary[["planner", "seeds", "CPU-minutes", "maps seen"]].copy()
+    out["CPU-minutes"] = out["CPU-minutes"].round(2)
+    for label in METRICS.values():
+        out[label] = [mean_pm(m, h) for m, h in zip(summary[label], summary[f"{label} ±"])]
+    out["learned?"] = summary["learned?"]
+    return out
+
+
+def shown_differences(diffs: pd.DataFrame) -> pd.DataFrame:
+    """The differences for reading: the mean difference and its interval per metric, and whether it counts."""
+    cols = ["comparison"]
+    for label in METRICS.values():
+        cols += [label, f"{label} 95 % interval"]
+    if not len(diffs):
+        return pd.DataFrame(columns=cols + ["counts?"])
+    out = diffs[cols + ["counts?"]].copy()
+    for label in METRICS.values():
+        out[label] = out[label].map(lambda v: f"{v:+.2f}")
+    return out
+
+
+def show_report(r: dict, heading: str, title: str, notes=()) -> None:
+    """Display report ``r`` (``matched_report`` / ``budget_reports``): ``heading`` (a Markdown template filled from
+    the report, e.g. ``"{budget:g} CPU-minutes"``; the count of stored runs is added while its sweep is unfinished),
+    the per-planner summary, the differences SPT minus each baseline, ``notes`` (templates like the heading, or
+    tables) and the curves titled ``title`` (a template too); only its verdict when nothing is stored."""
+    if not r["available"]:
+        display(Markdown(r["verdict"]))
+        return
+    unfinished = "" if r["complete"] else f" (sweep not finished: {len(r['runs'])} runs stored)"
+    display(Markdown(heading.format_map(r) + unfinished), shown(r["summary"]))
+    if len(r["differences"]):
+        display(Markdown("Differences, SPT minus each baseline:"), shown_differences(r["differences"]))
+    for note in notes:
+        display(Markdown(note.format_map(r)) if isinstance(note, str) else note)
+    show(plot_matched_curves(r["curves"], r["bars"], title=title.format_map(r)))
