@@ -5,6 +5,11 @@ PY := $(VENV)/bin/python
 PROFILE ?= cpu
 STAMP := $(VENV)/.installed
 
+# Where PYTHONDONTWRITEBYTECODE is set (as on this project's machines) nothing caches bytecode, and every process
+# (a test's subprocess, a sweep worker, a chapter's kernel) recompiled torch from source: about 2.5 CPU-seconds each.
+# Here the first import compiles and caches it, for every process after it.
+unexport PYTHONDONTWRITEBYTECODE
+
 .PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 protocol lab verify
 
 help:
@@ -21,11 +26,7 @@ help:
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q --no-compile -r requirements.txt
-	# Compile once here (about a minute on 2 cores): where PYTHONDONTWRITEBYTECODE is set, as on this project's
-	# machines, nothing caches bytecode on import, and every process (a test's subprocess, a sweep worker, a chapter's
-	# kernel) recompiled torch from source, about 2.5 CPU-seconds each. One file needs Python 3.12 syntax: skipped.
-	$(PY) -m compileall -q -j 0 -x 'py312_intrinsics' $(VENV)/lib >/dev/null
+	$(PY) -m pip install -q --no-compile -r requirements.txt  # modules compile on first import (unexport above): faster install
 	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	$(PY) -m spt.kernel_quiet  # the book's kernel logs errors only: no TCP warnings or shutdown noise in the build log

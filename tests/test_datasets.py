@@ -66,3 +66,17 @@ def test_the_data_chapters_statistics_are_drawn_once_and_read_back_in_order(tmp_
     assert path.is_file()
     assert dataset_statistics(20, 3, settings).equals(first)  # read back, not redrawn
     assert list(dataset_statistics(20, 3, settings[:1]).index) == ["Nav M=15"]  # other settings: drawn anew
+
+
+def test_the_mean_distance_baseline_is_the_test_splits_variance_and_is_read_back_without_the_data(tmp_data, monkeypatch):
+    import spt.evaluation.splits as splits
+    from spt.data.datasets import load_or_make_splits
+    cfg = DataConfig(task="manip", map_size=7, num_train=16, num_val=4, num_test=8)
+    test = load_or_make_splits(cfg, root=tmp_data / "datasets", progress=False)["test"]
+    reach = test.labels[test.labels >= 0].astype(float)
+    assert splits.mean_distance_mse(cfg) == pytest.approx(reach.var())
+    monkeypatch.setattr(splits, "load_or_make_splits", lambda *a, **k: pytest.fail("regenerated the splits"))
+    assert splits.mean_distance_mse(cfg) == pytest.approx(reach.var())  # from data/evals
+    other = DataConfig(task="manip", map_size=7, num_train=16, num_val=4, num_test=8, seed=1)
+    with pytest.raises(pytest.fail.Exception):
+        splits.mean_distance_mse(other)  # another split is not answered from this one's record

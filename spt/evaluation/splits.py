@@ -63,6 +63,19 @@ def split_descriptions(profile: str = "cpu", settings=SETTINGS, force: bool = Fa
     return out
 
 
+def mean_distance_mse(cfg: DataConfig) -> float:
+    """The squared error of always predicting the mean distance on ``cfg``'s test split (reachable cells): a run
+    whose test MSE sits there has learned nothing about the map. Cached in the evaluation store, so a chapter
+    reads it without regenerating the splits."""
+    def compute():
+        test = load_or_make_splits(cfg, root=data_dir() / "datasets", progress=False)["test"]
+        reach = test.labels[test.labels >= 0].astype(float)
+        return dict(data_config=dataclasses.asdict(cfg), test_sha256=test.sha256,
+                    mse=float(((reach - reach.mean()) ** 2).mean()))
+    return cached_json(eval_folder() / f"mean-mse-{cfg.key}.json", compute,
+                       current=lambda r: r.get("data_config") == dataclasses.asdict(cfg))["mse"]
+
+
 FRESH_SEED = 20261218  # the seed of the fresh draws the headline cells are also scored on (not any split's seed)
 
 

@@ -10,6 +10,7 @@ from spt.paper import SETTING_LABELS, SETTINGS, TABLE1
 from spt.report.curves import Trend, curve_trend
 from spt.report.tables import find_run
 from spt.evaluation.scoring import PEER_CHECKPOINTS, load_predictor, peer_score, score
+from spt.evaluation.splits import mean_distance_mse
 from spt.store import RunStore, cached_json, data_dir, eval_folder
 from spt.config import effective_train_maps, field_defaults
 from spt.recipes import make_config, recipe_fields
@@ -126,10 +127,7 @@ def manip_from_scratch(profile: str = "cpu") -> pd.DataFrame:
             if r.complete and not r.config.budget_minutes and as_defined(r.config)]  # matched runs: results chapter
     if not runs:
         return pd.DataFrame()
-    test = load_or_make_splits(make_config("manip", 18, profile).data, root=data_dir() / "datasets",
-                               progress=False)["test"]
-    reach = test.labels[test.labels >= 0].astype(float)
-    mean_mse = float(((reach - reach.mean()) ** 2).mean())
+    mean_mse = mean_distance_mse(make_config("manip", 18, profile).data)
     rows = []
     for r in runs:
         c, m = r.config, r.metrics
