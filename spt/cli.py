@@ -168,6 +168,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "so every point is trained in one sitting; re-run with the same DATE to resume")
     w.add_argument("--out", help="where the results CSV goes (a file, or a folder for NAME.csv); default: data/sweeps/ "
                                   "for the project's sweeps/*.yaml, beside the sweep file for any other")
+    w.add_argument("--points", metavar="PATTERN",
+                   help="train only the points whose label matches PATTERN (shell-style: 'planning loss*'), every "
+                        "seed of them before the rest; the CSV waits for the whole sweep")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func="sweep")
     for parser in sub.choices.values():  # every option says what it is, its default and its choices

@@ -193,7 +193,10 @@ def cmd_sweep(a):
     from spt.book import sweep_chapter  # papermill and jupytext load only to execute chapters
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
                         scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
-                        out=a.out, run_chapter=sweep_chapter)
+                        out=a.out, run_chapter=sweep_chapter, points=a.points)
+    if df is None:
+        print(f"the points matching {a.points!r} are trained; {out} is written once every point of the sweep is")
+        return
     print(summary(df))
     print(f"results: {out}")
 

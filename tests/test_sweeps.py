@@ -322,3 +322,19 @@ def test_a_chapter_sweep_runs_its_chapter_per_point_through_the_runner_it_is_giv
     assert list(df["notebook"]) == ["models-0.ipynb", "models-1.ipynb"] and out.is_file()
     with pytest.raises(SPTError, match="chapter sweep"):
         run_sweep(spec, progress=False)
+
+
+def test_points_trains_only_the_matching_labels_and_writes_the_csv_once_the_whole_sweep_is_finished(tmp_data, tmp_path):
+    spec = tmp_path / "two.yaml"
+    spec.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\nseeds: [0, 1]\npoints:\n"
+                    f"  - {POINT}, lr: 0.001, label: planning a}}\n  - {POINT}, lr: 0.002, label: map b}}\n")
+    out, df = run_sweep(spec, progress=False, points="planning*")
+    assert df is None and not out.exists()  # the map points are not trained yet: no CSV
+    stored = {(r["config"]["lr"], r["config"]["seed"]) for r in RunStore(tmp_data / "runs").list()}
+    assert stored == {(0.001, 0), (0.001, 1)}  # both seeds of the matching point, none of the other
+    with pytest.raises(SPTError, match="matches no point's label.*map b, planning a"):
+        run_sweep(spec, progress=False, points="depth*")
+    out, df = run_sweep(spec, progress=False)
+    assert len(df) == 4 and out.is_file()
+    again, rows = run_sweep(spec, progress=False, points="map*")  # everything finished: the same CSV
+    assert rows.equals(df) and again == out

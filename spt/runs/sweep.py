@@ -23,6 +23,7 @@ first.
 """
 from __future__ import annotations
 
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 import pandas as pd
@@ -117,6 +118,17 @@ def sweep_configs(spec: dict) -> list:
     return configs
 
 
+def selected(spec: dict, configs: list, pattern: str) -> list:
+    """The configs of the points whose label matches the shell pattern ``pattern``; an error naming the labels when
+    none does."""
+    chosen = [c for p, c in zip(spec["points"], configs) if fnmatchcase(str(p.get(LABEL, "")), pattern)]
+    if not chosen:
+        labels = sorted({str(p.get(LABEL, "")) for p in spec["points"]})
+        raise SPTError(f"--points {pattern!r} matches no point's label (labels: {', '.join(labels[:6])}"
+                       f"{', ...' if len(labels) > 6 else ''})")
+    return chosen
+
+
 def point_row(point: dict, rec: dict) -> dict:
     """One CSV row: the point's parameters, then its run's test metrics and best validation point."""
     m = rec.get("metrics") or {}
@@ -156,20 +168,30 @@ def results_path(path, spec: dict, out=None) -> Path:
 
 def run_sweep(path, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
               scheduler_file=None, retrain_before: str | None = None, out=None,
-              run_chapter=None) -> tuple[Path, pd.DataFrame]:
+              run_chapter=None, points: str | None = None) -> tuple[Path, pd.DataFrame | None]:
     """Run every point (stored runs are reused, except those finished before ``retrain_before``, an ISO date or
-    time) and write the CSV (``results_path``); returns its path and its rows. A chapter sweep executes its chapter
+    time) and write the CSV (``results_path``); returns its path and its rows. ``points`` (a shell pattern over the
+    labels, e.g. ``"planning loss*"``) trains only the matching points, all their seeds first; the CSV is then written
+    only once every point of the sweep is finished (rows None until then). A chapter sweep executes its chapter
     once per point through ``run_chapter(chapter, parameters, index, sweep name) -> notebook path`` (the book tool
     passes ``spt.book.sweep_chapter``: the runs floor does not import the book)."""
     spec = load_spec(path)
     out = results_path(path, spec, out)
     if "train" in spec:
         configs = sweep_configs(spec)
-        records = run_configs(configs, executor, workers, scheduler, scheduler_file, progress, retrain_before)
+        chosen = configs if points is None else selected(spec, configs, points)
+        records = run_configs(chosen, executor, workers, scheduler, scheduler_file, progress, retrain_before)
+        if points is not None:
+            store = RunStore()
+            records = [store.record(c) for c in configs]
+            if not all(r and r["status"] in FINISHED for r in records):
+                return out, None
         rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
     else:
         if run_chapter is None:
             raise SPTError(f"{path} is a chapter sweep: run it with `spt sweep`, which executes its chapter per point")
+        if points is not None:
+            raise SPTError(f"{path} is a chapter sweep: --points selects points of a trainer sweep")
         rows = []
         for i, p in enumerate(spec["points"]):
             params = dict(PROFILE=spec.get("profile", "cpu"), **p)
