@@ -512,3 +512,22 @@ def test_the_budget_levers_are_read_on_validation_then_scored_against_the_heuris
     assert "None improves" in budget_lever_md(frame({"2x epochs": 39.0}, [99.0]), chosen, 97.7)
     partial = pd.concat([frame({"2x epochs": 45.0}, [97.0]), frame({"4x epochs": "not run"}, ["not run"])])
     assert budget_lever_md(partial, chosen, 97.7).endswith("1 of its 2 points are not run yet.")
+
+
+def test_the_chapter_reads_the_longer_regime_sweep_once_every_planning_loss_seed_of_it_is_stored():
+    from types import SimpleNamespace
+    from spt.report.regimes import REGIME_SWEEPS, regime_points, regime_sweep
+    longer, first = REGIME_SWEEPS
+    planning = {c.run_name for label, cfgs in regime_points("cpu", longer) if label.startswith("planning loss")
+                for c in cfgs}
+    assert len(planning) == 39  # 13 handicaps x 3 seeds
+
+    class Store:
+        def __init__(self, names):
+            self.names = names
+
+        def run(self, cfg):
+            return SimpleNamespace(complete=True) if cfg.run_name in self.names else None
+    assert regime_sweep("cpu", Store(set())) == first
+    assert regime_sweep("cpu", Store(planning - {sorted(planning)[0]})) == first  # one seed short
+    assert regime_sweep("cpu", Store(planning)) == longer  # the map-supervised points need not be there yet

@@ -134,7 +134,8 @@ CLAIM_SWEEPS = {
     "2. SPT stays accurate on harder obstacles": (
         "protocol_maze15", "matched_maze15", "matched_maze15_long", "anchors_maze15", "ablations_protocol",
         "ablations_local", "ablations"),
-    "3. A mapper trains through the frozen SPT": ("mappers", "mapper_levers", "mapper_levers_budget", "mapper_regimes"),
+    "3. A mapper trains through the frozen SPT": ("mappers", "mapper_levers", "mapper_levers_budget", "mapper_regimes",
+                                                   "mapper_regimes_long"),
 }
 
 

@@ -26,7 +26,10 @@ from spt.data.observations import load_or_render
 from spt.data.sim import Camera
 from spt.training.mapper_train import EVAL_POSITIONS_SEED, scoring_observation
 
-REGIME_SWEEP = "mapper_regimes"
+# The regime sweeps, newest first: at the budget sweeps/mapper_levers_budget.yaml chose on validation (4x epochs),
+# and the first one, at the profile's mapper budget. The chapter reads the first whose planning-loss points (Claim 3's
+# own question) hold every seed; the other stays readable in the lab notebook.
+REGIME_SWEEPS = ("mapper_regimes_long", "mapper_regimes")
 DEFAULT_VIEWS = 24  # the profile's positions with views per map (TrainConfig.views_per_map)
 METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt",
            "obstacle_iou": "obstacle IoU %"}
@@ -45,9 +48,29 @@ def regime_of(cfg) -> tuple[str, object]:
     return "none", "—"
 
 
-def regime_points(profile: str = "cpu") -> list[tuple[str, list]]:
-    """(label, the configs of its seeds) of every point of the regime sweep, built at ``profile``."""
-    spec = load_spec(ROOT / "sweeps" / f"{REGIME_SWEEP}.yaml")
+def regime_sweep(profile: str = "cpu", store=None) -> str:
+    """The regime sweep the book reads at ``profile``: the first of ``REGIME_SWEEPS`` whose planning-loss points
+    have every seed stored complete (the last one when none has)."""
+    store = store or RunStore()
+    for name in REGIME_SWEEPS[:-1]:
+        planning = [c for label, cfgs in regime_points(profile, name) if label.startswith("planning loss") for c in cfgs]
+        if planning and all((r := store.run(c)) is not None and r.complete for c in planning):
+            return name
+    return REGIME_SWEEPS[-1]
+
+
+def regime_budget_md(sweep: str, profile: str = "cpu") -> str:
+    """How long a regime sweep trains each mapper, and which budget that is."""
+    cfg = regime_points(profile, sweep)[0][1][0]
+    which = ("the profile's mapper budget" if sweep == REGIME_SWEEPS[-1] else
+             "the budget chosen on validation in \"Where the mapper starts\"")
+    return f"{cfg.epochs} epochs over {cfg.train_maps:,} maps with views ({which})"
+
+
+def regime_points(profile: str = "cpu", sweep: str | None = None) -> list[tuple[str, list]]:
+    """(label, the configs of its seeds) of every point of a regime sweep (``regime_sweep``'s by default), built at
+    ``profile``."""
+    spec = load_spec(ROOT / "sweeps" / f"{sweep or regime_sweep(profile)}.yaml")
     points: dict = {}
     for p in spec["points"]:
         over = {k: v for k, v in p.items() if k not in ("label", "seed")}
@@ -141,7 +164,7 @@ def point_name(regime: str, strength) -> str:
     return "no handicap" if regime == "none" else f"{regime} {strength}"
 
 
-def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
+def regime_table(profile: str = "cpu", store=None, sweep: str | None = None) -> pd.DataFrame:
     """One row per regime point and mapper kind, numbers as numbers: the mapper's mean over seeds of each metric and
     its 95 % t-interval half-width (column "<metric> ±", NaN with one seed), classical mapping on the same
     observations, and the verdict on hard cells (supported: the mapper's interval above classical; not supported:
@@ -150,7 +173,7 @@ def regime_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     store = store or RunStore()
     bar = heuristic_bar(profile)
     rows = []
-    for label, cfgs in regime_points(profile):
+    for label, cfgs in regime_points(profile, sweep or regime_sweep(profile, store)):
         regime, strength = regime_of(cfgs[0])
         runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
         classical = classical_score(cfgs[0])
