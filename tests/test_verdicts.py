@@ -121,8 +121,12 @@ def test_claim3_across_regimes_counts_handicaps_and_says_which_points_lack_seeds
     assert v.word == "partly supported"
     assert "above classical in 1 of 3 handicaps (none), below in 1, not learned in 1" in v.ours
     assert "not learned in 1 of 3 handicaps" in v.caveat and "below classical: depth 1" in v.caveat
-    assert "1 of 3 points with fewer seeds than planned" in v.caveat and "not trained yet" not in v.caveat
+    assert "1 of 3 handicaps with fewer seeds than planned" in v.caveat and "not trained yet" not in v.caveat
     assert _claim3_regimes(table.iloc[:1], table.iloc[:1]).word == "supported"
+    upper = table.assign(mapper="map supervision", verdict="not trained yet", learned=None, **{"seeds run": 0})
+    with_upper = _claim3_regimes(table, pd.concat([table, upper]))  # the upper bound not yet run at this budget
+    assert with_upper.word == "partly supported" and "1 of 3 handicaps with fewer seeds" in with_upper.caveat
+    assert with_upper.caveat.endswith("the map-supervised upper bound not trained yet at this budget in 3 of 3")
 
 
 def test_the_summary_sentences_read_whole_with_and_without_their_numbers():

@@ -243,15 +243,22 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     unlearned = int(sum(not v for v in planning["learned"]))
     ours = (lead + f"above classical in {ahead} of {len(words)} handicaps ({where('supported')}), below in {behind}, "
             f"not learned in {unlearned}")
-    untrained = int((table["verdict"] == "not trained yet").sum())
+    own = table[table["mapper"] == "planning loss"]
+    untrained = int((own["verdict"] == "not trained yet").sum())
+    upper = table[table["mapper"] != "planning loss"]
+    upper_missing = int((upper["verdict"] == "not trained yet").sum())
     empty = int((planning["obstacle IoU %"] < 1.0).sum())
     caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
               "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
                                                                  f"{empty}" if empty else "") + "; " if unlearned else "")
-    partial = int((table["seeds run"] < table["seeds planned"]).sum())
+    partial = int((own["seeds run"] < own["seeds planned"]).sum())
     caveat += (f"below classical: {where('not supported')}; " if behind else "") + (
-        f"{partial} of {len(table)} points with fewer seeds than planned" + (f", {untrained} not trained yet"
-                                                                           if untrained else "") if partial else "")
+        f"{partial} of {len(own)} handicaps with fewer seeds than planned" + (f", {untrained} not trained yet"
+                                                                             if untrained else "") + "; "
+        if partial else "")
+    caveat += (f"the map-supervised upper bound not trained yet at this budget in {upper_missing} of {len(upper)}"
+               if upper_missing else "")
+    caveat = caveat.rstrip("; ")
     return Verdict("3. A mapper trains through the frozen SPT", test, ours, "it can", word, caveat)
 
 
