@@ -218,12 +218,13 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
     jobs = max(1, min(jobs or 1, len(first)))
     if jobs == 1 or progress:  # one kernel's output at a time on the terminal
         return [one(ch) for ch in first + last]
+    longest_first = sorted(first, key=lambda ch: -source(ch).stat().st_size)  # the lab notebook: kernels end together
     with ThreadPoolExecutor(jobs) as pool:  # each chapter is its own kernel process: threads only wait on them
-        futures = [pool.submit(one, ch) for ch in first]
+        futures = {ch: pool.submit(one, ch) for ch in longest_first}
         try:
-            out = [f.result() for f in futures]
+            out = [futures[ch].result() for ch in first]  # in the book's order
         except BaseException:
-            for f in futures:
+            for f in futures.values():
                 f.cancel()
             raise
     return out + [one(ch) for ch in last]

@@ -175,13 +175,14 @@ def test_chapters_execute_side_by_side_with_the_summary_last(monkeypatch, tmp_pa
     import time
 
     import spt.book as book
-    order, running, most = [], [0], [0]
+    order, running, most, started = [], [0], [0], []
     lock = threading.Lock()
 
     def fake(chapter, parameters, output, progress=False):
         with lock:
             running[0] += 1
             most[0] = max(most[0], running[0])
+            started.append(chapter)
         time.sleep(0.2)
         with lock:
             running[0] -= 1
@@ -193,6 +194,8 @@ def test_chapters_execute_side_by_side_with_the_summary_last(monkeypatch, tmp_pa
     monkeypatch.setattr(book, "EXECUTED", tmp_path)
     book.execute("smoke", chapters=["summary", "paper", "data", "reexecute"], jobs=2)
     assert order[-1] == "summary" and sorted(order) == ["data", "paper", "reexecute", "summary"] and most[0] == 2
+    longest = sorted(["paper", "data", "reexecute"], key=lambda c: -(SRC / f"{c}.md").stat().st_size)
+    assert started[:2] == longest[:2]  # the longest sources start first (in the whole book, the lab notebook)
     order.clear()
     with pytest.raises(SPTError, match="chapter metric failed"):
         book.execute("smoke", chapters=["summary", "metric", "paper"], jobs=2)
