@@ -101,3 +101,17 @@ def test_each_claims_cost_counts_a_run_shared_by_two_sweeps_once():
     per_sweep = sum(sum(1 for *_, rec in sweep_point_records(SWEEPS / f"{n}.yaml") if rec and rec.get("status") ==
                         "complete") for n in CLAIM_SWEEPS[costs.index[0]])
     assert 0 < costs.iloc[0]["runs stored"] < per_sweep
+
+
+def test_every_committed_unfinished_run_can_resume_from_its_state():
+    """An unfinished run's ``state.pt`` reads back as plain data (``weights_only``), with what resuming needs: a state
+    the loader refuses would make the next sitting train that run again from the start."""
+    import subprocess
+
+    from spt.fileio import load_torch
+    tracked = subprocess.run(["git", "ls-files", "data/runs/*/state.pt"], cwd=ROOT, capture_output=True, text=True)
+    for path in (ROOT / p for p in tracked.stdout.split()):
+        state = load_torch(path)  # SPTError naming the file if it asks for more than data
+        assert {"model", "optimizer", "step", "history", "torch_rng"} <= set(state), path.parent.name
+        record = json.loads((path.parent / "run.json").read_text())
+        assert record["status"] != "complete", f"{path.parent.name}: a complete run keeps no state.pt"
