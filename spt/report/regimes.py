@@ -63,7 +63,7 @@ def regime_budget_md(sweep: str, profile: str = "cpu") -> str:
     """How long a regime sweep trains each mapper, and which budget that is."""
     cfg = regime_points(profile, sweep)[0][1][0]
     which = ("the profile's mapper budget" if sweep == REGIME_SWEEPS[-1] else
-             "the budget chosen on validation in \"Where the mapper starts\"")
+             "the budget `sweeps/mapper_levers_budget.yaml` chose on validation")
     return f"{cfg.epochs} epochs over {cfg.train_maps:,} maps with views ({which})"
 
 
