@@ -15,6 +15,13 @@ from spt.store import ROOT
 CELLS = [(m, t, M) for m in ("spt", "vin", "gppn") for t, M in SETTINGS]
 
 
+def tracked(pattern: str) -> list:
+    """The committed files matching ``pattern`` (git's pathspec), as paths under ROOT; none outside a git checkout."""
+    import subprocess
+    out = subprocess.run(["git", "ls-files", pattern], cwd=ROOT, capture_output=True, text=True)
+    return [ROOT / p for p in out.stdout.split()] if out.returncode == 0 else []
+
+
 @pytest.mark.parametrize("model,task,size", CELLS)
 def test_table1_cell_is_committed_and_matches_its_config(model, task, size):
     cfg = make_config(task, size, "cpu", model)
@@ -38,10 +45,7 @@ def test_committed_peer_scores_are_used_without_the_checkpoints(tmp_path):
 
 def test_every_committed_run_was_made_from_a_clean_tree():
     """Committed results come from a committed, clean tree: no run record in the store says otherwise."""
-    import subprocess
-    tracked = subprocess.run(["git", "ls-files", "data/runs/*/run.json"], cwd=ROOT, capture_output=True, text=True)
-    paths = [ROOT / p for p in tracked.stdout.split()] if tracked.returncode == 0 else []
-    dirty = [p.parent.name for p in paths if json.loads(p.read_text()).get("git_dirty")]
+    dirty = [p.parent.name for p in tracked("data/runs/*/run.json") if json.loads(p.read_text()).get("git_dirty")]
     assert not dirty, f"runs made from a modified tree: {', '.join(dirty)} (retrain them from a clean checkout)"
 
 
@@ -65,12 +69,9 @@ def test_every_committed_sweep_csv_names_stored_runs():
 def test_no_committed_fine_tune_started_from_an_older_version_of_its_parent():
     """A parent retrained after its fine-tune leaves the fine-tune's result about weights the store no longer
     holds: every committed fine-tune whose record names its parent's checkpoint started from the committed one."""
-    import subprocess
-
     from spt.store import RunStore
     store = RunStore(ROOT / "data" / "runs")
-    tracked = subprocess.run(["git", "ls-files", "data/runs/*/run.json"], cwd=ROOT, capture_output=True, text=True)
-    names = [p.split("/")[2] for p in tracked.stdout.split()] if tracked.returncode == 0 else []
+    names = [p.parent.name for p in tracked("data/runs/*/run.json")]
     changed = [n for n in names if (rec := store.run(n)) is not None and rec.parent_changed(store)]
     assert not changed, f"fine-tunes whose parent was retrained since: {', '.join(changed)} (retrain them)"
 
@@ -106,11 +107,8 @@ def test_each_claims_cost_counts_a_run_shared_by_two_sweeps_once():
 def test_every_committed_unfinished_run_can_resume_from_its_state():
     """An unfinished run's ``state.pt`` reads back as plain data (``weights_only``), with what resuming needs: a state
     the loader refuses would make the next sitting train that run again from the start."""
-    import subprocess
-
     from spt.fileio import load_torch
-    tracked = subprocess.run(["git", "ls-files", "data/runs/*/state.pt"], cwd=ROOT, capture_output=True, text=True)
-    for path in (ROOT / p for p in tracked.stdout.split()):
+    for path in tracked("data/runs/*/state.pt"):
         state = load_torch(path)  # SPTError naming the file if it asks for more than data
         assert {"model", "optimizer", "step", "history", "torch_rng"} <= set(state), path.parent.name
         record = json.loads((path.parent / "run.json").read_text())

@@ -78,13 +78,18 @@ def test_sparse_targets_lie_on_optimal_paths():
     assert (pos >= 0).all() and all(len(set(row)) == 5 for row in pos)
 
 
-@pytest.mark.parametrize("loss", ["planning", "map"])
-def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
+def tiny_mapper(**overrides):
+    """A tiny frozen SPT trained into the store, and a tiny mapper config planning through it."""
     tiny = dict(num_train=24, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=8, epochs=1)
     planner = train(make_config("nav", 7, "smoke", overrides=tiny), progress=False, wandb_mode="disabled")
-    cfg = make_config("nav", 7, "smoke", "mapper", overrides=dict(
+    return planner, make_config("nav", 7, "smoke", "mapper", overrides=dict(
         num_train=24, num_val=8, num_test=8, train_maps=8, val_maps=4, test_maps=4, image_size=8, views_per_map=6,
-        batch_size=4, epochs=2, planner_run=planner["name"], mapper_loss=loss))
+        batch_size=4, epochs=2, planner_run=planner["name"], **overrides))
+
+
+@pytest.mark.parametrize("loss", ["planning", "map"])
+def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
+    planner, cfg = tiny_mapper(mapper_loss=loss)
     rec = train(cfg, progress=False, wandb_mode="disabled")
     assert rec["status"] == "complete" and rec["planner_run"] == planner["name"]
     m = rec["metrics"]
@@ -105,11 +110,7 @@ def test_a_mapper_run_trains_through_a_frozen_spt(tmp_data, loss):
 def test_an_interrupted_mapper_run_resumes_from_its_state_and_equals_an_uninterrupted_one(tmp_data, capsys):
     from spt.store import RunStore
     from spt.training.loop import Interrupted
-    tiny = dict(num_train=24, num_val=8, num_test=8, d_model=16, heads=2, layers=1, ff=32, batch_size=8, epochs=1)
-    planner = train(make_config("nav", 7, "smoke", overrides=tiny), progress=False, wandb_mode="disabled")
-    cfg = make_config("nav", 7, "smoke", "mapper", overrides=dict(
-        num_train=24, num_val=8, num_test=8, train_maps=8, val_maps=4, test_maps=4, image_size=8, views_per_map=6,
-        batch_size=4, epochs=2, evals_per_epoch=2, planner_run=planner["name"]))
+    planner, cfg = tiny_mapper(evals_per_epoch=2)
     whole = train(cfg, progress=False, wandb_mode="disabled")
     store = RunStore(tmp_data / "second")
     import shutil
@@ -515,19 +516,14 @@ def test_the_budget_levers_are_read_on_validation_then_scored_against_the_heuris
 
 
 def test_the_chapter_reads_the_longer_regime_sweep_once_every_planning_loss_seed_of_it_is_stored():
-    from types import SimpleNamespace
     from spt.report.regimes import REGIME_SWEEPS, regime_points, regime_sweep
     longer, first = REGIME_SWEEPS
     planning = {c.run_name for label, cfgs in regime_points("cpu", longer) if label.startswith("planning loss")
                 for c in cfgs}
     assert len(planning) == 39  # 13 handicaps x 3 seeds
 
-    class Store:
-        def __init__(self, names):
-            self.names = names
-
-        def run(self, cfg):
-            return SimpleNamespace(complete=True) if cfg.run_name in self.names else None
+    def Store(names):  # complete runs of exactly these names
+        return FakeStore(lambda cfg: (0.0, 0.0) if cfg.run_name in names else None)
     assert regime_sweep("cpu", Store(set())) == first
     assert regime_sweep("cpu", Store(planning - {sorted(planning)[0]})) == first  # one seed short
     assert regime_sweep("cpu", Store(planning)) == longer  # the map-supervised points need not be there yet
