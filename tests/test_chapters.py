@@ -84,10 +84,10 @@ def test_the_smoke_summary_calls_every_claim_inconclusive_or_answers_it_from_wha
 def test_results_chapter_glues_a_verdict_and_the_lab_notebook_the_first_rounds_details(results_notebook, tmp_path_factory,
                                                                                kernel):
     glued = _glued(results_notebook)
-    assert glued["verdict"].strip() and "Claim 1" in glued["verdict"]
     assert "nan" not in glued["total_hours"].lower()
     assert glued["matched_word"].rsplit(": ", 1)[1] in WORDS
     appendix = _glued(executed("labnotebook", tmp_path_factory, kernel))  # the first round's details live there
+    assert "Claim 1" in appendix["first_round_verdict"]
     assert appendix["matched_verdict"].strip()
     value, lo, hi = map(float, re.fullmatch(r"([\d.]+) \[([\d.]+), ([\d.]+)\]", appendix["euclid_interval"]).groups())
     assert lo <= value <= hi and hi - lo < 20

@@ -411,6 +411,9 @@ def test_the_regime_summary_judges_each_kind_and_names_where_the_upper_bound_bea
     assert "not learned at this budget (at or below the obstacle-blind heuristic) (1): no handicap" in head
     assert "above classical mapping on hard cells (1): depth noise 1 cells" in head
     assert "above classical mapping's under depth noise 1 cells:" in upper and "under none" not in upper
+    untrained = [dict(r, verdict="not trained yet", learned=None, **{"hard-cell %": float("nan")}) if r["mapper"] == "map supervision" else r for r in rows]
+    upper = regime_summary_md(pd.DataFrame(untrained)).split(" Map-supervised mapper")[1]
+    assert "not trained yet at this budget (2 of 2 handicaps)" in upper and "depth noise" not in upper
 
 
 def test_the_regime_views_split_the_mappers_by_kind_and_format_mean_and_interval():
@@ -527,3 +530,21 @@ def test_the_chapter_reads_the_longer_regime_sweep_once_every_planning_loss_seed
     assert regime_sweep("cpu", Store(set())) == first
     assert regime_sweep("cpu", Store(planning - {sorted(planning)[0]})) == first  # one seed short
     assert regime_sweep("cpu", Store(planning)) == longer  # the map-supervised points need not be there yet
+
+
+def test_regime_points_read_in_handicap_and_strength_order_whatever_order_the_sweep_trains_in():
+    from types import SimpleNamespace
+
+    from spt.report.regimes import regime_order
+    def cfg(depth=0.0, pose=0.0, heading=0.0, views=24, inputs="rgbd"):
+        return SimpleNamespace(depth_noise=depth, pose_noise=pose, heading_noise=heading, views_per_map=views,
+                               mapper_inputs=inputs)
+    trained = [("map supervision, none", cfg()), ("planning loss, depth 1", cfg(depth=1.0)),
+               ("planning loss, rgb", cfg(inputs="rgb")), ("planning loss, 8 views", cfg(views=8)),
+               ("planning loss, pose 0.25 5", cfg(pose=0.25, heading=5)), ("planning loss, depth 0.25", cfg(depth=0.25)),
+               ("planning loss, pose 0 5", cfg(heading=5)), ("planning loss, pose 0.1 0", cfg(pose=0.1)),
+               ("planning loss, none", cfg())]
+    read = [label for label, c in sorted(trained, key=lambda p: regime_order(*p))]
+    assert read == ["planning loss, none", "planning loss, depth 0.25", "planning loss, depth 1",
+                    "planning loss, pose 0.1 0", "planning loss, pose 0 5", "planning loss, pose 0.25 5",
+                    "planning loss, 8 views", "planning loss, rgb", "map supervision, none"]

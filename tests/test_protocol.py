@@ -70,3 +70,12 @@ def test_the_per_setting_verdicts_say_what_is_missing():
     text = table1_verdicts([started, *empty, done])
     assert text == ("Nav M=15: SPT not trained yet (4 baseline runs stored). Manip M=18: X. "
                     "Nav M=30 and Nav M=50: not run yet (`spt sweep --workers 2 sweeps/protocol_table1.yaml`).")
+
+
+def test_a_setting_whose_verdict_is_shown_above_is_not_repeated():
+    from spt.report.protocol import table1_verdicts
+    done = dict(_report("Nav M=15", {"SPT": [99] * 3, "VIN": [98] * 3}), verdict="Nav M=15: X.")
+    started = _report("Manip M=18", {"VIN": [98]})
+    assert table1_verdicts([done, started], stated="Nav M=15") == ("Nav M=15: as above. "
+                                                                  "Manip M=18: SPT not trained yet (1 baseline run stored).")
+    assert table1_verdicts([done], stated="Manip M=18") == "Nav M=15: X."  # another setting's is read in full

@@ -120,7 +120,9 @@ def test_claim3_across_regimes_counts_handicaps_and_says_which_points_lack_seeds
     v = _claim3_regimes(table, table)
     assert v.word == "partly supported"
     assert "above classical in 1 of 3 handicaps (none), below in 1, not learned in 1" in v.ours
-    assert "not learned in 1 of 3 handicaps" in v.caveat and "below classical: depth 1" in v.caveat
+    assert "has not learned for rgb (" in v.caveat and "below classical in 1 of 3;" in v.caveat
+    plain = table.assign(verdict=["not supported", "supported", "inconclusive"])
+    assert "below classical in 1 of 3, with no handicap among them" in _claim3_regimes(plain, plain).caveat
     assert "1 of 3 handicaps with fewer seeds than planned" in v.caveat and "not trained yet" not in v.caveat
     assert _claim3_regimes(table.iloc[:1], table.iloc[:1]).word == "supported"
     upper = table.assign(mapper="map supervision", verdict="not trained yet", learned=None, **{"seeds run": 0})

@@ -8,6 +8,7 @@ from IPython.display import Markdown, display
 from spt.report.figures import plot_matched_curves
 from spt.report.glue import mean_pm, show
 from spt.report.matched import METRICS
+from spt.report.protocol import overall_margins, per_cpu_minute, protocol_table1
 
 
 def shown(summary: pd.DataFrame) -> pd.DataFrame:
@@ -48,3 +49,29 @@ def show_report(r: dict, heading: str, title: str, notes=()) -> None:
     for note in notes:
         display(Markdown(note.format_map(r)) if isinstance(note, str) else note)
     show(plot_matched_curves(r["curves"], r["bars"], title=title.format_map(r)))
+
+
+PER_CPU_MINUTE_NOTE = ("Per CPU-minute, from the same runs: validation hard-cell accuracy of the checkpoint each run "
+                       "would have chosen had its budget ended earlier, over seeds, and whether it was still rising at "
+                       "the end (a planner still rising did not reach its plateau in the budget):")
+
+
+def show_protocol(protocol: dict) -> None:
+    """Claim 1's protocol at its setting (``protocol.protocol_report``): the report, then the per-CPU-minute
+    statement from the same runs and how alike their cores were; nothing while no run is stored (its verdict says
+    so where the chapter states it)."""
+    if protocol["available"]:
+        show_report(protocol, "{budget:g} CPU-minutes per run; Euclidean heuristic {bar:.2f} % action accuracy on "
+                    "test, {val_bar:.2f} % on the validation maps", "{setting}, protocol",
+                    notes=[PER_CPU_MINUTE_NOTE, per_cpu_minute(protocol["curves"]), "{machine}"])
+
+
+def show_protocol_table1(reports: list[dict], shown_above: str | None = None) -> None:
+    """Table 1 under the protocol (``protocol.protocol_table1_reports``): hard-cell, %Opt and action tables, the
+    Overall margins once every setting holds its seeds, and each setting's core speeds (except ``shown_above``'s)."""
+    for metric in ("hard-cell %", "%Opt", "action %"):
+        display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
+    margins = overall_margins(reports)
+    display(margins if len(margins) else Markdown("The Overall margins wait for every setting's three seeds."))
+    for r in (r for r in reports if r["available"] and r["setting"] != shown_above):
+        display(Markdown(f"*{r['setting']}:* {r['machine']}"))  # the runs span sittings: how alike their cores were

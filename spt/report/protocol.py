@@ -131,15 +131,18 @@ def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.
     return pd.DataFrame(rows)
 
 
-def table1_verdicts(reports: list[dict]) -> str:
+def table1_verdicts(reports: list[dict], stated: str | None = None) -> str:
     """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet (the
-    settings with no run stored named once)."""
+    settings with no run stored named once); the setting ``stated`` already (its verdict shown above) reads "as above"."""
     parts, waiting = [], []
     for r in reports:
-        if not r.get("available"):
+        if r.get("available") and r["setting"] == stated and SUBJECT in set(r["summary"]["planner"]):
+            parts.append(f"{r['setting']}: as above.")
+        elif not r.get("available"):
             waiting.append(r["setting"])
         elif SUBJECT not in set(r["summary"]["planner"]):
-            parts.append(f"{r['setting']}: {SUBJECT} not trained yet ({len(r['runs'])} baseline runs stored).")
+            n = len(r["runs"])
+            parts.append(f"{r['setting']}: {SUBJECT} not trained yet ({n} baseline run{'s' * (n != 1)} stored).")
         else:
             parts.append(r["verdict"])
     if waiting:

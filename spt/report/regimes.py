@@ -48,6 +48,18 @@ def regime_of(cfg) -> tuple[str, object]:
     return "none", "—"
 
 
+HANDICAP_ORDER = ("none", "depth noise", "pose noise", "positions with views", "RGB only")
+
+
+def regime_order(label: str, cfg) -> tuple:
+    """Where a regime point stands in the book's tables and figure: by mapper kind (as the label names it), then
+    handicap, then strength (pose noise by heading, then position), whatever order its sweep trains in."""
+    regime, _ = regime_of(cfg)
+    strength = {"depth noise": (cfg.depth_noise,), "pose noise": (cfg.heading_noise, cfg.pose_noise),
+                "positions with views": (cfg.views_per_map,)}.get(regime, ())
+    return (label.split(",")[0] != "planning loss", HANDICAP_ORDER.index(regime), strength)
+
+
 def regime_sweep(profile: str = "cpu", store=None) -> str:
     """The regime sweep the book reads at ``profile``: the first of ``REGIME_SWEEPS`` whose planning-loss points
     have every seed stored complete (the last one when none has)."""
@@ -173,7 +185,9 @@ def regime_table(profile: str = "cpu", store=None, sweep: str | None = None) -> 
     store = store or RunStore()
     bar = heuristic_bar(profile)
     rows = []
-    for label, cfgs in regime_points(profile, sweep or regime_sweep(profile, store)):
+    points = sorted(regime_points(profile, sweep or regime_sweep(profile, store)),
+                    key=lambda point: regime_order(point[0], point[1][0]))
+    for label, cfgs in points:
         regime, strength = regime_of(cfgs[0])
         runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
         classical = classical_score(cfgs[0])
@@ -202,6 +216,8 @@ def _per_handicap(rows: pd.DataFrame) -> list[str]:
              for _, r in rows.iterrows()]
     said = {w: [n for n, k in zip(rows["point"], kinds) if k == w]
             for w in ("supported", "not supported", "inconclusive", "not learned", "not trained yet")}
+    if len(said["not trained yet"]) == len(rows):
+        return [f"not trained yet at this budget ({len(rows)} of {len(rows)} handicaps)"]
     return [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
             (("supported", "above classical mapping on hard cells"),
              ("not supported", "below it"), ("inconclusive", "not distinguishable or one seed"),

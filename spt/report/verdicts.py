@@ -248,11 +248,15 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     upper = table[table["mapper"] != "planning loss"]
     upper_missing = int((upper["verdict"] == "not trained yet").sum())
     empty = int((planning["obstacle IoU %"] < 1.0).sum())
-    caveat = (f"the planning-loss mapper has not learned in {unlearned} of {len(words)} handicaps (at or below the "
-              "obstacle-blind heuristic on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in "
-                                                                 f"{empty}" if empty else "") + "; " if unlearned else "")
+    not_learned = list(planning["point"][[not v for v in planning["learned"]]])
+    not_learned = ", ".join(not_learned[:-1]) + " and " * (len(not_learned) > 1) + not_learned[-1] if unlearned else ""
+    caveat = (f"the planning-loss mapper has not learned for {not_learned} (at or below the obstacle-blind heuristic "
+              "on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in {empty}" if empty else "")
+              + "; " if unlearned else "")
     partial = int((own["seeds run"] < own["seeds planned"]).sum())
-    caveat += (f"below classical: {where('not supported')}; " if behind else "") + (
+    plain = "none" in set(planning["point"][planning["verdict"] == "not supported"])
+    caveat += (f"below classical in {behind} of {len(words)}" + (", with no handicap among them" if plain else "")
+               + "; " if behind else "") + (
         f"{partial} of {len(own)} handicaps with fewer seeds than planned" + (f", {untrained} not trained yet"
                                                                              if untrained else "") + "; "
         if partial else "")
