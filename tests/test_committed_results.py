@@ -113,3 +113,18 @@ def test_every_committed_unfinished_run_can_resume_from_its_state():
         assert {"model", "optimizer", "step", "history", "torch_rng"} <= set(state), path.parent.name
         record = json.loads((path.parent / "run.json").read_text())
         assert record["status"] != "complete", f"{path.parent.name}: a complete run keeps no state.pt"
+
+
+def test_what_remains_names_each_unfinished_sweep_once_with_its_counts_and_leaves_out_the_skipped():
+    from spt.report.effort import CLAIM_SWEEPS, remaining_md, unfinished_sweeps
+    from spt.runs.sweep import SWEEPS, sweep_point_records
+    todo = unfinished_sweeps()
+    assert todo["sweep"].is_unique and set(todo["sweep"]) <= {n for names in CLAIM_SWEEPS.values() for n in names}
+    for _, row in todo.iterrows():
+        records = [rec for *_, rec in sweep_point_records(SWEEPS / f"{row['sweep']}.yaml")]
+        done = sum(1 for rec in records if rec and rec.get("status") == "complete")
+        assert row["runs stored"] == done < row["runs planned"]
+    assert "`protocol_nav15`" not in remaining_md()  # complete: not named
+    if len(todo):
+        first = todo.iloc[0]["sweep"]
+        assert f"`{first}`" in remaining_md() and f"`{first}`" not in remaining_md(skip=[first])

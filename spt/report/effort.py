@@ -158,3 +158,29 @@ def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
                      "runs stored": len(done), "runs still planned": len(planned - set(done)),
                      "CPU-hours": round(sum(_cpu_hours(r) for r in done.values()), 1)})
     return pd.DataFrame(rows)
+
+
+def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
+    """Every claim's sweep that still plans runs (but those in ``skip``, e.g. one the book no longer reads): its stored
+    complete runs and its planned ones, in the order the claims list them (a sweep two claims share, once)."""
+    store = store or RunStore()
+    rows, seen = [], set(skip)
+    for claim, names in CLAIM_SWEEPS.items():
+        for name in (n for n in names if n not in seen and (SWEEPS / f"{n}.yaml").is_file()):
+            seen.add(name)
+            runs = {run: rec for _, _, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)}
+            done = sum(1 for rec in runs.values() if rec and rec.get("status") == "complete")
+            if done < len(runs):
+                rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs)})
+    return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned"])
+
+
+def remaining_md(store: RunStore | None = None, skip=()) -> str:
+    """What the claims' sweeps still have to train, sweep by sweep, and the command that resumes each."""
+    todo = unfinished_sweeps(store, skip)
+    if not len(todo):
+        return "every sweep the claims plan at this profile is complete"
+    parts = [f"`{r['sweep']}` (Claim {r['claim']}: {r['runs stored']} of {r['runs planned']} runs stored)"
+             for _, r in todo.iterrows()]
+    return ("the claims' sweeps still to finish are " + ", ".join(parts)
+            + "; each resumes where it stopped with `spt sweep --workers 2 sweeps/NAME.yaml`")

@@ -365,10 +365,9 @@ def planner_md(cfg, store=None) -> str:
             f"recipe, which the mappers were trained against; the Table 1 cell is `{cell}`")
 
 
-def planner_bound_md(profile: str = "cpu", store=None) -> str:
+def planner_bound_md(profile: str = "cpu") -> str:
     """The discussion's paragraph on Claim 3, from the stored numbers: how well classical mapping recovers the maps,
-    where the frozen SPT caps any mapper, and how each reacts to depth noise."""
-    store = store or RunStore()
+    and where the frozen SPT caps any mapper."""
     rows = baselines(profile)["rows"]
     classical, ceiling = rows["classical"], rows.get("ceiling")
     text = (f"Classical mapping with exact shortest paths recovers {classical['map_accuracy']:.2f} % of the cells from "
@@ -377,12 +376,4 @@ def planner_bound_md(profile: str = "cpu", store=None) -> str:
         text += (f", while a mapper plans through the frozen SPT, which on the *true* map scores "
                  f"{ceiling['hard_action_accuracy']:.2f} % there")
     text += "."
-    clean = _kind_runs(profile, store, mapper_loss="planning")
-    noisy = _kind_runs(profile, store, mapper_loss="planning", depth_noise=BASELINE_DEPTH_NOISE)
-    if clean and noisy and "classical_depth_noise" in rows:
-        dm = np.mean([r.metric("hard_action_accuracy") for r in noisy]) - np.mean([r.metric("hard_action_accuracy")
-                                                                                  for r in clean])
-        dc = rows["classical_depth_noise"]["hard_action_accuracy"] - classical["hard_action_accuracy"]
-        text += (f" Under depth noise (σ = {BASELINE_DEPTH_NOISE:g} cells) the learned mapper's hard-cell accuracy "
-                 f"changes by {_signed(dm)} points and classical mapping's by {_signed(dc)}.")
     return text + " Whether a mapper beats classical mapping with a converged SPT is a question for the `paper` profile."

@@ -141,7 +141,7 @@ class MapperRun(Run):
                 logits.append(lg.cpu().numpy())
                 dists.append(d.cpu().numpy())
         self.model.train(was)
-        prob = 1 / (1 + np.exp(-np.concatenate(logits)))
+        prob = torch.sigmoid(torch.from_numpy(np.concatenate(logits))).numpy()  # no overflow warning at large logits
         metrics = evaluate(np.concatenate(dists), maps.labels, maps.goals, maps.wrap, intervals=intervals)
         metrics.update(map_scores(prob, maps.obstacles))
         return loss_sum / len(views), metrics
