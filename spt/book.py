@@ -116,8 +116,11 @@ def execute_chapter(chapter: str, parameters: dict, output: Path | None = None, 
         if kernel is not None:
             _reset(kernel)
         try:
+            # request_save_on_cell_execute=False: papermill otherwise validates and rewrites the whole notebook
+            # before and after every cell (seconds a long chapter; this one is a temporary file anyway)
             pm.execute_notebook(str(nb_in), str(nb_out), parameters=parameters, cwd=str(BOOK),
                                 kernel_name="python3", progress_bar=progress, log_output=progress,
+                                request_save_on_cell_execute=False,
                                 **({"km": kernel} if kernel is not None else {}))
         except pm.PapermillExecutionError as e:
             raise SPTError(f"chapter {chapter} failed in cell {e.exec_count}: {e.ename}: {e.evalue}") from None
