@@ -535,16 +535,14 @@ def test_the_chapter_reads_the_longer_regime_sweep_once_every_planning_loss_seed
 def test_regime_points_read_in_handicap_and_strength_order_whatever_order_the_sweep_trains_in():
     from types import SimpleNamespace
 
-    from spt.report.regimes import regime_order
-    def cfg(depth=0.0, pose=0.0, heading=0.0, views=24, inputs="rgbd"):
+    from spt.report.regimes import mapper_kind, regime_order
+    def cfg(depth=0.0, pose=0.0, heading=0.0, views=24, inputs="rgbd", loss="planning"):
         return SimpleNamespace(depth_noise=depth, pose_noise=pose, heading_noise=heading, views_per_map=views,
-                               mapper_inputs=inputs)
-    trained = [("map supervision, none", cfg()), ("planning loss, depth 1", cfg(depth=1.0)),
-               ("planning loss, rgb", cfg(inputs="rgb")), ("planning loss, 8 views", cfg(views=8)),
-               ("planning loss, pose 0.25 5", cfg(pose=0.25, heading=5)), ("planning loss, depth 0.25", cfg(depth=0.25)),
-               ("planning loss, pose 0 5", cfg(heading=5)), ("planning loss, pose 0.1 0", cfg(pose=0.1)),
-               ("planning loss, none", cfg())]
-    read = [label for label, c in sorted(trained, key=lambda p: regime_order(*p))]
-    assert read == ["planning loss, none", "planning loss, depth 0.25", "planning loss, depth 1",
-                    "planning loss, pose 0.1 0", "planning loss, pose 0 5", "planning loss, pose 0.25 5",
-                    "planning loss, 8 views", "planning loss, rgb", "map supervision, none"]
+                               mapper_inputs=inputs, mapper_loss=loss)
+    trained = [("map, none", cfg(loss="map")), ("depth 1", cfg(depth=1.0)), ("rgb", cfg(inputs="rgb")),
+               ("8 views", cfg(views=8)), ("pose 0.25 5", cfg(pose=0.25, heading=5)), ("depth 0.25", cfg(depth=0.25)),
+               ("pose 0 5", cfg(heading=5)), ("pose 0.1 0", cfg(pose=0.1)), ("none", cfg())]
+    read = [label for label, c in sorted(trained, key=lambda p: regime_order(p[1]))]
+    assert read == ["none", "depth 0.25", "depth 1", "pose 0.1 0", "pose 0 5", "pose 0.25 5", "8 views", "rgb",
+                    "map, none"]
+    assert mapper_kind(cfg()) == "planning loss" and mapper_kind(cfg(loss="map")) == "map supervision"

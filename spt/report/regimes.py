@@ -51,13 +51,22 @@ def regime_of(cfg) -> tuple[str, object]:
 HANDICAP_ORDER = ("none", "depth noise", "pose noise", "positions with views", "RGB only")
 
 
-def regime_order(label: str, cfg) -> tuple:
-    """Where a regime point stands in the book's tables and figure: by mapper kind (as the label names it), then
+MAPPER_KINDS = {"planning": "planning loss", "map": "map supervision"}  # a regime point's mapper_loss, as the book names it
+
+
+def mapper_kind(cfg) -> str:
+    """The kind of mapper a regime point trains: "planning loss" (Claim 3's own) or "map supervision" (its upper
+    bound), read from its config, not its label."""
+    return MAPPER_KINDS.get(cfg.mapper_loss, cfg.mapper_loss)
+
+
+def regime_order(cfg) -> tuple:
+    """Where a regime point stands in the book's tables and figure: by mapper kind (the planning loss first), then
     handicap, then strength (pose noise by heading, then position), whatever order its sweep trains in."""
     regime, _ = regime_of(cfg)
     strength = {"depth noise": (cfg.depth_noise,), "pose noise": (cfg.heading_noise, cfg.pose_noise),
                 "positions with views": (cfg.views_per_map,)}.get(regime, ())
-    return (label.split(",")[0] != "planning loss", HANDICAP_ORDER.index(regime), strength)
+    return (cfg.mapper_loss != "planning", HANDICAP_ORDER.index(regime), strength)
 
 
 def regime_sweep(profile: str = "cpu", store=None) -> str:
@@ -65,7 +74,7 @@ def regime_sweep(profile: str = "cpu", store=None) -> str:
     have every seed stored complete (the last one when none has)."""
     store = store or RunStore()
     for name in REGIME_SWEEPS[:-1]:
-        planning = [c for label, cfgs in regime_points(profile, name) if label.startswith("planning loss") for c in cfgs]
+        planning = [c for _, cfgs in regime_points(profile, name) for c in cfgs if c.mapper_loss == "planning"]
         if planning and all((r := store.run(c)) is not None and r.complete for c in planning):
             return name
     return REGIME_SWEEPS[-1]
@@ -186,8 +195,8 @@ def regime_table(profile: str = "cpu", store=None, sweep: str | None = None) -> 
     bar = heuristic_bar(profile)
     rows = []
     points = sorted(regime_points(profile, sweep or regime_sweep(profile, store)),
-                    key=lambda point: regime_order(point[0], point[1][0]))
-    for label, cfgs in points:
+                    key=lambda point: regime_order(point[1][0]))
+    for _, cfgs in points:
         regime, strength = regime_of(cfgs[0])
         runs = [r for c in cfgs if (r := store.run(c)) is not None and r.complete]
         classical = classical_score(cfgs[0])
@@ -196,7 +205,7 @@ def regime_table(profile: str = "cpu", store=None, sweep: str | None = None) -> 
         word = ("inconclusive" if c is None or not learned or c.direction == "tied" or np.isnan(c.low) else
                 "supported" if c.direction == "ahead" else "not supported")
         row = {"handicap": regime, "strength": strength, "point": point_name(regime, strength),
-               "mapper": label.split(",")[0], "seeds run": len(runs), "seeds planned": len(cfgs)}
+               "mapper": mapper_kind(cfgs[0]), "seeds run": len(runs), "seeds planned": len(cfgs)}
         for key, name in METRICS.items():
             v = np.array([r.metric(key) for r in runs], float)
             row[name] = float(v.mean()) if len(v) else float("nan")
