@@ -74,3 +74,26 @@ def test_the_models_chapter_names_the_budgeted_runs_that_never_left_their_warmup
     assert f"`{trapped.name}` (nav M=15: 150 steps taken, a warm-up of 200) spent its whole budget" in text
     assert fine.name not in text
     assert warmup_trap_md(store=Store([fine])).startswith("No stored budgeted run")
+
+
+def test_a_listing_reads_each_record_again_once_its_file_changes_and_a_callers_edits_stay_its_own(tmp_path):
+    import json
+    store = RunStore(tmp_path / "runs")
+    folder = tmp_path / "runs" / "spt-nav15-smoke-000000000000"
+    folder.mkdir(parents=True)
+    record = {"name": folder.name, "status": "complete", "config": {"model": "spt"}, "history": [{"step": 1}],
+              "metrics": {"action_accuracy": 90.0}}
+    (folder / "run.json").write_text(json.dumps(record))
+    first = store.list()[0]
+    first["config"]["model"] = "vin"
+    first["history"].append({"step": 2})  # what a caller does to its copy does not reach the next listing
+    again = store.list()[0]
+    assert again["config"]["model"] == "spt" and len(again["history"]) == 1
+    record["metrics"]["action_accuracy"] = 95.5  # a write replaces the file: read again
+    tmp = folder / "run.json.tmp"
+    tmp.write_text(json.dumps(record))
+    tmp.replace(folder / "run.json")
+    assert store.list()[0]["metrics"]["action_accuracy"] == 95.5
+    (folder / "run.json").write_text("{not json")
+    with pytest.raises(SPTError):
+        store.list()

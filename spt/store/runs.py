@@ -162,7 +162,7 @@ class RunStore:
         for path in sorted(self.root.glob("*/run.json")):
             if path.parent.name.startswith("."):
                 continue  # a retrain in progress (``.retrain-NAME``)
-            rec = check_record(read_json(path), path)
+            rec = _parsed_record(path)
             rec["folder"] = str(path.parent)
             if rec.get("status") == Status.RUNNING and RunLock(path.parent).holder() is None:
                 rec["status"] = Status.INTERRUPTED.value
@@ -206,6 +206,21 @@ class RunStore:
 
 
 RECORD_KEYS = ("name", "status", "config")
+_PARSED: dict = {}  # run.json path -> (its stat signature, the checked record): a listing re-reads only changed files
+
+
+def _parsed_record(path: Path) -> dict:
+    """``path``'s checked record, parsed again only when the file changed since this process last read it (its
+    inode, size, modification and change times: a write replaces the file). A copy: callers may add to it."""
+    st = path.stat()
+    signature = (st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+    cached = _PARSED.get(path)
+    if cached is None or cached[0] != signature:
+        cached = _PARSED[path] = (signature, check_record(read_json(path), path))
+    rec = dict(cached[1], config=dict(cached[1]["config"]))
+    if "history" in rec:
+        rec["history"] = list(rec["history"])
+    return rec
 
 
 def check_record(rec: dict, path) -> dict:
