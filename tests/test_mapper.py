@@ -546,3 +546,9 @@ def test_regime_points_read_in_handicap_and_strength_order_whatever_order_the_sw
     assert read == ["none", "depth 0.25", "depth 1", "pose 0.1 0", "pose 0 5", "pose 0.25 5", "8 views", "rgb",
                     "map, none"]
     assert mapper_kind(cfg()) == "planning loss" and mapper_kind(cfg(loss="map")) == "map supervision"
+
+
+def test_the_regime_budget_names_its_epochs_and_which_budget_it_is():
+    from spt.report.regimes import REGIME_SWEEPS, regime_budget_md
+    assert regime_budget_md(REGIME_SWEEPS[-1], "smoke").startswith("1 epoch over ")  # smoke's mapper budget
+    assert regime_budget_md(REGIME_SWEEPS[0], "cpu").startswith("16 epochs over 2,000 maps with views (the budget")

@@ -85,7 +85,7 @@ def regime_budget_md(sweep: str, profile: str = "cpu") -> str:
     cfg = regime_points(profile, sweep)[0][1][0]
     which = ("the profile's mapper budget" if sweep == REGIME_SWEEPS[-1] else
              "the budget `sweeps/mapper_levers_budget.yaml` chose on validation")
-    return f"{cfg.epochs} epochs over {cfg.train_maps:,} maps with views ({which})"
+    return f"{cfg.epochs} epoch{'s' * (cfg.epochs != 1)} over {cfg.train_maps:,} maps with views ({which})"
 
 
 def regime_points(profile: str = "cpu", sweep: str | None = None) -> list[tuple[str, list]]:
