@@ -1,0 +1,113 @@
+"""The baselines against their authors' own anchors (``sweeps/anchors_maze15.yaml``): VIN and GPPN under the
+recipe of GPPN's code on GPPN-style mazes at M=15, one hour of one core each, beside what that repository's re-run
+reports after 30 epochs of 100 000 mazes, and, where a run falls short, the budget at which its validation curve's
+trend would get there."""
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from spt.runs.sweep import SWEEPS, sweep_point_records
+from spt.store import RunRecord, RunStore
+
+ANCHOR_SWEEP = "anchors_maze15"
+# GPPN's repository, m15_news_100k (../shared/reference/anchors.md): %Opt after 30 epochs of 100 000 mazes
+AUTHORS_PCT_OPT = {"gppn": 99.7, "vin": 92.6}
+AUTHORS_MAZES = 30 * 100_000  # the mazes their re-run saw (30 epochs of 100 000)
+GOAL_PCT_OPT = {"gppn": 97.0, "vin": 90.0}  # what "reaching the anchor" asks of one CPU-hour here
+TREND_POINTS = 4  # the trend reads this many of the last validations
+
+
+def anchor_curve(rec: RunRecord) -> pd.DataFrame:
+    """A run's validation %Opt against its CPU-minutes, one row per validation."""
+    rows = [(h["cpu_seconds"] / 60, h["val_pct_opt"]) for h in rec.history
+            if "val_pct_opt" in h and h.get("cpu_seconds") is not None]
+    return pd.DataFrame(rows, columns=["CPU-minutes", "val %Opt"])
+
+
+def minutes_to_goal(curve: pd.DataFrame, goal: float, points: int = TREND_POINTS) -> float:
+    """CPU-minutes at which the log-linear trend of the last ``points`` validations (%Opt = a + b ln t) reaches
+    ``goal``: NaN with fewer validations or a trend that does not rise; the last validation's time once reached."""
+    tail = curve.tail(points)
+    if len(tail) and tail["val %Opt"].max() >= goal:
+        return float(tail["CPU-minutes"][tail["val %Opt"] >= goal].iloc[0])
+    if len(tail) < 3 or (tail["CPU-minutes"] <= 0).any():
+        return math.nan
+    b, a = np.polyfit(np.log(tail["CPU-minutes"]), tail["val %Opt"], 1)
+    return float(math.exp((goal - a) / b)) if b > 0 else math.nan
+
+
+def anchor_rows(store: RunStore | None = None) -> pd.DataFrame:
+    """One row per point of the anchor sweep: its run's status, CPU-minutes so far, maps seen, validation and test
+    %Opt, the goal and the authors' number, whether it is reached and where the trend would reach it."""
+    store = store or RunStore()
+    rows = []
+    for point, cfg, run, rec in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store):
+        r = RunRecord.from_dict(rec) if rec else None
+        curve = anchor_curve(r) if r else pd.DataFrame(columns=["CPU-minutes", "val %Opt"])
+        goal = GOAL_PCT_OPT[cfg.model]
+        test = r.metric("pct_opt") if r and r.complete else math.nan
+        rows.append({"point": point["label"], "planner": cfg.model.upper(), "run": run,
+                     "status": r.status.value if r else "not run",
+                     "CPU-minutes": float(curve["CPU-minutes"].iloc[-1]) if len(curve) else 0.0,
+                     "budget": cfg.budget_minutes,
+                     "maps seen": int(r.history[-1].get("samples", 0)) if r and r.history else 0,
+                     "validations": len(curve),
+                     "val %Opt": float(curve["val %Opt"].max()) if len(curve) else math.nan,
+                     "test %Opt": test, "goal %Opt": goal, "authors %Opt": AUTHORS_PCT_OPT[cfg.model],
+                     "reached": bool(test >= goal) if test == test else None,
+                     "trend reaches goal at": minutes_to_goal(curve, goal)})
+    return pd.DataFrame(rows)
+
+
+def _minutes(m: float) -> str:
+    return f"{m:,.0f} CPU-minutes" if m < 6000 else f"{m / 60:,.0f} CPU-hours"
+
+
+def anchors_md(rows: pd.DataFrame) -> str:
+    """Each anchor point in a sentence: its test %Opt against the goal and the authors' number, or how far it has
+    trained; where it falls short, the budget at which its trend would reach the goal."""
+    parts = []
+    for _, r in rows.iterrows():
+        if r["status"] == "not run":
+            parts.append(f"{r['point']}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
+            continue
+        if r["status"] == "complete":
+            head = (f"{r['point']}: test %Opt {r['test %Opt']:.2f} after {r['CPU-minutes']:.0f} CPU-minutes and "
+                    f"{r['maps seen']:,} mazes ({'at or above' if r['reached'] else 'below'} the {r['goal %Opt']:g} "
+                    f"asked; the authors' {r['authors %Opt']:g} after {AUTHORS_MAZES:,})")
+        else:
+            head = (f"{r['point']}: training, {r['CPU-minutes']:.0f} of {r['budget']:g} CPU-minutes so far, best "
+                    f"validation %Opt {r['val %Opt']:.2f}")
+        t = r["trend reaches goal at"]
+        if r["reached"]:
+            pass
+        elif t == t:
+            head += f"; at the trend of its last validations it would reach {r['goal %Opt']:g} after about {_minutes(t)}"
+        else:
+            head += ("; too few validations for a trend yet" if r["validations"] < 3
+                     else "; its last validations do not rise toward the goal")
+        parts.append(head)
+    return "; ".join(parts) + "."
+
+
+def plot_anchor_curves(store: RunStore | None = None):
+    """Validation %Opt against CPU-minutes for every anchor run, each planner's goal dashed."""
+    store = store or RunStore()
+    fig, ax = plt.subplots(figsize=(6.5, 3.6))
+    for point, cfg, run, rec in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store):
+        curve = anchor_curve(RunRecord.from_dict(rec)) if rec else None
+        if curve is not None and len(curve):
+            ax.plot(curve["CPU-minutes"], curve["val %Opt"], "o-", label=point["label"])
+    for model, goal in GOAL_PCT_OPT.items():
+        ax.axhline(goal, ls="--", lw=0.8, color="grey")
+        ax.text(ax.get_xlim()[0], goal, f" {model.upper()} goal", va="bottom", fontsize=9, color="grey")
+    ax.set(xlabel="CPU-minutes of one core", ylabel="validation %Opt", title="Mazes M=15, authors' recipes")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=9)
+    fig.tight_layout()
+    plt.close(fig)
+    return fig

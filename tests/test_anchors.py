@@ -1,0 +1,45 @@
+"""The baselines against their authors' anchors: the trend that says when a short run would get there, and the
+sentences the models chapter reads."""
+import math
+
+import pandas as pd
+
+from spt.report.anchors import anchor_rows, anchors_md, minutes_to_goal
+
+
+def curve(points):
+    return pd.DataFrame(points, columns=["CPU-minutes", "val %Opt"])
+
+
+def test_the_trend_is_log_linear_in_cpu_minutes_and_says_nothing_when_it_cannot():
+    # %Opt = 10 + 20 ln t: 90 is reached at t = e^4
+    rising = curve([(t, 10 + 20 * math.log(t)) for t in (5, 10, 20, 40)])
+    assert math.isclose(minutes_to_goal(rising, 90.0), math.exp(4), rel_tol=1e-6)
+    assert math.isnan(minutes_to_goal(curve([(5, 50), (10, 49), (20, 48), (40, 47)]), 90.0))  # falling
+    assert math.isnan(minutes_to_goal(curve([(5, 50), (10, 60)]), 90.0))  # two validations: no trend
+    assert minutes_to_goal(curve([(5, 80), (10, 91), (20, 95)]), 90.0) == 10  # reached: when it was
+
+
+def row(**over):
+    base = {"point": "GPPN authors", "planner": "GPPN", "status": "complete", "CPU-minutes": 60.2, "budget": 60,
+            "maps seen": 21_000, "validations": 8, "val %Opt": 60.0, "test %Opt": 58.5, "goal %Opt": 97.0,
+            "authors %Opt": 99.7, "reached": False, "trend reaches goal at": 5000.0}
+    return {**base, **over}
+
+
+def test_each_anchor_point_reads_as_a_sentence_with_its_goal_and_the_trend_where_it_falls_short():
+    text = anchors_md(pd.DataFrame([row(), row(point="VIN authors", status="not run"),
+                                    row(point="GPPN fb1", status="running", **{"test %Opt": math.nan}, reached=None,
+                                        validations=2, **{"trend reaches goal at": math.nan})]))
+    first, second, third = text.split("; GPPN fb1")[0], "VIN authors: not trained yet", text.split("; GPPN fb1")[1]
+    assert "GPPN authors: test %Opt 58.50 after 60 CPU-minutes and 21,000 mazes (below the 97 asked" in first
+    assert "the authors' 99.7 after 3,000,000" in first and "would reach 97 after about 5,000 CPU-minutes" in first
+    assert second in text and "too few validations for a trend yet" in third
+    done = anchors_md(pd.DataFrame([row(**{"test %Opt": 98.0}, reached=True)]))
+    assert "at or above the 97 asked" in done and "trend" not in done
+
+
+def test_the_anchor_sweep_reads_from_the_store_with_a_row_per_point(tmp_data):
+    rows = anchor_rows()  # an empty store: every point not run yet
+    assert list(rows["point"]) == ["GPPN authors", "VIN authors", "GPPN authors with forget bias 1"]
+    assert (rows["status"] == "not run").all() and list(rows["goal %Opt"]) == [97.0, 90.0, 97.0]
