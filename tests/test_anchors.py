@@ -28,10 +28,10 @@ def row(**over):
 
 
 def test_each_anchor_point_reads_as_a_sentence_with_its_goal_and_the_trend_where_it_falls_short():
-    text = anchors_md(pd.DataFrame([row(), row(point="VIN authors", status="not run"),
+    text = anchors_md(pd.DataFrame([row(), row(point="VIN authors", status="not run"), row(point="VIN 2", status="not run"),
                                     row(point="GPPN fb1", status="running", **{"test %Opt": math.nan}, reached=None,
                                         validations=2, **{"trend reaches goal at": math.nan})]))
-    first, second, third = text.split("; GPPN fb1")[0], "VIN authors: not trained yet", text.split("; GPPN fb1")[1]
+    first, second, third = text.split("; GPPN fb1")[0], "; VIN authors and VIN 2: not trained yet (", text.split("; GPPN fb1")[1]
     assert "GPPN authors: test %Opt 58.50 after 60 CPU-minutes and 21,000 mazes (below the 97 asked" in first
     assert "the authors' 99.7 after 3,000,000" in first and "would reach 97 after about 5,000 CPU-minutes" in first
     assert second in text and "too few validations for a trend yet" in third

@@ -71,10 +71,7 @@ def anchors_md(rows: pd.DataFrame) -> str:
     """Each anchor point in a sentence: its test %Opt against the goal and the authors' number, or how far it has
     trained; where it falls short, the budget at which its trend would reach the goal."""
     parts = []
-    for _, r in rows.iterrows():
-        if r["status"] == "not run":
-            parts.append(f"{r['point']}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
-            continue
+    for _, r in rows[rows["status"] != "not run"].iterrows():
         if r["status"] == "complete":
             head = (f"{r['point']}: test %Opt {r['test %Opt']:.2f} after {r['CPU-minutes']:.0f} CPU-minutes and "
                     f"{r['maps seen']:,} mazes ({'at or above' if r['reached'] else 'below'} the {r['goal %Opt']:g} "
@@ -91,6 +88,10 @@ def anchors_md(rows: pd.DataFrame) -> str:
             head += ("; too few validations for a trend yet" if r["validations"] < 3
                      else "; its last validations do not rise toward the goal")
         parts.append(head)
+    waiting = list(rows["point"][rows["status"] == "not run"])
+    if waiting:
+        names = waiting[0] if len(waiting) == 1 else ", ".join(waiting[:-1]) + f" and {waiting[-1]}"
+        parts.append(f"{names}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
     return "; ".join(parts) + "."
 
 
@@ -102,6 +103,8 @@ def plot_anchor_curves(store: RunStore | None = None):
         curve = anchor_curve(RunRecord.from_dict(rec)) if rec else None
         if curve is not None and len(curve):
             ax.plot(curve["CPU-minutes"], curve["val %Opt"], "o-", label=point["label"])
+    budgets = [cfg.budget_minutes for _, cfg, _, _ in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store)]
+    ax.set_xlim(0, max(budgets) * 1.02)  # the whole budget: how far each run has come
     for model, goal in GOAL_PCT_OPT.items():
         ax.axhline(goal, ls="--", lw=0.8, color="grey")
         ax.text(ax.get_xlim()[0], goal, f" {model.upper()} goal", va="bottom", fontsize=9, color="grey")
