@@ -122,7 +122,7 @@ def test_what_remains_names_each_unfinished_sweep_once_with_its_counts_and_leave
     assert todo["sweep"].is_unique and set(todo["sweep"]) <= {n for names in CLAIM_SWEEPS.values() for n in names}
     for _, row in todo.iterrows():
         records = [rec for *_, rec in sweep_point_records(SWEEPS / f"{row['sweep']}.yaml")]
-        done = sum(1 for rec in records if rec and rec.get("status") == "complete")
+        done = sum(1 for rec in records if rec and rec.get("status") in ("complete", "diverged"))  # finished
         assert row["runs stored"] == done < row["runs planned"]
     assert "`protocol_nav15`" not in remaining_md()  # complete: not named
     if len(todo):

@@ -11,7 +11,7 @@ from spt.fileio import ROOT
 from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.models.vin import PRODUCT_FROM_Q
 from spt.report.glue import seeds_cell
-from spt.store import RunStore
+from spt.store import FINISHED, RunStore
 from spt.runs.sweep import SWEEPS, load_results, load_spec, sweep_point_records
 
 PLANNERS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
@@ -160,6 +160,9 @@ def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+FINISHED_STATUSES = {s.value for s in FINISHED}
+
+
 def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
     """Every claim's sweep that still plans runs (but those in ``skip``, e.g. one the book no longer reads): its stored
     complete runs and its planned ones, in the order the claims list them (a sweep two claims share, once)."""
@@ -169,8 +172,8 @@ def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
         for name in (n for n in names if n not in seen and (SWEEPS / f"{n}.yaml").is_file()):
             seen.add(name)
             runs = {run: rec for _, _, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)}
-            done = sum(1 for rec in runs.values() if rec and rec.get("status") == "complete")
-            if done < len(runs):
+            done = sum(1 for rec in runs.values() if rec and rec.get("status") in FINISHED_STATUSES)
+            if done < len(runs):  # a diverged run is finished too: it trains again only when forced
                 rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs)})
     return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned"])
 
