@@ -43,3 +43,5 @@ def test_the_anchor_sweep_reads_from_the_store_with_a_row_per_point(tmp_data):
     rows = anchor_rows()  # an empty store: every point not run yet
     assert list(rows["point"]) == ["GPPN authors", "VIN authors", "GPPN authors with forget bias 1"]
     assert (rows["status"] == "not run").all() and list(rows["goal %Opt"]) == [97.0, 90.0, 97.0]
+    from spt.report.anchors import plot_anchor_curves
+    assert plot_anchor_curves() is None  # no curve to draw: the chapter shows none

@@ -96,21 +96,23 @@ def anchors_md(rows: pd.DataFrame) -> str:
 
 
 def plot_anchor_curves(store: RunStore | None = None):
-    """Validation %Opt against CPU-minutes for every anchor run, each planner's goal dashed."""
-    store = store or RunStore()
+    """Validation %Opt against CPU-minutes for every anchor run, each planner's goal dashed; None while no run has
+    validated yet."""
+    points = sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store or RunStore())
+    curves = [(point["label"], anchor_curve(RunRecord.from_dict(rec))) for point, _, _, rec in points if rec]
+    curves = [(label, c) for label, c in curves if len(c)]
+    if not curves:
+        return None
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    for point, cfg, run, rec in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store):
-        curve = anchor_curve(RunRecord.from_dict(rec)) if rec else None
-        if curve is not None and len(curve):
-            ax.plot(curve["CPU-minutes"], curve["val %Opt"], "o-", label=point["label"])
-    budgets = [cfg.budget_minutes for _, cfg, _, _ in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store)]
+    for label, curve in curves:
+        ax.plot(curve["CPU-minutes"], curve["val %Opt"], "o-", label=label)
+    budgets = [cfg.budget_minutes for _, cfg, _, _ in points]
     ax.set_xlim(0, max(budgets) * 1.02)  # the whole budget: how far each run has come
     for model, goal in GOAL_PCT_OPT.items():
         ax.axhline(goal, ls="--", lw=0.8, color="grey")
         ax.text(ax.get_xlim()[0], goal, f" {model.upper()} goal", va="bottom", fontsize=9, color="grey")
     ax.set(xlabel="CPU-minutes of one core", ylabel="validation %Opt", title="Mazes M=15, authors' recipes")
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=9)
+    ax.legend(fontsize=9)
     fig.tight_layout()
     plt.close(fig)
     return fig
