@@ -16,7 +16,7 @@ from spt.models.inference import load_run_model, predict
 from spt.evaluation.metrics import _pick, greedy_actions, optimal_actions, t_half_width
 from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
-from spt.report.regimes import has_learned, heuristic_bar, mapper_maps, reference_rows
+from spt.report.regimes import has_learned, heuristic_bar, mapper_maps, reference_rows, unhandicapped
 from spt.report.matched import SWEEP_DIR
 from spt.report.figures import _done
 import matplotlib.pyplot as plt
@@ -195,11 +195,12 @@ def mapper_table(profile: str = "cpu", store=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "map"), store=None) -> dict:
+def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "map"), store=None,
+                       sweep: str | None = None) -> dict:
     """The first ``num`` mapper test maps at the fixed scoring view positions: for each estimate (classical
-    depth projection, then the seed-0 run of each ``mapper_loss`` in ``kinds`` that is stored) its obstacle
-    probabilities ``(num, M, M)`` and the distances planned on them (classical: exact shortest paths; a
-    mapper: the frozen SPT). Also the true maps (``"maps"``)."""
+    depth projection, then the seed-0 run of each ``mapper_loss`` in ``kinds`` that is stored: the mapper sweep's,
+    or regime sweep ``sweep``'s no-handicap point) its obstacle probabilities ``(num, M, M)`` and the distances
+    planned on them (classical: exact shortest paths; a mapper: the frozen SPT). Also the true maps (``"maps"``)."""
 
     store = store or RunStore()
     cfg, obs = test_views(profile, num=num)
@@ -210,7 +211,9 @@ def mapper_predictions(profile: str = "cpu", num: int = 3, kinds=("planning", "m
                                                                                   unknown_free=False))}}
     planner = None
     for loss in kinds:
-        rec = store.run(mapper_config(profile, 0, cfg.planner_run, **kind_point(profile, mapper_loss=loss)))
+        run_cfg = (unhandicapped(profile, sweep, loss) if sweep else
+                   mapper_config(profile, 0, cfg.planner_run, **kind_point(profile, mapper_loss=loss)))
+        rec = store.run(run_cfg) if run_cfg is not None else None
         if rec is None or not rec.complete:
             continue
         planner = planner or load_run_model(store.resolve(cfg.planner_run))
@@ -236,7 +239,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
     maps, estimates = pred["maps"], pred["estimates"]
     lab = maps.labels[index:index + 1]
     M = maps.map_size
-    fig, axes = plt.subplots(2, 1 + len(estimates), figsize=(3.3 * (1 + len(estimates)), 6.6), squeeze=False)
+    fig, axes = plt.subplots(2, 1 + len(estimates), figsize=(2.6 * (1 + len(estimates)), 5.8), squeeze=False)
     true_d = lab[0].astype(float)
     true_d[lab[0] < 0] = np.nan
     vmax = np.nanmax(true_d)
@@ -250,7 +253,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
         im = axes[0, col].imshow(prob[index], cmap="Greys", vmin=0, vmax=1)
         axes[0, col].plot(pc, pr, ".", color="tab:orange", ms=5)
         acc = 100.0 * ((prob[index] >= 0.5) == maps.obstacles[index].astype(bool)).mean()
-        axes[0, col].set_title(f"{ESTIMATE_TITLES.get(name, name)}\nmap accuracy {acc:.1f} %", fontsize=9)
+        axes[0, col].set_title(f"{ESTIMATE_TITLES.get(name, name)}\nmap accuracy {acc:.1f} %", fontsize=11)
         d = np.where(np.isfinite(dist[index]), dist[index], np.nan).astype(float)
         d[lab[0] < 0] = np.nan
         axes[1, col].imshow(d, cmap="viridis", vmin=0, vmax=vmax)
@@ -258,7 +261,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
         wrong = (lab[0] >= 1) & ~_pick(optimal_actions(lab, maps.wrap), act)[0]
         rr, cc = np.nonzero(wrong)
         axes[1, col].plot(cc, rr, "x", color="tab:red", ms=5, mew=1.5)
-        axes[1, col].set_title(f"planned distances\n{len(rr)} cells with a wrong action", fontsize=9)
+        axes[1, col].set_title(f"planned distances\n{len(rr)} cells with a wrong action", fontsize=11)
     gr, gc = divmod(int(maps.goals[index]), M)
     for ax in axes.ravel():
         ax.plot(gc, gr, "r*", ms=11)

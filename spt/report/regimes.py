@@ -88,6 +88,15 @@ def regime_budget_md(sweep: str, profile: str = "cpu") -> str:
     return f"{cfg.epochs} epoch{'s' * (cfg.epochs != 1)} over {cfg.train_maps:,} maps with views ({which})"
 
 
+def unhandicapped(profile: str, sweep: str, mapper_loss: str, seed: int = 0):
+    """The config of a regime sweep's no-handicap point of one kind of mapper (``mapper_loss``), at ``seed``; None
+    where the sweep has no such point."""
+    for _, cfgs in regime_points(profile, sweep):
+        if cfgs[0].mapper_loss == mapper_loss and regime_of(cfgs[0])[0] == "none":
+            return next((c for c in cfgs if c.seed == seed), None)
+    return None
+
+
 def regime_points(profile: str = "cpu", sweep: str | None = None) -> list[tuple[str, list]]:
     """(label, the configs of its seeds) of every point of a regime sweep (``regime_sweep``'s by default), built at
     ``profile``."""
