@@ -552,3 +552,11 @@ def test_the_regime_budget_names_its_epochs_and_which_budget_it_is():
     from spt.report.regimes import REGIME_SWEEPS, regime_budget_md
     assert regime_budget_md(REGIME_SWEEPS[-1], "smoke").startswith("1 epoch over ")  # smoke's mapper budget
     assert regime_budget_md(REGIME_SWEEPS[0], "cpu").startswith("16 epochs over 2,000 maps with views (the budget")
+
+
+def test_the_figure_reads_each_kinds_no_handicap_point_of_the_regime_sweep():
+    from spt.report.regimes import REGIME_SWEEPS, regime_of, unhandicapped
+    for loss in ("planning", "map"):
+        cfg = unhandicapped("cpu", REGIME_SWEEPS[0], loss, seed=1)
+        assert cfg.mapper_loss == loss and cfg.seed == 1 and regime_of(cfg) == ("none", "—") and cfg.epochs == 16
+    assert unhandicapped("cpu", REGIME_SWEEPS[0], "sparse") is None  # the regime sweep trains no such kind
