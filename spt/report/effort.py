@@ -182,8 +182,7 @@ def remaining_md(store: RunStore | None = None, skip=()) -> str:
     """What the claims' sweeps still have to train, sweep by sweep, and the command that resumes each."""
     todo = unfinished_sweeps(store, skip)
     if not len(todo):
-        return "every sweep the claims plan at this profile is complete"
+        return "none"
     parts = [f"`{r['sweep']}` (Claim {r['claim']}: {r['runs stored']} of {r['runs planned']} runs stored)"
              for _, r in todo.iterrows()]
-    return ("the claims' sweeps still to finish are " + ", ".join(parts)
-            + "; each resumes where it stopped with `spt sweep --workers 2 sweeps/NAME.yaml`")
+    return ", ".join(parts) + "; each resumes where it stopped with `spt sweep --workers 2 sweeps/NAME.yaml`"
