@@ -34,7 +34,11 @@ def test_each_anchor_point_reads_as_a_sentence_with_its_goal_and_the_trend_where
     first, second, third = text.split("; GPPN fb1")[0], "; VIN authors and VIN 2: not trained yet (", text.split("; GPPN fb1")[1]
     assert "GPPN authors: test %Opt 58.50 after 60 CPU-minutes and 21,000 mazes (below the 97 asked" in first
     assert "the authors' 99.7 after 3,000,000" in first and "would reach 97 after about 5,000 CPU-minutes" in first
-    assert second in text and "too few validations for a trend yet" in third
+    assert second in text and "trend" not in third  # still training: no trend read from an early curve
+    far = anchors_md(pd.DataFrame([row(**{"trend reaches goal at": 60 * 101})]))
+    assert "would reach 97 only beyond 100 times its budget" in far
+    short = anchors_md(pd.DataFrame([row(validations=2, **{"trend reaches goal at": math.nan})]))
+    assert "too few validations for a trend" in short
     done = anchors_md(pd.DataFrame([row(**{"test %Opt": 98.0}, reached=True)]))
     assert "at or above the 97 asked" in done and "trend" not in done
 

@@ -19,6 +19,7 @@ AUTHORS_PCT_OPT = {"gppn": 99.7, "vin": 92.6}
 AUTHORS_MAZES = 30 * 100_000  # the mazes their re-run saw (30 epochs of 100 000)
 GOAL_PCT_OPT = {"gppn": 97.0, "vin": 90.0}  # what "reaching the anchor" asks of one CPU-hour here
 TREND_POINTS = 4  # the trend reads this many of the last validations
+FAR = 100  # a trend that needs more than this many budgets says only that
 
 
 def anchor_curve(rec: RunRecord) -> pd.DataFrame:
@@ -80,13 +81,16 @@ def anchors_md(rows: pd.DataFrame) -> str:
             head = (f"{r['point']}: training, {r['CPU-minutes']:.0f} of {r['budget']:g} CPU-minutes so far, best "
                     f"validation %Opt {r['val %Opt']:.2f}")
         t = r["trend reaches goal at"]
-        if r["reached"]:
-            pass
-        elif t == t:
-            head += f"; at the trend of its last validations it would reach {r['goal %Opt']:g} after about {_minutes(t)}"
-        else:
-            head += ("; too few validations for a trend yet" if r["validations"] < 3
+        if r["reached"] or r["status"] != "complete":
+            pass  # a trend is read at the end of a budget, not from a curve still early in its rise
+        elif t != t:
+            head += ("; too few validations for a trend" if r["validations"] < 3
                      else "; its last validations do not rise toward the goal")
+        elif t > FAR * r["budget"]:
+            head += (f"; at the trend of its last validations it would reach {r['goal %Opt']:g} only beyond "
+                     f"{FAR} times its budget")
+        else:
+            head += f"; at the trend of its last validations it would reach {r['goal %Opt']:g} after about {_minutes(t)}"
         parts.append(head)
     waiting = list(rows["point"][rows["status"] == "not run"])
     if waiting:
