@@ -44,3 +44,9 @@ def test_the_main_part_glues_no_project_vocabulary():
     bad = [f"{ch}.{k}" for ch in main for k, v in snap[ch].items()
            if re.search(r": met\b|\bstretch goal|[Ii]ssue \d|the goal for the|within \d+: (met|not met)", v)]
     assert not bad, bad
+
+
+def test_names_are_listed_as_a_sentence_lists_them():
+    from spt.report.glue import listed
+    assert [listed([]), listed(["a"]), listed(["a", "b"]), listed(["a", "b", "c"], "or")] == ["", "a", "a and b",
+                                                                                               "a, b or c"]

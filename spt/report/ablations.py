@@ -8,7 +8,7 @@ import pandas as pd
 
 from spt.paper import REPRO_ABLATIONS
 from spt.store import RunStore
-from spt.report.glue import seeds_cell
+from spt.report.glue import listed, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import NOT_LEARNED, SWEEP_DIR
 from spt.models import build_model, model_kwargs
@@ -267,8 +267,7 @@ def axis_findings(points: pd.DataFrame) -> str:
         if undecided:
             sentences.append(f"{axis} {', '.join(map(_value, undecided))}: fewer than two seeds stored, undecided.")
     if quiet:
-        listed = quiet[0] if len(quiet) == 1 else ", ".join(quiet[:-1]) + " or " + quiet[-1]
-        sentences.insert(0, f"No tested value of {listed} moves action or hard-cell accuracy significantly.")
+        sentences.insert(0, f"No tested value of {listed(quiet, 'or')} moves action or hard-cell accuracy significantly.")
     if n_tests:
         sentences.append(f"(Holm's correction over the {n_tests} tests of the grid, at a family-wise level of 5 %.)")
     return " ".join(sentences)

@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from spt.report.glue import listed
 from spt.runs.sweep import SWEEPS, sweep_point_records
 from spt.store import RunRecord, RunStore
 
@@ -23,10 +24,12 @@ FAR = 100  # a trend that needs more than this many budgets says only that
 
 
 def anchor_curve(rec: RunRecord) -> pd.DataFrame:
-    """A run's validation %Opt against its CPU-minutes, one row per validation."""
-    rows = [(h["cpu_seconds"] / 60, h["val_pct_opt"]) for h in rec.history
-            if "val_pct_opt" in h and h.get("cpu_seconds") is not None]
-    return pd.DataFrame(rows, columns=["CPU-minutes", "val %Opt"])
+    """A run's validation %Opt against its CPU-minutes, one row per validation (``RunRecord.history_frame``)."""
+    df = rec.history_frame
+    if not {"cpu_minutes", "val_pct_opt"} <= set(df):
+        return pd.DataFrame(columns=["CPU-minutes", "val %Opt"])
+    return (df[["cpu_minutes", "val_pct_opt"]].dropna().reset_index(drop=True)
+            .rename(columns={"cpu_minutes": "CPU-minutes", "val_pct_opt": "val %Opt"}))
 
 
 def minutes_to_goal(curve: pd.DataFrame, goal: float, points: int = TREND_POINTS) -> float:
@@ -68,6 +71,17 @@ def _minutes(m: float) -> str:
     return f"{m:,.0f} CPU-minutes" if m < 6000 else f"{m / 60:,.0f} CPU-hours"
 
 
+def _trend_md(r) -> str:
+    """Where a finished run that fell short would reach its goal at the trend of its last validations."""
+    t = r["trend reaches goal at"]
+    if t != t:
+        return ("; too few validations for a trend" if r["validations"] < 3
+                else "; its last validations do not rise toward the goal")
+    if t > FAR * r["budget"]:
+        return f"; at the trend of its last validations it would reach {r['goal %Opt']:g} only beyond {FAR} times its budget"
+    return f"; at the trend of its last validations it would reach {r['goal %Opt']:g} after about {_minutes(t)}"
+
+
 def anchors_md(rows: pd.DataFrame) -> str:
     """Each anchor point in a sentence: its test %Opt against the goal and the authors' number, or how far it has
     trained; where it falls short, the budget at which its trend would reach the goal."""
@@ -80,22 +94,12 @@ def anchors_md(rows: pd.DataFrame) -> str:
         else:
             head = (f"{r['point']}: training, {r['CPU-minutes']:.0f} of {r['budget']:g} CPU-minutes so far, best "
                     f"validation %Opt {r['val %Opt']:.2f}")
-        t = r["trend reaches goal at"]
-        if r["reached"] or r["status"] != "complete":
-            pass  # a trend is read at the end of a budget, not from a curve still early in its rise
-        elif t != t:
-            head += ("; too few validations for a trend" if r["validations"] < 3
-                     else "; its last validations do not rise toward the goal")
-        elif t > FAR * r["budget"]:
-            head += (f"; at the trend of its last validations it would reach {r['goal %Opt']:g} only beyond "
-                     f"{FAR} times its budget")
-        else:
-            head += f"; at the trend of its last validations it would reach {r['goal %Opt']:g} after about {_minutes(t)}"
+        if r["status"] == "complete" and not r["reached"]:  # a trend is read at the end of a budget, not mid-rise
+            head += _trend_md(r)
         parts.append(head)
     waiting = list(rows["point"][rows["status"] == "not run"])
     if waiting:
-        names = waiting[0] if len(waiting) == 1 else ", ".join(waiting[:-1]) + f" and {waiting[-1]}"
-        parts.append(f"{names}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
+        parts.append(f"{listed(waiting)}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
     return "; ".join(parts) + "."
 
 

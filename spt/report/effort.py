@@ -160,9 +160,6 @@ def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-FINISHED_STATUSES = {s.value for s in FINISHED}
-
-
 def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
     """Every claim's sweep that still plans runs (but those in ``skip``, e.g. one the book no longer reads): its stored
     complete runs and its planned ones, in the order the claims list them (a sweep two claims share, once)."""
@@ -172,7 +169,7 @@ def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
         for name in (n for n in names if n not in seen and (SWEEPS / f"{n}.yaml").is_file()):
             seen.add(name)
             runs = {run: rec for _, _, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)}
-            done = sum(1 for rec in runs.values() if rec and rec.get("status") in FINISHED_STATUSES)
+            done = sum(1 for rec in runs.values() if rec and rec.get("status") in FINISHED)
             if done < len(runs):  # a diverged run is finished too: it trains again only when forced
                 rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs)})
     return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned"])

@@ -97,6 +97,12 @@ def book_display() -> None:
         shell.display_formatter.formatters["text/html"].for_type(pd.DataFrame, table_html)
 
 
+def listed(names, last: str = "and") -> str:
+    """Names as a sentence lists them: "a", "a and b", "a, b and c" (``last`` the word before the last one)."""
+    names = [str(n) for n in names]
+    return ", ".join(names[:-1]) + f" {last} " * (len(names) > 1) + (names[-1] if names else "")
+
+
 def mean_pm(mean: float, half: float) -> str:
     """A mean with its interval half-width as the book writes it ("98.10 ± 0.05"; the mean alone without one)."""
     return f"{mean:.2f}" if math.isnan(half) else f"{mean:.2f} ± {half:.2f}"

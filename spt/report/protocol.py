@@ -9,7 +9,7 @@ import math
 import pandas as pd
 
 from spt.paper import OVERALL
-from spt.report.glue import mean_pm, seeds_cell
+from spt.report.glue import listed, mean_pm, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
 from spt.report.strata import seed_means, stratified, stratified_seeds
@@ -146,8 +146,7 @@ def table1_verdicts(reports: list[dict], stated: str | None = None) -> str:
         else:
             parts.append(r["verdict"])
     if waiting:
-        names = waiting[0] if len(waiting) == 1 else ", ".join(waiting[:-1]) + f" and {waiting[-1]}"
-        parts.append(f"{names}: not run yet (`spt sweep --workers 2 sweeps/{TABLE1_PROTOCOL}.yaml`).")
+        parts.append(f"{listed(waiting)}: not run yet (`spt sweep --workers 2 sweeps/{TABLE1_PROTOCOL}.yaml`).")
     return " ".join(parts)
 
 

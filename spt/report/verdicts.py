@@ -12,7 +12,7 @@ import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
-from spt.report.glue import mean_pm
+from spt.report.glue import listed, mean_pm
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
@@ -248,8 +248,7 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     upper = table[table["mapper"] != "planning loss"]
     upper_missing = int((upper["verdict"] == "not trained yet").sum())
     empty = int((planning["obstacle IoU %"] < 1.0).sum())
-    not_learned = list(planning["point"][[not v for v in planning["learned"]]])
-    not_learned = ", ".join(not_learned[:-1]) + " and " * (len(not_learned) > 1) + not_learned[-1] if unlearned else ""
+    not_learned = listed(planning["point"][[not v for v in planning["learned"]]])
     caveat = (f"the planning-loss mapper has not learned for {not_learned} (at or below the obstacle-blind heuristic "
               "on action accuracy)" + (f", drawing an empty map (obstacle IoU under 1 %) in {empty}" if empty else "")
               + "; " if unlearned else "")
