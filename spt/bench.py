@@ -7,6 +7,7 @@ import time
 import numpy as np
 import torch
 
+from spt.bench_baselines import bench_baseline_levers, format_baseline_levers
 from spt.data.throughput import bench_data
 from spt.machine import matmul_gflops, one_thread_gflops  # noqa: F401  (re-exported: spt.bench's figures)
 
@@ -287,7 +288,8 @@ def one_thread_fraction(model, M: int, batch: int, flops_per_map: float, steps: 
 
 
 def run(what: str, quick: bool = False):
-    return {"data": bench_data, "train": bench_train, "planners": bench_planners}[what](quick)
+    return {"data": bench_data, "train": bench_train, "planners": bench_planners,
+            "baselines": bench_baseline_levers}[what](quick)
 
 
 def format_report(what: str, out) -> str:
@@ -297,6 +299,8 @@ def format_report(what: str, out) -> str:
             lines.append(f"{r['task'] + str(r['map_size']):<10}{r['maps']:>8}{r['maps_per_s']:>10.0f}"
                          f"{r['plain_maps_per_s']:>14.1f}{r['speedup']:>9.0f}x{r['seconds_for_100k']:>10.1f}s")
         return "\n".join(lines)
+    if what == "baselines":
+        return format_baseline_levers(out)
     if what == "planners":
         lines = [f"{'setting':<9}{'planner':<16}{'batch':>6}{'train maps/s':>14}{'infer maps/s':>14}"
                  f"{'1-thread GFLOP/s':>18}{'of peak':>9}"]

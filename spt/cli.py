@@ -116,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func="runs")
 
     b = sub.add_parser("bench", help="benchmarks that print figures")
-    b.add_argument("what", choices=["data", "train", "planners"])
+    b.add_argument("what", choices=["data", "train", "planners", "baselines"])
     b.add_argument("--quick", action="store_true", help="fewer maps / steps")
     b.add_argument("--json", action="store_true")
     b.add_argument("--save", action="store_true", help="store the result under data/bench/ for the book")

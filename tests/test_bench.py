@@ -44,3 +44,20 @@ def test_a_lever_is_timed_in_turns_with_its_baseline_and_its_speedup_is_the_medi
     assert out["speedup"] == 1.5  # per-turn ratios 1.5, 1.5, 1.2: a slow phase seen by both does not count
     assert out["maps_per_s"] == 120.0 and out["baseline_maps_per_s"] == 100.0 and out["fraction_of_peak"] == 0.55
     assert out["repeats"] == 3
+
+
+def test_vin_written_as_shifted_multiply_adds_computes_vin_and_its_gradients_on_both_borders():
+    from spt.bench_baselines import vin_shifted, vin_shifted_flops
+    from spt.models import build_model
+    for wrap in (False, True):
+        torch.manual_seed(0)
+        net = build_model("vin", 7, q_channels=4, hidden=8, wrap=wrap).double()
+        for p in net.parameters():
+            torch.nn.init.normal_(p, std=0.3)  # the value weights start at zero: move them, or half is untested
+        x = (torch.rand(3, 2, 7, 7) > 0.7).double()
+        fast, slow = vin_shifted(net)(x), net.forward_reference(x)
+        assert torch.allclose(fast, slow, atol=1e-10)
+        g_fast = torch.autograd.grad(fast.square().sum(), net.w)[0]
+        g_slow = torch.autograd.grad(slow.square().sum(), net.w)[0]
+        assert torch.allclose(g_fast, g_slow, atol=1e-8) and g_slow.abs().max() > 0
+    assert vin_shifted_flops(net) < net.flops_per_map()  # the reward's part once: fewer FLOPs, counted as performed

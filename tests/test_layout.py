@@ -19,7 +19,7 @@ FLOORS = [
     ("store", ("spt.store",)),
     ("evaluation", ("spt.evaluation",)),
     ("training", ("spt.training",)),
-    ("runs", ("spt.runs", "spt.bench")),  # experiments and the benchmarks that size them
+    ("runs", ("spt.runs", "spt.bench", "spt.bench_baselines")),  # experiments and the benchmarks that size them
     ("report", ("spt.report", "spt.runs_api")),
     ("tools", ("spt.cli", "spt.commands", "spt.book", "spt.book_glue", "spt.__main__")),
 ]

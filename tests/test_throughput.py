@@ -64,3 +64,30 @@ def test_bf16_md_reads_the_benchmark_and_says_when_it_is_missing():
                               "autocast trained at 0.39× the maps/s")
     assert "(faster, but the casts" in bf16_md(dict(bench, bf16_matmul_gflops=360.0))
     assert bf16_md(None) == "not measured yet"
+
+
+def test_the_baselines_levers_read_as_one_sentence_with_unavailable_levers_named():
+    from spt.report.throughput import baseline_levers_md
+    assert "not measured yet" in baseline_levers_md(None) and "not measured yet" in baseline_levers_md({"rows": []})
+    rows = [dict(model="vin", variant={"q_channels": 10}, lever="torch_compile", map_size=15, batch=32, speedup=1.11,
+                 compile_seconds=23.5, plain_fraction_of_peak=0.07, lever_fraction_of_peak=0.078),
+            dict(model="gppn", variant={"hidden": 64}, lever="torch_compile", map_size=15, batch=32,
+                 error="BackendCompilerFailed: no compiler")]
+    text = baseline_levers_md(dict(rows=rows))
+    assert "VIN with 10 Q-maps: `torch.compile` of the model 1.11× (after 24 s of compiling; 0.07 → 0.08" in text
+    assert "GPPN with 64 hidden channels: `torch.compile` of the model unavailable here (BackendCompilerFailed" in text
+    assert "M=15, batch 32" in text and "No lever brings either baseline to 0.4 of the peak" in text
+    rows[0]["lever_fraction_of_peak"] = 0.45
+    assert "A lever reaches 0.45 of the peak." in baseline_levers_md(dict(rows=rows))
+
+
+def test_the_authors_widths_fractions_are_read_per_map_size_from_the_planners_benchmark():
+    from spt.report.throughput import authors_width_fractions_md
+    rows = [dict(model="vin", variant={}, map_size=15, fraction_of_peak=0.418),
+            dict(model="gppn", variant={}, map_size=15, fraction_of_peak=0.403),
+            dict(model="vin", variant={"q_channels": 10}, map_size=15, fraction_of_peak=0.07),
+            dict(model="vin", variant={}, map_size=30, fraction_of_peak=0.443),
+            dict(model="gppn", variant={}, map_size=30, fraction_of_peak=0.449),
+            dict(model="spt", variant={}, map_size=15)]
+    assert authors_width_fractions_md(dict(rows=rows)) == "VIN 0.42 and GPPN 0.40 at navigation M=15, 0.44 and 0.45 at M=30"
+    assert "not measured" in authors_width_fractions_md(None)

@@ -129,3 +129,51 @@ def width_speedup(model: str, variant: dict, task: str = "nav", map_size: int = 
                  and r.get("variant", {}) == v]
         return match[0]["train_maps_per_s"] if match else float("nan")
     return rate(variant) / rate({})
+
+
+PEAK_GOAL = 0.4  # the baselines' fraction of the peak the baselines issue asks for
+BASELINE_LEVER_LABELS = {"torch_compile": "`torch.compile` of the model",
+                         "vin_shifted_compiled": "the value update as F² shifted multiply-adds, compiled"}
+
+
+def baseline_levers_md(bench: dict | None) -> str:
+    """The stored baseline-lever benchmark (``load_bench("baselines")``, from ``spt bench baselines --save``) as a
+    sentence: per planner, each lever's speed-up, compile time and fraction of the peak against the plain step's."""
+    rows = (bench or {}).get("rows")
+    if not rows:
+        return "The baselines' levers are not measured yet (`spt bench baselines --save`)."
+    by_planner = {}
+    for r in rows:
+        label = {"vin": "VIN", "gppn": "GPPN"}[r["model"]] + (f" with {r['variant']['q_channels']} Q-maps"
+                                                             if r["model"] == "vin" else
+                                                             f" with {r['variant']['hidden']} hidden channels")
+        if "error" in r:
+            part = f"{BASELINE_LEVER_LABELS.get(r['lever'], r['lever'])} unavailable here ({r['error']})"
+        else:
+            part = (f"{BASELINE_LEVER_LABELS.get(r['lever'], r['lever'])} {r['speedup']:.2f}× "
+                    f"(after {r['compile_seconds']:.0f} s of compiling; {r['plain_fraction_of_peak']:.2f} → "
+                    f"{r['lever_fraction_of_peak']:.2f} of the peak)")
+        by_planner.setdefault(label, []).append(part)
+    first, best = rows[0], max((r.get("lever_fraction_of_peak", 0.0) for r in rows), default=0.0)
+    return (f"Measured at the profile's widths (navigation M={first['map_size']}, batch {first['batch']}, one "
+            "thread, each lever in turns with the plain step, FLOPs counted as each form performs them): "
+            + "; ".join(f"{planner}: {', '.join(parts)}" for planner, parts in by_planner.items()) + ". "
+            + (f"No lever brings either baseline to {PEAK_GOAL} of the peak at these widths (the best: {best:.2f})."
+               if best < PEAK_GOAL else f"A lever reaches {best:.2f} of the peak."))
+
+
+def authors_width_fractions_md(planners: dict | None) -> str:
+    """The baselines' one-thread fractions of the peak at their authors' widths, from ``load_bench("planners")``:
+    "VIN 0.42 and GPPN 0.40 at navigation M=15, 0.44 and 0.45 at M=30"."""
+    rows = [r for r in (planners or {}).get("rows", []) if r["model"] in ("vin", "gppn") and not r["variant"]
+            and "fraction_of_peak" in r]
+    sizes = sorted({r["map_size"] for r in rows})
+    if not sizes:
+        return "not measured yet (`spt bench planners --save`)"
+    parts = []
+    for M in sizes:
+        at = {r["model"]: r["fraction_of_peak"] for r in rows if r["map_size"] == M}
+        pair = " and ".join(f"{name} {at[key]:.2f}" if M == sizes[0] else f"{at[key]:.2f}"
+                            for key, name in (("vin", "VIN"), ("gppn", "GPPN")) if key in at)
+        parts.append(f"{pair} at {'navigation ' if M == sizes[0] else ''}M={M}")
+    return ", ".join(parts)
