@@ -9,6 +9,8 @@ one loop over the cells per iteration), compiled. Each lever's outputs are check
 """
 from __future__ import annotations
 
+import os
+import tempfile
 import time
 
 import numpy as np
@@ -78,9 +80,11 @@ def bench_baseline_levers(quick: bool = False) -> list[dict]:
     """One row per planner and lever: plain and lever maps/s, the median speed-up over turns, compile seconds,
     each form's fraction of the one-thread matmul peak (FLOPs it performs), and the largest output difference."""
     steps, turns = (1, 1) if quick else (5, 3)
-    before = torch.get_num_threads()
+    before, cache = torch.get_num_threads(), os.environ.get("TORCHINDUCTOR_CACHE_DIR")
     torch.set_num_threads(1)
     rows = []
+    scratch = tempfile.TemporaryDirectory()  # an empty compile cache: the compile time a fresh machine pays
+    os.environ["TORCHINDUCTOR_CACHE_DIR"] = scratch.name
     try:
         for name, width in LEVER_POINTS:
             torch.manual_seed(0)
@@ -115,6 +119,11 @@ def bench_baseline_levers(quick: bool = False) -> list[dict]:
                                  lever_fraction_of_peak=3 * flops * BATCH / np.median(fast) / 1e9 / peak))
     finally:
         torch.set_num_threads(before)
+        if cache is None:
+            del os.environ["TORCHINDUCTOR_CACHE_DIR"]
+        else:
+            os.environ["TORCHINDUCTOR_CACHE_DIR"] = cache
+        scratch.cleanup()
     return rows
 
 
