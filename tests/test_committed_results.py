@@ -104,6 +104,21 @@ def test_each_claims_cost_counts_a_run_shared_by_two_sweeps_once():
     assert 0 < costs.iloc[0]["runs stored"] < per_sweep
 
 
+def test_a_skipped_sweep_keeps_its_stored_runs_in_the_cost_and_plans_none():
+    from spt.report.effort import CLAIM_SWEEPS, claim_costs
+    from spt.runs.sweep import SWEEPS, sweep_point_records
+    claim, names = next((c, n) for c, n in CLAIM_SWEEPS.items() if "mapper_regimes" in n)
+    unrun = {run for *_, run, rec in sweep_point_records(SWEEPS / "mapper_regimes.yaml")
+             if not (rec and rec.get("status") in ("complete", "diverged"))}
+    full, skipped = (claim_costs(skip=s).set_index("claim").loc[claim] for s in ((), ["mapper_regimes"]))
+    assert skipped["runs stored"] == full["runs stored"] and skipped["CPU-hours"] == full["CPU-hours"]
+    others = set()
+    for name in (n for n in names if n != "mapper_regimes"):
+        others |= {run for *_, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml")
+                   if not (rec and rec.get("status") in ("complete", "diverged"))}
+    assert full["runs still planned"] - skipped["runs still planned"] == len(unrun - others)
+
+
 def test_every_committed_unfinished_run_can_resume_from_its_state():
     """An unfinished run's ``state.pt`` reads back as plain data (``weights_only``), with what resuming needs: a state
     the loader refuses would make the next sitting train that run again from the start."""

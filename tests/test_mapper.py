@@ -403,16 +403,17 @@ def test_the_regime_summary_judges_each_kind_and_names_where_the_upper_bound_bea
         return {"handicap": handicap, "strength": strength, "point": point_name(handicap, strength), "mapper": mapper,
                 "hard-cell %": hard, "classical hard-cell %": classical, "learned": learned, "verdict": verdict}
     rows = [row("none", "—", "planning loss", 50.0, 97.0, False, "inconclusive"),
-            row("depth noise", "1 cells", "planning loss", 60.0, 50.0, True, "supported"),
+            row("depth noise", "1 cell", "planning loss", 60.0, 50.0, True, "supported"),
             row("none", "—", "map supervision", 83.0, 97.0, True, "inconclusive"),
-            row("depth noise", "1 cells", "map supervision", 81.0, 50.0, True, "inconclusive")]
+            row("depth noise", "1 cell", "map supervision", 81.0, 50.0, True, "inconclusive")]
     text = regime_summary_md(pd.DataFrame(rows))
-    head, upper = text.split(" Map-supervised mapper")
+    head, upper = text.split("\n- **Map-supervised mapper**")
+    assert head.startswith("- **Planning-loss mapper**\n  - ")
     assert "not learned at this budget (at or below the obstacle-blind heuristic) (1): no handicap" in head
-    assert "above classical mapping on hard cells (1): depth noise 1 cells" in head
-    assert "above classical mapping's under depth noise 1 cells:" in upper and "under none" not in upper
+    assert "above classical mapping on hard cells (1): depth noise 1 cell" in head
+    assert "above classical mapping's under depth noise 1 cell:" in upper and "under none" not in upper
     untrained = [dict(r, verdict="not trained yet", learned=None, **{"hard-cell %": float("nan")}) if r["mapper"] == "map supervision" else r for r in rows]
-    upper = regime_summary_md(pd.DataFrame(untrained)).split(" Map-supervised mapper")[1]
+    upper = regime_summary_md(pd.DataFrame(untrained)).split("\n- **Map-supervised mapper**")[1]
     assert "not trained yet at this budget (2 of 2 handicaps)" in upper and "depth noise" not in upper
 
 
@@ -423,7 +424,7 @@ def test_the_regime_views_split_the_mappers_by_kind_and_format_mean_and_interval
     nan = float("nan")
     rows = []
     for mapper, means in (("planning loss", (97.0, nan)), ("map supervision", (98.0, 98.5))):
-        for point, mean in zip(("no handicap", "depth noise 1 cells"), means):
+        for point, mean in zip(("no handicap", "depth noise 1 cell"), means):
             row = {"point": point, "mapper": mapper, "seeds run": 0 if mean != mean else 3, "seeds planned": 3,
                    "CPU-minutes a run": 1.25, "learned": None if mean != mean else True, "verdict": "inconclusive",
                    "classical plans unseen cells as": "blocked"}
@@ -431,7 +432,7 @@ def test_the_regime_views_split_the_mappers_by_kind_and_format_mean_and_interval
                 row.update({name: mean, f"{name} ±": 0.5, f"classical {name}": 90.0})
             rows.append(row)
     planning, supervised, classical = regime_views(pd.DataFrame(rows))
-    assert "mapper" not in planning.columns and list(planning["handicap"]) == ["no handicap", "depth noise 1 cells"]
+    assert "mapper" not in planning.columns and list(planning["handicap"]) == ["no handicap", "depth noise 1 cell"]
     assert list(planning["action %"]) == ["97.00 ± 0.50", "not run"] and list(planning["learned?"]) == ["yes", "—"]
     assert list(planning["seeds"]) == ["3 of 3", "0 of 3"] and list(supervised["action %"])[1] == "98.50 ± 0.50"
     assert len(classical) == 2 and list(classical["action %"]) == [90.0, 90.0]

@@ -139,9 +139,10 @@ CLAIM_SWEEPS = {
 }
 
 
-def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
+def claim_costs(store: RunStore | None = None, skip=()) -> pd.DataFrame:
     """Per claim: the stored runs of its sweeps (each run counted once, where sweeps share it), their CPU-hours
-    (one core's time), and the runs its sweeps still plan."""
+    (one core's time), and the runs its sweeps still plan: none of a sweep in ``skip`` (one the book no longer
+    reads, e.g. a superseded budget), whose stored runs still count, nor a finished (diverged) run."""
     store = store or RunStore()
     rows = []
     for claim, names in CLAIM_SWEEPS.items():
@@ -151,9 +152,10 @@ def claim_costs(store: RunStore | None = None) -> pd.DataFrame:
             if not path.is_file():
                 continue
             for _, _, run, rec in sweep_point_records(path, store):
-                planned.add(run)
                 if rec and rec.get("status") == "complete":
                     done[run] = rec
+                elif name not in skip and not (rec and rec.get("status") in FINISHED):
+                    planned.add(run)
         rows.append({"claim": claim, "sweeps": len([n for n in names if (SWEEPS / f"{n}.yaml").is_file()]),
                      "runs stored": len(done), "runs still planned": len(planned - set(done)),
                      "CPU-hours": round(sum(_cpu_hours(r) for r in done.values()), 1)})

@@ -35,14 +35,18 @@ METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %",
            "obstacle_iou": "obstacle IoU %"}
 
 
+def _cells(sigma: float) -> str:
+    return f"{sigma:g} {'cell' if sigma == 1 else 'cells'}"
+
+
 def regime_of(cfg) -> tuple[str, object]:
     """The handicap a mapper config is under, and its strength."""
     if cfg.mapper_inputs == "rgb":
         return "RGB only", "no depth"
     if cfg.pose_noise or cfg.heading_noise:
-        return "pose noise", f"{cfg.pose_noise:g} cells, {cfg.heading_noise:g}°"
+        return "pose noise", f"{_cells(cfg.pose_noise)}, {cfg.heading_noise:g}°"
     if cfg.depth_noise:
-        return "depth noise", f"{cfg.depth_noise:g} cells"
+        return "depth noise", _cells(cfg.depth_noise)
     if cfg.views_per_map != DEFAULT_VIEWS:
         return "positions with views", cfg.views_per_map
     return "none", "—"
@@ -78,6 +82,13 @@ def regime_sweep(profile: str = "cpu", store=None) -> str:
         if planning and all((r := store.run(c)) is not None and r.complete for c in planning):
             return name
     return REGIME_SWEEPS[-1]
+
+
+def superseded_regime_sweeps(profile: str = "cpu", store=None) -> list[str]:
+    """The regime sweeps the book does not read at ``profile`` (all but ``regime_sweep``'s): history, whose unrun
+    points nobody plans to train."""
+    read = regime_sweep(profile, store)
+    return [name for name in REGIME_SWEEPS if name != read]
 
 
 def regime_budget_md(sweep: str, profile: str = "cpu") -> str:
@@ -236,7 +247,7 @@ def _per_handicap(rows: pd.DataFrame) -> list[str]:
             for w in ("supported", "not supported", "inconclusive", "not learned", "not trained yet")}
     if len(said["not trained yet"]) == len(rows):
         return [f"not trained yet at this budget ({len(rows)} of {len(rows)} handicaps)"]
-    return [f"{label} ({len(said[w])}): {', '.join(said[w])}" for w, label in
+    return [f"{label} ({len(said[w])}): {'; '.join(said[w])}" for w, label in
             (("supported", "above classical mapping on hard cells"),
              ("not supported", "below it"), ("inconclusive", "not distinguishable or one seed"),
              ("not learned", "not learned at this budget (at or below the obstacle-blind heuristic)"),
@@ -245,16 +256,19 @@ def _per_handicap(rows: pd.DataFrame) -> list[str]:
 
 def regime_summary_md(table: pd.DataFrame) -> str:
     """Where the planning-loss mapper beats classical mapping on hard cells, where it does not, and what is untested;
-    then the same for the map-supervised mapper (the upper bound), with where its mean is above classical's."""
-    text = "Planning-loss mapper, per handicap — " + "; ".join(_per_handicap(table[table["mapper"] == "planning loss"])) + "."
+    then the same for the map-supervised mapper (the upper bound), with where its mean is above classical's: a
+    markdown list, an item per mapper kind and under it one per verdict."""
+    def item(title: str, rows: pd.DataFrame) -> str:
+        return f"- {title}\n" + "\n".join(f"  - {line}" for line in _per_handicap(rows))
+    text = item("**Planning-loss mapper**", table[table["mapper"] == "planning loss"])
     upper = table[table["mapper"] == "map supervision"]
     if len(upper):
-        text += " Map-supervised mapper (the upper bound) — " + "; ".join(_per_handicap(upper)) + "."
+        text += "\n" + item("**Map-supervised mapper** (the upper bound)", upper)
         ahead = [r["point"] for _, r in upper.iterrows() if r["learned"] is not None and r["learned"]
                  and r["hard-cell %"] > r["classical hard-cell %"]]
         if ahead:
-            text += (f" Its mean hard-cell accuracy is above classical mapping's under {', '.join(ahead)}: there the "
-                     "handicap costs the projection more than the learned mapper.")
+            text += (f"\n  - its mean hard-cell accuracy is above classical mapping's under {'; '.join(ahead)}: there "
+                     "the handicap costs the projection more than the learned mapper")
     return text
 
 
