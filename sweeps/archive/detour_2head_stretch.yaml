@@ -11,3 +11,5 @@ points:
   # added after both missed the hard cells (87.80, 87.98 %): more of the loss on the cells the metric's hard column
   # scores (the recipe weights them 5x; on the lean recipe 20x beat 5x on validation, sweeps/archive/hard_levers.yaml)
   - {label: "9 minutes, hard-cell weight 20", recipe: detour_2head, budget_minutes: 9, hard_weight: 20}
+  # added after weight 20 reached 90.24 % hard cells on validation and 89.84 on test: the next step on the same axis
+  - {label: "9 minutes, hard-cell weight 50", recipe: detour_2head, budget_minutes: 9, hard_weight: 50}
