@@ -31,7 +31,7 @@ def atomic_write(path, write) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
     except OSError as e:
-        raise SPTError(f"cannot write {path}: {e.strerror or e}") from None
+        raise SPTError(f"cannot write {path}: {_blocked_by(path.parent) or e.strerror or e}") from None
     try:
         os.fchmod(fd, FILE_MODE)
         with os.fdopen(fd, "wb") as f:
@@ -48,6 +48,16 @@ def atomic_write(path, write) -> None:
         if isinstance(e, RuntimeError) and "write" in str(e).lower():  # torch.save's own report of a failed write
             raise SPTError(f"cannot write {path}: {str(e).splitlines()[0][:100]} (disk full?)") from None
         raise
+
+
+def _blocked_by(folder: Path) -> str | None:
+    """Why ``folder`` cannot be made, where one of its ancestors is in the way: a link to nothing, or a file."""
+    for part in reversed((folder, *folder.parents)):
+        if part.is_symlink() and not part.exists():
+            return f"{part} is a link to {os.readlink(part)}, which does not exist"
+        if part.exists() and not part.is_dir():
+            return f"{part} is a file, not a folder"
+    return None
 
 
 def _fsync_dir(folder: Path) -> None:

@@ -121,6 +121,17 @@ def test_cli_refusals_are_one_line(tmp_path, monkeypatch, capsys, argv, needle):
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
+@pytest.mark.parametrize("blocker,needle", [("link", "is a link to"), ("file", "is a file, not a folder")])
+def test_a_write_under_a_dangling_link_or_a_file_names_what_is_in_the_way(tmp_path, blocker, needle):
+    from spt.fileio import atomic_write
+    datasets = tmp_path / "datasets"  # a worktree's data/datasets linked to a store that is gone
+    datasets.symlink_to(tmp_path / "gone") if blocker == "link" else datasets.write_text("x")
+    with pytest.raises(SPTError, match=needle) as e:
+        atomic_write(datasets / "nav15" / "train.npz", lambda f: f.write(b"maps"))
+    assert str(datasets) in str(e.value) and "\n" not in str(e.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["datasets"]
+
+
 def test_an_unwritable_store_is_one_line(tmp_path, monkeypatch, capsys):
     (tmp_path / "blocker").write_text("a file where the store's folder should be")
     monkeypatch.setenv("SPT_DATA", str(tmp_path / "blocker"))

@@ -235,7 +235,7 @@ def _claim3_regimes(planning: pd.DataFrame, table: pd.DataFrame) -> Verdict:
     ahead, behind = words.count("supported"), words.count("not supported")
     word = ("inconclusive" if not (ahead or behind) else "supported" if ahead == len(words) else
             "not supported" if not ahead else "partly supported")
-    where = lambda w: ", ".join(planning["point"][planning["verdict"] == w]) or "none"
+    where = lambda w: "; ".join(planning["point"][planning["verdict"] == w]) or "none"
     base = planning[planning["handicap"] == "none"]
     lead = "".join(f"no handicap: hard cells {mean_pm(b['hard-cell %'], b['hard-cell % ±'])} % ({b['seeds run']} of "
                    f"{b['seeds planned']} seeds), classical {b['classical hard-cell %']:.2f} %; "
