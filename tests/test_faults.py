@@ -141,8 +141,7 @@ def test_an_unwritable_store_is_one_line(tmp_path, monkeypatch, capsys):
 
 
 def test_paper_profile_on_a_cpu_asks_before_hours_of_training(tmp_data, capsys, monkeypatch):
-    from spt import cli, commands
-    from spt.data.datasets import DataConfig
+    from spt import commands
     monkeypatch.setattr(commands, "_start_training", lambda cfg, a: {"name": cfg.run_name, "status": "complete"})
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     monkeypatch.setattr("spt.commands.splits_stored", lambda cfg, root: True)  # the maps are not the question here
