@@ -207,6 +207,10 @@ def execute(profile: str = "cpu", chapters=None, parameters=None, output: Path |
                 raise SPTError(f"chapter {ch} would first train {cfg.run_name} ({cost}): pass --train to train it "
                                f"(it is stored for next time), or -p TRAIN_MISSING False to execute it without")
             print(f"{ch}: trains {cfg.run_name} first ({cost}); it is stored for next time", flush=True)
+            # before any chapter starts: chapters run at once, and another (the mapping chapter's frozen planner)
+            # may read this run
+            from spt.training.train import train as train_run  # torch loads only where a chapter trains
+            train_run(cfg, wandb_mode=os.environ.get("WANDB_MODE", "offline"), progress=progress)
     def one(ch):
         target = (BOOK / f"{ch}.ipynb" if whole_book else Path(output) if output
                   else default_output(ch, parameters, profile))

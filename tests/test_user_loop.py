@@ -51,6 +51,19 @@ def test_re_executing_a_chapter_that_would_train_says_so_and_stops(tmp_data, cap
     assert not (tmp_data / "runs").exists()
 
 
+def test_what_a_chapter_trains_is_trained_before_any_chapter_starts(tmp_data, monkeypatch, tmp_path):
+    """Chapters execute at once, and the mapping chapter plans through the run the models chapter trains: the run is
+    trained before the first chapter starts, not inside the models chapter beside the others."""
+    import spt.book as book
+    import spt.training.train as training
+    events = []
+    monkeypatch.setattr(training, "train", lambda cfg, **kw: events.append(("train", cfg.run_name)))
+    monkeypatch.setattr(book, "execute_chapter", lambda ch, params, target, progress=False: events.append(("run", ch)))
+    book.execute("smoke", chapters=["mapping", "models"], parameters={}, train=True, jobs=2)
+    assert events[0][0] == "train" and sorted(e[1] for e in events[1:]) == ["mapping", "models"]
+    assert events[0][1] == book.make_config("nav", 15, "smoke", "spt", 0).run_name
+
+
 def test_progress_bars_are_stripped_from_saved_outputs():
     from spt.book import is_progress_noise
     bar = {"output_type": "stream", "name": "stderr", "text": "spt-x:  40%|████      | 4/10 [00:01<00:02, 2.0step/s]\r"}
