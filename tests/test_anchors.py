@@ -31,10 +31,12 @@ def test_each_anchor_point_reads_as_a_sentence_with_its_goal_and_the_trend_where
     text = anchors_md(pd.DataFrame([row(), row(point="VIN authors", status="not run"), row(point="VIN 2", status="not run"),
                                     row(point="GPPN fb1", status="running", **{"test %Opt": math.nan}, reached=None,
                                         validations=2, **{"trend reaches goal at": math.nan})]))
-    first, second, third = text.split("; GPPN fb1")[0], "; VIN authors and VIN 2: not trained yet (", text.split("; GPPN fb1")[1]
-    assert "GPPN authors: test %Opt 58.50 after 60 CPU-minutes and 21,000 mazes (below the 97 asked" in first
+    first, third, second = text.splitlines()  # a list item per point, the untrained ones last
+    assert all(line.startswith("- **") and line.endswith(".") for line in (first, second, third))
+    assert second.startswith("- **VIN authors and VIN 2**: not trained yet (") and third.startswith("- **GPPN fb1**")
+    assert "GPPN authors**: test %Opt 58.50 after 60 CPU-minutes and 21,000 mazes (below the 97 asked" in first
     assert "the authors' 99.7 after 3,000,000" in first and "would reach 97 after about 5,000 CPU-minutes" in first
-    assert second in text and "trend" not in third  # still training: no trend read from an early curve
+    assert "trend" not in third  # still training: no trend read from an early curve
     far = anchors_md(pd.DataFrame([row(**{"trend reaches goal at": 60 * 101})]))
     assert "would reach 97 only beyond 100 times its budget" in far
     short = anchors_md(pd.DataFrame([row(validations=2, **{"trend reaches goal at": math.nan})]))

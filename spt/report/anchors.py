@@ -83,24 +83,24 @@ def _trend_md(r) -> str:
 
 
 def anchors_md(rows: pd.DataFrame) -> str:
-    """Each anchor point in a sentence: its test %Opt against the goal and the authors' number, or how far it has
-    trained; where it falls short, the budget at which its trend would reach the goal."""
+    """Each anchor point as an item of a markdown list: its test %Opt against the goal and the authors' number, or
+    how far it has trained; where it falls short, the budget at which its trend would reach the goal."""
     parts = []
     for _, r in rows[rows["status"] != "not run"].iterrows():
         if r["status"] == "complete":
-            head = (f"{r['point']}: test %Opt {r['test %Opt']:.2f} after {r['CPU-minutes']:.0f} CPU-minutes and "
+            head = (f"**{r['point']}**: test %Opt {r['test %Opt']:.2f} after {r['CPU-minutes']:.0f} CPU-minutes and "
                     f"{r['maps seen']:,} mazes ({'at or above' if r['reached'] else 'below'} the {r['goal %Opt']:g} "
                     f"asked; the authors' {r['authors %Opt']:g} after {AUTHORS_MAZES:,})")
         else:
-            head = (f"{r['point']}: training, {r['CPU-minutes']:.0f} of {r['budget']:g} CPU-minutes so far, best "
+            head = (f"**{r['point']}**: training, {r['CPU-minutes']:.0f} of {r['budget']:g} CPU-minutes so far, best "
                     f"validation %Opt {r['val %Opt']:.2f}")
         if r["status"] == "complete" and not r["reached"]:  # a trend is read at the end of a budget, not mid-rise
             head += _trend_md(r)
         parts.append(head)
     waiting = list(rows["point"][rows["status"] == "not run"])
     if waiting:
-        parts.append(f"{listed(waiting)}: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
-    return "; ".join(parts) + "."
+        parts.append(f"**{listed(waiting)}**: not trained yet (`spt sweep --workers 2 sweeps/{ANCHOR_SWEEP}.yaml`)")
+    return "\n".join(f"- {part}." for part in parts)
 
 
 def plot_anchor_curves(store: RunStore | None = None):
