@@ -338,6 +338,8 @@ def test_repeated_sittings_group_runs_that_differ_only_in_the_recipe_name(tmp_da
     side = runs_side_by_side([b["name"], "not-a-run", a["name"]], store)
     assert list(side["run"]) == [b["name"], a["name"]] and list(side["heads"]) == [1, 1]
     assert list(side["recipe"]) == ["local", "local_l1"] and set(side["setting"]) == {"nav M=7"}
+    tiny_changes = "batch_size=16, heads=1, ff=32"  # the tiny run's own fields, beside what tells the two apart
+    assert list(side["changed"]) == [f"{tiny_changes}, attn_bias=alibi_l1", tiny_changes]
     assert side["action %"].between(0, 100).all() and list(side["ff"]) == [32, 32]
     assert list(side["val action %"]) == [store.run(n).best_point["val_action_accuracy"] for n in side["run"]]
 

@@ -261,12 +261,13 @@ def history_frame(rec) -> pd.DataFrame:
 
 
 def runs_side_by_side(names, store=None) -> pd.DataFrame:
-    """Complete runs among ``names``, one row each: recipe, heads, feed-forward width, setting, test action and
+    """Complete runs among ``names``, one row each: recipe, the recipe fields it changes (what tells two points of a
+    lever sweep apart), heads, feed-forward width, setting, test action and
     hard-cell accuracy, training minutes, and the validation accuracies of the checkpoint it kept (runs not stored,
     or not finished, are left out)."""
     store = store or RunStore()
     recs = [r for r in map(store.run, names) if r is not None and r.complete]
-    return pd.DataFrame([{"recipe": r.config.recipe, "heads": r.config.heads, "ff": r.config.ff,
+    return pd.DataFrame([{"recipe": r.config.recipe, "changed": _changed_md(r), "heads": r.config.heads, "ff": r.config.ff,
                           "setting": SETTING_LABELS.get((r.config.task, r.config.map_size), f"{r.config.task} M={r.config.map_size}"),
                           "run": r.name,
                           "action %": r.metric("action_accuracy"), "hard %": r.metric("hard_action_accuracy"),
@@ -275,10 +276,18 @@ def runs_side_by_side(names, store=None) -> pd.DataFrame:
                           "val hard %": r.best_point.get("val_hard_action_accuracy", math.nan)} for r in recs])
 
 
+def _recipe_changes(rec) -> dict:
+    """The fields of a run's recipe that its config sets otherwise."""
+    return {k: getattr(rec.config, k) for k, v in recipe_fields(rec.config.recipe).items() if getattr(rec.config, k) != v}
+
+
+def _changed_md(rec) -> str:
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in _recipe_changes(rec).items()) or "—"
+
+
 def recipe_label(rec) -> str:
     """A run's recipe and the recipe fields it overrides, for a legend: ``local (attn_bias=alibi_l1)``."""
-    changed = {k: getattr(rec.config, k) for k, v in recipe_fields(rec.config.recipe).items()
-               if getattr(rec.config, k) != v}
+    changed = _recipe_changes(rec)
     return rec.config.recipe + (f" ({', '.join(f'{k}={v}' for k, v in changed.items())})" if changed else "")
 
 
