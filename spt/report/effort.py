@@ -157,7 +157,7 @@ def claim_costs(store: RunStore | None = None, skip=()) -> pd.DataFrame:
                 elif name not in skip and not (rec and rec.get("status") in FINISHED):
                     planned.add(run)
         rows.append({"claim": claim, "sweeps": len([n for n in names if (SWEEPS / f"{n}.yaml").is_file()]),
-                     "runs stored": len(done), "runs still planned": len(planned - set(done)),
+                     "runs stored": len(done), "runs still planned": len(planned),
                      "CPU-hours": round(sum(_cpu_hours(r) for r in done.values()), 1)})
     return pd.DataFrame(rows)
 

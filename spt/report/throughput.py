@@ -144,9 +144,8 @@ def baseline_levers_md(bench: dict | None) -> str:
         return "The baselines' levers are not measured yet (`spt bench baselines --save`)."
     by_planner = {}
     for r in rows:
-        label = {"vin": "VIN", "gppn": "GPPN"}[r["model"]] + (f" with {r['variant']['q_channels']} Q-maps"
-                                                             if r["model"] == "vin" else
-                                                             f" with {r['variant']['hidden']} hidden channels")
+        label = r["model"].upper() + (f" with {r['variant']['q_channels']} Q-maps" if r["model"] == "vin" else
+                                      f" with {r['variant']['hidden']} hidden channels")
         if "error" in r:
             part = f"{BASELINE_LEVER_LABELS.get(r['lever'], r['lever'])} unavailable here ({r['error']})"
         else:
