@@ -11,10 +11,10 @@ from spt.fileio import ROOT
 from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.models.vin import PRODUCT_FROM_Q
 from spt.report.glue import seeds_cell
+from spt.report.tables import MODEL_LABELS
 from spt.store import FINISHED, RunStore
 from spt.runs.sweep import SWEEPS, load_results, load_spec, sweep_point_records
 
-PLANNERS = {"spt": "SPT", "vin": "VIN", "gppn": "GPPN"}
 TUNING_SWEEP = "tune_baselines_nav15"
 
 
@@ -32,7 +32,7 @@ def tuning_effort(store: RunStore | None = None, profile: str = "cpu") -> pd.Dat
     Table 1 cell counts as tuning effort), the distinct recipes among them, and their CPU-hours."""
     stored = (store or RunStore()).list()  # read once: every planner's runs come from the same listing
     rows = []
-    for model, label in PLANNERS.items():
+    for model, label in MODEL_LABELS.items():
         runs = [r for r in stored if r["config"].get("model") == model and r["config"].get("profile") == profile
                 and r["status"] in ("complete", "diverged")]
         rows.append({"planner": label, "runs": len(runs),
@@ -59,7 +59,7 @@ def tuning_sweep_table(results: pd.DataFrame | None = None) -> pd.DataFrame | No
     for model in BASELINES:  # the best two of each baseline on validation hard cells go on to 3 seeds
         best = df[df["model"] == model]["val_hard_action_accuracy"].dropna().nlargest(CHOSEN).index
         out.loc[best, "chosen"] = ["best", "second"][:len(best)]
-    out["planner"] = out["planner"].map(PLANNERS)
+    out["planner"] = out["planner"].map(MODEL_LABELS)
     return out
 
 
@@ -113,7 +113,7 @@ def recipes_frame() -> pd.DataFrame:
     for profile, values in PROFILE_DEFAULTS.items():
         users.setdefault(values["recipe"], []).append(f"SPT ({profile} profile)")
     for model, recipe in OWN_RECIPE.items():
-        users.setdefault(recipe, []).append(PLANNERS.get(model, model))
+        users.setdefault(recipe, []).append(MODEL_LABELS.get(model, model))
     for path in sorted((ROOT / "sweeps").glob("*.yaml")):  # the sweeps behind a chapter, not the archive
         spec = load_spec(path)
         named = {(spec.get("train") or {}).get("recipe")} | {p.get("recipe") for p in spec["points"]}
