@@ -79,6 +79,10 @@ def test_claim2_detours_are_a_record_of_each_planners_loss():
     text = claim2_verdict(pd.DataFrame(rows), {"verdict": "Mazes: not run yet."})
     assert "less than VIN but more than GPPN" in text and text.endswith("Mazes: not run yet.")
     assert judge_detours(pd.DataFrame(rows[2:])).spt_loses_less_than == ()  # no SPT run: nothing to compare
+    from spt.report.verdicts import Verdict
+    word = Verdict("2.", "mazes", "", "", "inconclusive", "VIN not learned at this budget")
+    assert claim2_verdict(pd.DataFrame(rows), {"verdict": "Mazes."}, word).startswith(
+        "**Inconclusive** (VIN not learned at this budget). From cells with no detour")
 
 
 def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeypatch):
@@ -357,4 +361,11 @@ def test_seed_means_average_each_bin_over_seeds_and_the_detour_text_says_so():
     assert means.loc[("SPT", DETOUR_LABELS[0]), "seeds"] == 3 and means["action_accuracy ±"].gt(0).all()
     j = judge_detours(means.reset_index())
     assert j.seeds == 3 and j.spt_loses_less_than == ("VIN",)
-    assert "means over 3 seeds" in detours_md(j)
+    # each seed's loss on its own run: SPT's seeds lose 3.0 each (no spread), VIN's 15.0 each
+    assert j.lost == {"SPT": 3.0, "VIN": 15.0} and j.spread == {"SPT": 0.0, "VIN": 0.0}
+    assert "SPT loses 3.00 ± 0.00 points on long detours (VIN 15.00 ± 0.00): less than VIN" in detours_md(j)
+    assert "means over 3 seeds, ± a 95 % t-interval of each seed's loss" in detours_md(j)
+    uneven = [dict(r, action_accuracy=r["action_accuracy"] - (r["seed"] if r["bin"] == DETOUR_LABELS[-1] else 0))
+              for r in rows]  # seed s loses s more on the longest detours: losses 3, 4, 5 for SPT
+    spread = judge_detours(seed_means(pd.DataFrame(uneven))).spread
+    assert abs(spread["SPT"] - 4.303 * 1.0 / 3 ** 0.5) < 1e-2  # t(0.975, 2) x sd 1 / sqrt 3

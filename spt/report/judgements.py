@@ -10,7 +10,7 @@ import pandas as pd
 
 from spt.paper import SETTING_LABELS, SETTINGS, TABLE1
 from spt.report.curves import Trend, is_number, trend_of
-from spt.report.strata import detour_drops
+from spt.report.strata import detour_drops, detour_loss_spread
 from spt.report.tables import NOT_LEARNED_TEXT, not_learned_mask, our_rows
 
 BASELINES = ("VIN", "GPPN")
@@ -120,6 +120,7 @@ class DetourJudgement:
     cells with the longest detours, and where SPT loses less or more than each baseline (one run each)."""
     drops: dict = field(default_factory=dict)        # planner -> (no-detour accuracy, longest-detour accuracy)
     seeds: int = 1                                   # runs per planner behind each accuracy (their mean)
+    spread: dict = field(default_factory=dict)       # planner -> 95 % half-width of its loss over seeds
 
     @property
     def lost(self) -> dict:
@@ -139,8 +140,9 @@ def judge_detours(strata: pd.DataFrame) -> DetourJudgement:
     """The record from a strata table (``spt.report.strata.stratified``); reference predictors are left out."""
     counted = strata[(strata["predictor"] == "SPT") & (strata["seeds"] > 0)] if "seeds" in strata else ()
     seeds = int(counted["seeds"].min()) if len(counted) else 1
-    return DetourJudgement({k: v for k, v in detour_drops(strata).items() if k in ("SPT",) + BASELINES
-                            and not np.isnan(v[0])}, seeds=seeds)
+    drops = {k: v for k, v in detour_drops(strata).items() if k in ("SPT",) + BASELINES and not np.isnan(v[0])}
+    spread = {k: v for k, v in detour_loss_spread(strata).items() if k in drops}
+    return DetourJudgement(drops, seeds=seeds, spread=spread)
 
 
 def detours_md(j: DetourJudgement) -> str:
@@ -151,11 +153,17 @@ def detours_md(j: DetourJudgement) -> str:
             + ", ".join(f"{k} falls from {a:.2f} to {b:.2f} %" for k, (a, b) in j.drops.items()) + ".")
     said = ([f"less than {' and '.join(j.spt_loses_less_than)}"] if j.spt_loses_less_than else []) + \
            ([f"more than {' and '.join(j.spt_loses_more_than)}"] if j.spt_loses_more_than else [])
-    if said:
-        text += f" SPT loses {j.lost['SPT']:.2f} points on long detours, {' but '.join(said)} ({'one run each, no interval' if j.seeds < 2 else f'means over {j.seeds} seeds'})."
-    return text
+    if not said:
+        return text
+    loss = lambda k: f"{j.lost[k]:.2f}" + (f" ± {j.spread[k]:.2f}" if k in j.spread else "")
+    others = ", ".join(f"{k} {loss(k)}" for k in j.lost if k != "SPT")
+    how = ("one run each, no interval" if j.seeds < 2 else
+           f"means over {j.seeds} seeds" + (", ± a 95 % t-interval of each seed's loss" if j.spread else ""))
+    return text + f" SPT loses {loss('SPT')} points on long detours ({others}): {' but '.join(said)} ({how})."
 
 
-def claim2_verdict(strata: pd.DataFrame, maze: dict) -> str:
-    """Claim 2 in a few sentences: the detour losses of Table 1's runs, then the maze comparison's verdict."""
-    return f"{detours_md(judge_detours(strata))} {maze['verdict']}"
+def claim2_verdict(strata: pd.DataFrame, maze: dict, verdict=None) -> str:
+    """Claim 2 in a few sentences: the verdict's word and caveat (``spt.report.verdicts.claim2``) where given, the
+    detour losses of the stratified runs, then the maze comparison's verdict."""
+    lead = f"**{verdict.word.capitalize()}** ({verdict.caveat}). " if verdict is not None else ""
+    return f"{lead}{detours_md(judge_detours(strata))} {maze['verdict']}"

@@ -127,6 +127,7 @@ def seed_means(per_seed: pd.DataFrame) -> pd.DataFrame:
     keys = ["predictor", "stratum", "bin"]
     grouped = per_seed.groupby(keys, sort=False)
     out = grouped[["maps", "cells"]].first().join(grouped["action_accuracy"].agg(["mean", "count", t_half_width]))
+    out["per seed"] = grouped[["seed", "action_accuracy"]].apply(lambda g: dict(zip(g["seed"], g["action_accuracy"])))
     return out.rename(columns={"mean": "action_accuracy", "count": "seeds",
                                "t_half_width": "action_accuracy ±"}).reset_index()
 
@@ -174,6 +175,23 @@ def detour_drops(strata: pd.DataFrame) -> dict:
     for name, g in part.groupby("predictor", sort=False):
         acc = dict(zip(g["bin"], g["action_accuracy"]))
         out[name] = (acc.get(first, np.nan), acc.get(last, np.nan))
+    return out
+
+
+def detour_loss_spread(strata: pd.DataFrame) -> dict:
+    """Per predictor with two or more seeds (``seed_means``'s ``per seed`` column): the 95 % t half-width over seeds
+    of its loss from no-detour cells to the longest detours, each seed's loss taken on its own run."""
+    if "per seed" not in strata:
+        return {}
+    part = strata[strata.stratum == "detour ratio"]
+    out = {}
+    for name, g in part.groupby("predictor", sort=False):
+        by_bin = dict(zip(g["bin"], g["per seed"]))
+        first, last = by_bin.get(DETOUR_LABELS[0]), by_bin.get(DETOUR_LABELS[-1])
+        if isinstance(first, dict) and isinstance(last, dict):
+            losses = [first[s] - last[s] for s in first if s in last]
+            if len(losses) > 1:
+                out[name] = t_half_width(losses)
     return out
 
 
