@@ -51,3 +51,29 @@ def test_the_anchor_sweep_reads_from_the_store_with_a_row_per_point(tmp_data):
     assert (rows["status"] == "not run").all() and list(rows["goal %Opt"]) == [97.0, 90.0, 97.0]
     from spt.report.anchors import plot_anchor_curves
     assert plot_anchor_curves() is None  # no curve to draw: the chapter shows none
+
+
+def test_the_protocol_arms_are_set_beside_the_best_anchor_with_the_fields_that_differ(tmp_data):
+    from spt.fileio import write_json
+    from spt.report.anchors import ANCHOR_SWEEP, PROTOCOL_SWEEP, protocol_contrast_md
+    from spt.runs.sweep import SWEEPS, frozen_runs, load_spec, sweep_configs
+    from spt.store import RunStore
+    assert protocol_contrast_md() == ""  # no protocol run stored yet: nothing to set beside the anchors
+
+    def store(sweep, pct_opt_of):
+        spec = load_spec(SWEEPS / f"{sweep}.yaml")
+        configs = sweep_configs(spec)
+        for point, cfg, name in zip(spec["points"], configs, frozen_runs(spec, configs)):
+            value = pct_opt_of(point, cfg)
+            if value is not None:
+                folder = RunStore().root / name
+                folder.mkdir(parents=True, exist_ok=True)
+                write_json(folder / "run.json", dict(name=name, status="complete", config=cfg.to_dict(),
+                                                     metrics={"pct_opt": value}))
+    # the anchors: GPPN's forget-bias-1 point is its best, VIN has one point
+    store(ANCHOR_SWEEP, lambda p, c: {"GPPN authors": 70.0, "VIN authors": 30.0}.get(p["label"], 85.0))
+    store(PROTOCOL_SWEEP, lambda p, c: {"vin": 96.0 + c.seed, "gppn": None}.get(c.model))
+    text = protocol_contrast_md()
+    assert text.count("VIN (") == 1 and "GPPN" not in text  # GPPN's protocol runs are not stored
+    assert "VIN (q_channels 10, lr 0.003, where its anchor has 600, 0.001)" in text
+    assert "test %Opt 97.00 ± 2.48 after 40 CPU-minutes (3 seeds), against 30.00 for its anchor after 60" in text

@@ -124,3 +124,44 @@ def plot_anchor_curves(store: RunStore | None = None):
     fig.tight_layout()
     plt.close(fig)
     return fig
+
+
+PROTOCOL_SWEEP = "protocol_maze15"  # the same mazes under the arms Claim 1's protocol gave each baseline
+ARM_FIELDS = ("hidden", "q_channels", "iterations", "kernel", "forget_bias", "optimizer", "lr", "batch_size")
+
+
+def _mean_pm(values) -> str:
+    from spt.evaluation.metrics import t_half_width
+    return f"{np.mean(values):.2f}" + (f" ± {t_half_width(values):.2f}" if len(values) > 1 else "")
+
+
+def protocol_contrast_md(store: RunStore | None = None) -> str:
+    """Each baseline on the same mazes under the arm Claim 1's protocol chose for it (``sweeps/protocol_maze15.yaml``,
+    tuned on navigation, not on mazes) beside its best anchor run under the authors' recipe: the arm's fields that
+    differ, its test %Opt over its stored seeds, and the anchor's; empty until a protocol run of a baseline is stored."""
+    store = store or RunStore()
+    anchors = {}
+    for _, cfg, run, rec in sweep_point_records(SWEEPS / f"{ANCHOR_SWEEP}.yaml", store):
+        r = RunRecord.from_dict(rec) if rec else None
+        if r and r.complete and (cfg.model not in anchors or r.metric("pct_opt") > anchors[cfg.model].metric("pct_opt")):
+            anchors[cfg.model] = r
+    arms = {}
+    for point, cfg, run, rec in sweep_point_records(SWEEPS / f"{PROTOCOL_SWEEP}.yaml", store):
+        r = RunRecord.from_dict(rec) if rec else None
+        if cfg.model in anchors and r and r.complete:
+            arms.setdefault(cfg.model, []).append(r)
+    parts = []
+    for model, runs in arms.items():
+        mine, theirs = runs[0].config, anchors[model].config
+        changed = [f"{k} {getattr(mine, k):g}" if isinstance(getattr(mine, k), float) else f"{k} {getattr(mine, k)}"
+                   for k in ARM_FIELDS if getattr(mine, k) != getattr(theirs, k)]
+        was = [f"{getattr(theirs, k):g}" if isinstance(getattr(theirs, k), float) else f"{getattr(theirs, k)}"
+               for k in ARM_FIELDS if getattr(mine, k) != getattr(theirs, k)]
+        parts.append(f"{model.upper()} ({', '.join(changed)}, where its anchor has {', '.join(was)}): test %Opt "
+                     f"{_mean_pm([r.metric('pct_opt') for r in runs])} after {mine.budget_minutes:g} CPU-minutes "
+                     f"({len(runs)} seed{'s' if len(runs) > 1 else ''}), against {anchors[model].metric('pct_opt'):.2f} "
+                     f"for its anchor after {theirs.budget_minutes:g}")
+    if not parts:
+        return ""
+    return (f"On the same mazes under the arms Claim 1's protocol chose on navigation M=15 (`sweeps/{PROTOCOL_SWEEP}.yaml`, "
+            "not re-tuned on mazes): " + "; ".join(parts) + ".")
