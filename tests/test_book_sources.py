@@ -115,7 +115,8 @@ def test_the_readme_findings_are_the_stores_verdicts():
 
 
 def test_every_verdict_names_runs_that_can_be_re_scored_or_says_it_cannot():
-    from spt.report.verdicts import NOT_RESCORABLE, claims, missing_checkpoints
+    from spt.report.glue import NOT_RESCORABLE, missing_checkpoints
+    from spt.report.verdicts import claims
     for v in claims("cpu"):
         if missing_checkpoints(v.runs):
             assert NOT_RESCORABLE in v.caveat, v.claim

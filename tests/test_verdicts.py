@@ -152,3 +152,19 @@ def test_the_standing_names_each_baseline_ahead_behind_or_level():
     text = standing_md([_c("GPPN", 2, 23), _c("VIN", -4.5, -1.6), _c("X", -1, 1), _c("Y", 1, 2, counts=False)])
     assert text == "SPT ahead of GPPN, behind VIN, level with X on hard cells; "
     assert standing_md([]) == ""
+
+
+def test_a_table_of_runs_says_which_of_them_cannot_be_re_scored(tmp_data):
+    from spt.fileio import write_json
+    from spt.report.glue import NOT_RESCORABLE, rescorable_note
+    from spt.store import RunStore
+    store = RunStore()
+    for name, weights in (("spt-nav15-cpu-000000000001", True), ("spt-nav15-cpu-000000000002", False)):
+        (store.root / name).mkdir(parents=True)
+        write_json(store.root / name / "run.json", dict(name=name, status="complete"))
+        if weights:
+            (store.root / name / "best.pt").write_bytes(b"weights")
+    assert rescorable_note(["spt-nav15-cpu-000000000001"]) == ""  # every checkpoint here: nothing to say
+    note = rescorable_note(["spt-nav15-cpu-000000000001", "spt-nav15-cpu-000000000002"])
+    assert note.startswith("*1 of 2 runs in this table have no checkpoint") and NOT_RESCORABLE in note
+    assert rescorable_note(["spt-nav15-cpu-000000000002"]).startswith("*The run in this table has no")

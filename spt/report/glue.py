@@ -11,6 +11,8 @@ import matplotlib.pyplot as plt
 import pandas as pd
 import numpy as np
 
+NOT_RESCORABLE = "not re-scorable from this repository"
+
 
 def fmt(value, digits: int = 2) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -113,3 +115,23 @@ def seeds_cell(values, missing: str = "not run") -> str:
 
     v = np.asarray(values, dtype=float)
     return missing if not len(v) else mean_pm(float(v.mean()), t_half_width(v))
+
+
+def missing_checkpoints(runs, store=None) -> list[str]:
+    """The runs among ``runs`` whose ``best.pt`` is not in this checkout (``spt verify`` cannot re-score them)."""
+    from spt.store import RunStore
+    store = store or RunStore()
+    return [r for r in runs if not store.checkpoint(r).is_file()]
+
+
+def rescorable_note(runs, store=None) -> str:
+    """A line for under a table of stored runs: how many of them have no checkpoint here (their numbers are
+    not re-scorable from this repository); empty where every one has."""
+    runs = list(runs)
+    missing = missing_checkpoints(runs, store)
+    if not missing:
+        return ""
+    who = ("The run in this table has" if len(runs) == 1 else
+           f"{'All' if len(missing) == len(runs) else f'{len(missing)} of'} {len(runs)} runs in this table have")
+    return (f"*{who} no checkpoint in this repository (trained before checkpoints were committed): "
+            f"{'its' if len(runs) == 1 else 'their'} numbers are {NOT_RESCORABLE}.*")

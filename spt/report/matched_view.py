@@ -6,7 +6,7 @@ import pandas as pd
 from IPython.display import Markdown, display
 
 from spt.report.figures import plot_matched_curves
-from spt.report.glue import mean_pm, show
+from spt.report.glue import mean_pm, rescorable_note, show
 from spt.report.matched import METRICS
 from spt.report.protocol import overall_margins, per_cpu_minute, protocol_table1
 
@@ -44,6 +44,8 @@ def show_report(r: dict, heading: str, title: str, notes=()) -> None:
         return
     unfinished = "" if r["complete"] else f" (sweep not finished: {len(r['runs'])} runs stored)"
     display(Markdown(heading.format_map(r) + unfinished), shown(r["summary"]))
+    if rescorable_note(r["runs"]["run"]):
+        display(Markdown(rescorable_note(r["runs"]["run"])))
     if len(r["differences"]):
         display(Markdown("Differences, SPT minus each baseline:"), shown_differences(r["differences"]))
     for note in notes:

@@ -12,7 +12,7 @@ import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
-from spt.report.glue import listed, mean_pm
+from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
@@ -22,13 +22,6 @@ import numpy as np
 
 PAPER_OVERALL = f"SPT {OVERALL['SPT (paper)']:.2f}, GPPN {OVERALL['GPPN (paper)']:.2f}, VIN {OVERALL['VIN (paper)']:.2f} % overall"
 WORDS = ("supported", "partly supported", "not supported", "inconclusive")
-NOT_RESCORABLE = "not re-scorable from this repository"
-
-
-def missing_checkpoints(runs, store=None) -> list[str]:
-    """The runs among ``runs`` whose ``best.pt`` is not in this checkout (``spt verify`` cannot re-score them)."""
-    store = store or RunStore()
-    return [r for r in runs if not store.checkpoint(r).is_file()]
 
 
 def _marked(caveat: str, runs) -> str:
