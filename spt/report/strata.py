@@ -146,7 +146,7 @@ def obstacle_transfer(points: pd.DataFrame, tested_on=(5, 10, 15), profile: str 
     splits of <= 5, <= 10 and <= 15 obstacles (same generator, same size). ``points`` is
     ``spt.report.ablations.ablation_points()``; one row per (trained on, tested on): seeds, action and hard-cell accuracy
     as mean ± 95 % t-interval. Scores are kept in the evaluation store per run and test split; a run with
-    neither a stored score nor a checkpoint in this checkout (checkpoints are not committed) is counted under
+    neither a stored score nor a checkpoint in this checkout (trained before checkpoints were committed) is counted under
     "not scored" instead of failing the chapter."""
 
     base = make_config("nav", 15, profile)

@@ -157,7 +157,7 @@ def zero_shot_levers(levers: pd.DataFrame | None, sizes=ZERO_SHOT_SIZES, maps: i
                "M=15 action %": r["val_action_accuracy"], "M=15 hard %": r["val_hard_action_accuracy"]}
         try:
             scores = [zero_shot_validation(r["run"], task, M, maps, profile)["metrics"] for task, M in sizes]
-        except SPTError:  # neither a cached score nor the checkpoint to compute one (checkpoints are not committed)
+        except SPTError:  # neither a cached score nor the checkpoint to compute one (a run trained before checkpoints were committed)
             continue
         for (task, M), m in zip(sizes, scores):
             row[f"M={M} action %"], row[f"M={M} hard %"] = m["action_accuracy"], m["hard_action_accuracy"]

@@ -97,7 +97,7 @@ def init_weights(model, store: RunStore, name: str) -> None:
     if not path.is_file():
         stored = (path.parent / "run.json").is_file()
         raise SPTError(f"init_from run {name} has no best.pt in {store.root}; " + (
-            "its record is stored without its checkpoint (checkpoints are not committed): retrain it with "
+            "its record is stored without its checkpoint (a run trained before checkpoints were committed): retrain it with "
             "`spt train --force` and its config" if stored else "train that run first"))
     load_weights(model, load_torch(path), f"init_from run {name}")
 
