@@ -171,6 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--points", metavar="PATTERN",
                    help="train only the points whose label matches PATTERN (shell-style: 'planning loss*'), every "
                         "seed of them before the rest; the CSV waits for the whole sweep")
+    w.add_argument("--plan", action="store_true",
+                   help="train nothing: print what the sweep still has to train, its CPU-hours and the hours it takes "
+                        "with --workers")
     w.add_argument("--quiet", action="store_true")
     w.set_defaults(func="sweep")
     for parser in sub.choices.values():  # every option says what it is, its default and its choices

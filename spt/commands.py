@@ -16,7 +16,7 @@ from spt.runs.plan import estimate_training_hours, table1_configs
 from spt import bench
 from spt.paper import SETTINGS
 from spt.evaluation.predictors import REFERENCE
-from spt.runs.sweep import run_sweep, summary
+from spt.runs.sweep import run_sweep, summary, sweep_plan_text
 from spt.runs.verify import committed_checkpoints, format_rows, headline_runs, verify
 
 
@@ -190,6 +190,9 @@ def cmd_scores(a):
 
 
 def cmd_sweep(a):
+    if a.plan:
+        print(sweep_plan_text(a.file, max(a.workers, 1), a.points))
+        return
     from spt.book import sweep_chapter  # papermill and jupytext load only to execute chapters
     out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
                         scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,

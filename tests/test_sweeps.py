@@ -338,3 +338,37 @@ def test_points_trains_only_the_matching_labels_and_writes_the_csv_once_the_whol
     assert len(df) == 4 and out.is_file()
     again, rows = run_sweep(spec, progress=False, points="map*")  # everything finished: the same CSV
     assert rows.equals(df) and again == out
+
+
+def test_a_sweeps_plan_counts_what_is_left_and_how_long_it_takes_with_n_workers(tmp_data, tmp_path):
+    from spt.fileio import write_json
+    from spt.runs.plan import makespan_minutes
+    from spt.runs.sweep import frozen_runs, load_spec, sweep_configs, sweep_plan_text
+    from spt.store import RunStore
+    path = tmp_path / "plan.yaml"
+    path.write_text("train: {task: nav, map_size: 7, profile: smoke}\nseeds: [0, 1]\npoints:\n"
+                    "  - {label: a, budget_minutes: 10, threads: 1}\n  - {label: b, budget_minutes: 30, threads: 1}\n")
+    spec = load_spec(path)
+    configs = sweep_configs(spec)
+    names = frozen_runs(spec, configs)
+    store = RunStore()
+    stored = {("a", 0): dict(status="complete", cpu_seconds=600.0),  # finished
+              ("b", 0): dict(status="running", history=[{"cpu_seconds": 720.0}])}  # 12 of 30 CPU-minutes
+    for name, cfg, point in zip(names, configs, spec["points"]):  # the spec holds a point per seed
+        rec = stored.get((point["label"], cfg.seed))
+        if rec:
+            (store.root / name).mkdir(parents=True)
+            write_json(store.root / name / "run.json", dict(rec, name=name, config=cfg.to_dict()))
+    text = sweep_plan_text(path, workers=2)
+    lines = text.splitlines()
+    # 18 + 10 + 30 minutes left, seed by seed: b0 (18) and a1 (10) start at once, b1 (30) follows a1: 40 minutes
+    assert lines[-1] == ("1 of 4 runs finished; 3 to train: about 1.0 CPU-hours of one core, about 0.7 hours with "
+                         "--workers 2")
+    assert [line.split()[:4] for line in lines[1:-1]] == [["b", "0", "running", "12.0"], ["a", "1", "not", "run"],
+                                                        ["b", "1", "not", "run"]]
+    assert "about 0.2 CPU-hours" in sweep_plan_text(path, workers=1, points="a")  # only a's unrun seed: 10 minutes
+    assert makespan_minutes([30, 10, 10, 10], 2) == 30 and makespan_minutes([None, 5], 1) == 5
+    chapter = tmp_path / "chapter.yaml"
+    chapter.write_text("chapter: results\npoints:\n  - {PROFILE: smoke}\n")
+    with pytest.raises(SPTError, match="chapter sweep: it has no runs to plan"):
+        sweep_plan_text(chapter)

@@ -67,3 +67,65 @@ def missing_table1_note(profile: str, store=None) -> str:
     return (f"{len(missing)} of {len(table1_configs(profile))} Table 1 cells of the {profile} profile are not in "
             f"the run store and read \"not run\" (building the book trains only the models chapter's run); "
             f"`make table1 PROFILE={profile}` trains them: {cost}.")
+
+
+def _cpu_minutes_done(rec) -> float:
+    """CPU-minutes a stored run has trained: its total when finished, else its last validation's (a lower bound:
+    the state saved since then is not counted)."""
+    if rec is None:
+        return 0.0
+    if rec.cpu_seconds == rec.cpu_seconds:  # not NaN: a finished run
+        return rec.cpu_seconds / 60
+    return next((h["cpu_seconds"] / 60 for h in reversed(rec.history) if "cpu_seconds" in h), 0.0)
+
+
+def sweep_plan(spec: dict, configs: list, names: list, store: RunStore | None = None) -> list[dict]:
+    """One row per point of a sweep (its spec, configs and run names): status, CPU-minutes trained and CPU-minutes
+    still to train (a budgeted run: its budget less what it has trained; an epoch-bound one: the stored benchmark's
+    estimate, None where it has none; a finished run: none)."""
+    from spt.store import FINISHED
+    store = store or RunStore()
+    rows = []
+    for point, cfg, name in zip(spec["points"], configs, names):
+        rec = store.run(name)
+        status = rec.status.value if rec is not None else "not run"
+        done = _cpu_minutes_done(rec)
+        if rec is not None and rec.status in FINISHED:
+            left = 0.0
+        elif cfg.budget_minutes:
+            left = max(cfg.budget_minutes - done, 0.0)
+        else:
+            hours = estimate_training_hours(cfg)
+            left = None if hours is None else max(hours * 60 - done, 0.0)
+        rows.append(dict(label=str(point.get("label", "")), seed=cfg.seed, run=name, status=status,
+                         finished=rec is not None and rec.status in FINISHED,
+                         cpu_minutes_done=round(done, 1), cpu_minutes_left=None if left is None else round(left, 1)))
+    return rows
+
+
+def makespan_minutes(minutes_left, workers: int) -> float:
+    """Wall-clock minutes ``workers`` one-core workers need for these runs, each taking the next run in order as it
+    frees up (what ``spt sweep --workers N`` does with one thread per run); unknown costs count as zero."""
+    free = [0.0] * max(int(workers), 1)
+    for m in minutes_left:
+        i = free.index(min(free))
+        free[i] += m or 0.0
+    return max(free)
+
+
+def plan_text(rows: list[dict], workers: int) -> str:
+    """The plan as ``spt sweep --plan`` prints it: a line per unfinished run, then the totals."""
+    todo = [r for r in rows if not r["finished"]]
+    lines = [f"{'label':40s} {'seed':>4s} {'status':12s} {'CPU-min done':>12s} {'left':>8s}  run"]
+    for r in todo:
+        left = "?" if r["cpu_minutes_left"] is None else f"{r['cpu_minutes_left']:.1f}"
+        lines.append(f"{r['label'][:40]:40s} {r['seed']:>4d} {r['status']:12s} {r['cpu_minutes_done']:>12.1f} "
+                     f"{left:>8s}  {r['run']}")
+    known = [r["cpu_minutes_left"] for r in todo if r["cpu_minutes_left"] is not None]
+    unknown = len(todo) - len(known)
+    total = (f"{len(rows) - len(todo)} of {len(rows)} runs finished; {len(todo)} to train: about "
+             f"{sum(known) / 60:.1f} CPU-hours of one core"
+             + (f" and {unknown} whose cost the stored benchmark cannot estimate" if unknown else "")
+             + f", about {makespan_minutes([r['cpu_minutes_left'] for r in todo], workers) / 60:.1f} hours with "
+             f"--workers {workers}")
+    return "\n".join((lines if todo else []) + [total])

@@ -358,3 +358,20 @@ def stored_results(path, store=None):
     if all(r["status"] == "not stored" for r in rows):
         return None
     return results_frame(rows, spec["points"])
+
+
+def sweep_plan_text(path, workers: int = 1, points: str | None = None) -> str:
+    """What ``spt sweep --plan`` prints for a trainer sweep: each run still to train (the points matching ``points``
+    only, where given) in the order the sweep trains them (seed by seed), its CPU-minutes so far and left, and the
+    totals; nothing is trained."""
+    from spt.runs.plan import plan_text, sweep_plan
+    spec = load_spec(path)
+    if "train" not in spec:
+        raise SPTError(f"{path} is a chapter sweep: it has no runs to plan")
+    configs = sweep_configs(spec)
+    rows = sweep_plan(spec, configs, frozen_runs(spec, configs))
+    if points is not None:
+        chosen = {c.run_name for c in selected(spec, configs, points)}
+        rows = [r for r, c in zip(rows, configs) if c.run_name in chosen]
+    rows = list({r["run"]: r for r in sorted(rows, key=lambda r: r["seed"])}.values())  # a run two points share, once
+    return plan_text(rows, workers)
