@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 # Here the first import compiles and caches it, for every process after it.
 unexport PYTHONDONTWRITEBYTECODE
 
-.PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 protocol lab verify
+.PHONY: test test-browser scores book book-html book-check execute bench clean-book help table1 protocol protocol-plan lab verify
 
 help:
 	@echo "make test            - create .venv if missing, install pinned requirements, run the tests"
@@ -19,6 +19,7 @@ help:
 	@echo "make bench           - print data-generation and training throughput"
 	@echo "make table1          - train (or resume) the fifteen Table 1 runs of PROFILE, parents before fine-tunes"
 	@echo "make protocol        - train (or resume) the claims' protocol sweeps in order, two runs at a time (many hours)"
+	@echo "make protocol-plan   - print what each protocol sweep still has to train and the hours it takes (trains nothing)"
 	@echo "make book-check      - execute the cpu book and compare every glued number with tests/data/glued-cpu.json"
 	@echo "make verify          - re-score the headline cells from their committed checkpoints (minutes)"
 	@echo "make lab             - open the chapters (book/src, MyST notebooks via jupytext) in JupyterLab"
@@ -76,6 +77,10 @@ table1: $(STAMP)
 PROTOCOL_SWEEPS := protocol_nav15 protocol_table1 protocol_maze15 ablations_protocol
 protocol: $(STAMP)
 	set -e; for s in $(PROTOCOL_SWEEPS); do $(PY) -m spt sweep --workers 2 --quiet sweeps/$$s.yaml; done
+
+# What the protocol's sweeps still have to train, and how long that takes with two workers (trains nothing).
+protocol-plan: $(STAMP)
+	@set -e; for s in $(PROTOCOL_SWEEPS); do echo "$$s: $$($(PY) -m spt sweep --plan --workers 2 sweeps/$$s.yaml | tail -1)"; done
 
 # JupyterLab is not in requirements.txt (the book and CI do not need it); installed on first use.
 lab: $(STAMP)
