@@ -13,7 +13,8 @@ from spt.models.vin import PRODUCT_FROM_Q
 from spt.report.glue import seeds_cell
 from spt.report.tables import MODEL_LABELS
 from spt.store import FINISHED, RunStore
-from spt.runs.sweep import SWEEPS, load_results, load_spec, sweep_point_records
+from spt.runs.plan import makespan_minutes, sweep_plan
+from spt.runs.sweep import SWEEPS, frozen_runs, load_results, load_spec, sweep_configs, sweep_point_records
 
 TUNING_SWEEP = "tune_baselines_nav15"
 
@@ -173,8 +174,20 @@ def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
             runs = {run: rec for _, _, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)}
             done = sum(1 for rec in runs.values() if rec and rec.get("status") in FINISHED)
             if done < len(runs):  # a diverged run is finished too: it trains again only when forced
-                rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs)})
-    return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned"])
+                left = [r["cpu_minutes_left"] for r in _plan_rows(name, store) if not r["finished"]]
+                rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs),
+                             "CPU-hours left": math.nan if None in left else round(sum(left) / 60, 1),
+                             "hours with 2 workers": math.nan if None in left else round(makespan_minutes(left, 2) / 60, 1)})
+    return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned", "CPU-hours left",
+                                       "hours with 2 workers"])
+
+
+def _plan_rows(name: str, store: RunStore) -> list[dict]:
+    """``spt.runs.plan.sweep_plan`` of the project's sweep ``name``, seed by seed as the sweep trains it."""
+    spec = load_spec(SWEEPS / f"{name}.yaml")
+    configs = sweep_configs(spec)
+    rows = sweep_plan(spec, configs, frozen_runs(spec, configs), store)
+    return list({r["run"]: r for r in sorted(rows, key=lambda r: r["seed"])}.values())
 
 
 def remaining_md(store: RunStore | None = None, skip=()) -> str:
@@ -182,6 +195,11 @@ def remaining_md(store: RunStore | None = None, skip=()) -> str:
     todo = unfinished_sweeps(store, skip)
     if not len(todo):
         return "none"
-    parts = [f"`{r['sweep']}` (Claim {r['claim']}: {r['runs stored']} of {r['runs planned']} runs stored)"
-             for _, r in todo.iterrows()]
-    return ", ".join(parts) + "; each resumes where it stopped with `spt sweep --workers 2 sweeps/NAME.yaml`"
+    cost = lambda h: f"about {h:g} CPU-hours left" if h == h else "a cost the stored benchmark cannot estimate"
+    parts = [f"`{r['sweep']}` (Claim {r['claim']}: {r['runs stored']} of {r['runs planned']} runs stored, "
+             f"{cost(r['CPU-hours left'])})" for _, r in todo.iterrows()]
+    known = todo["hours with 2 workers"].dropna()
+    total = (f"; about {known.sum():.1f} hours on two cores in all" + (" for those with a cost" if len(known) < len(todo)
+                                                                       else "")) if len(known) else ""
+    return (", ".join(parts) + total + ", each sweep resuming where it stopped with "
+            "`spt sweep --workers 2 sweeps/NAME.yaml` (`make protocol-plan` lists its runs)")
