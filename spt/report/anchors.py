@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from spt.evaluation.metrics import t_half_width
 from spt.report.glue import listed
 from spt.runs.sweep import SWEEPS, sweep_point_records
 from spt.store import RunRecord, RunStore
@@ -131,7 +132,6 @@ ARM_FIELDS = ("hidden", "q_channels", "iterations", "kernel", "forget_bias", "op
 
 
 def _mean_pm(values) -> str:
-    from spt.evaluation.metrics import t_half_width
     return f"{np.mean(values):.2f}" + (f" ± {t_half_width(values):.2f}" if len(values) > 1 else "")
 
 

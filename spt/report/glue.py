@@ -6,6 +6,7 @@ import math
 from IPython.display import Markdown, display
 from IPython import get_ipython
 from spt.evaluation.metrics import t_half_width
+from spt.store import RunStore
 from myst_nb import glue
 import matplotlib.pyplot as plt
 import pandas as pd
@@ -119,7 +120,6 @@ def seeds_cell(values, missing: str = "not run") -> str:
 
 def missing_checkpoints(runs, store=None) -> list[str]:
     """The runs among ``runs`` whose ``best.pt`` is not in this checkout (``spt verify`` cannot re-score them)."""
-    from spt.store import RunStore
     store = store or RunStore()
     return [r for r in runs if not store.checkpoint(r).is_file()]
 

@@ -5,7 +5,7 @@ from spt.paper import SETTINGS
 
 from spt.names_choices import TABLE1_MODELS  # noqa: F401
 from spt.recipes import make_config
-from spt.store import RunStore, load_bench
+from spt.store import FINISHED, RunStore, load_bench
 from spt.config import effective_train_maps
 import torch
 
@@ -83,7 +83,6 @@ def sweep_plan(spec: dict, configs: list, names: list, store: RunStore | None = 
     """One row per point of a sweep (its spec, configs and run names): status, CPU-minutes trained and CPU-minutes
     still to train (a budgeted run: its budget less what it has trained; an epoch-bound one: the stored benchmark's
     estimate, None where it has none; a finished run: none)."""
-    from spt.store import FINISHED
     store = store or RunStore()
     rows = []
     for point, cfg, name in zip(spec["points"], configs, names):

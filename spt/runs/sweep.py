@@ -38,6 +38,7 @@ from spt.store import FINISHED, RunStore, sweep_folder, write_if_changed
 from spt.evaluation.metrics import t_half_width
 import subprocess
 from spt.runs.executor import run_configs
+from spt.runs.plan import plan_text, sweep_plan
 
 SWEEPS = ROOT / "sweeps"  # the project's sweep files; sweeps/archive/ holds the recipe search
 
@@ -364,7 +365,6 @@ def sweep_plan_text(path, workers: int = 1, points: str | None = None) -> str:
     """What ``spt sweep --plan`` prints for a trainer sweep: each run still to train (the points matching ``points``
     only, where given) in the order the sweep trains them (seed by seed), its CPU-minutes so far and left, and the
     totals; nothing is trained."""
-    from spt.runs.plan import plan_text, sweep_plan
     spec = load_spec(path)
     if "train" not in spec:
         raise SPTError(f"{path} is a chapter sweep: it has no runs to plan")
