@@ -139,7 +139,29 @@ def test_what_remains_names_each_unfinished_sweep_once_with_its_counts_and_leave
         records = [rec for *_, rec in sweep_point_records(SWEEPS / f"{row['sweep']}.yaml")]
         done = sum(1 for rec in records if rec and rec.get("status") in ("complete", "diverged"))  # finished
         assert row["runs stored"] == done < row["runs planned"]
+        budgets = [cfg.budget_minutes for _, cfg, _, rec in sweep_point_records(SWEEPS / f"{row['sweep']}.yaml")
+                   if not (rec and rec.get("status") in ("complete", "diverged"))]
+        if all(budgets):  # a budgeted sweep: what is left is at most its unfinished runs' budgets, in CPU-hours
+            assert 0 < row["CPU-hours left"] <= sum(budgets) / 60 + 0.05
+            assert row["CPU-hours left"] / 2 - 0.05 <= row["hours with 2 workers"] <= row["CPU-hours left"]
+            assert f"about {row['CPU-hours left']:g} CPU-hours left" in remaining_md()
     assert "`protocol_nav15`" not in remaining_md()  # complete: not named
     if len(todo):
         first = todo.iloc[0]["sweep"]
         assert f"`{first}`" in remaining_md() and f"`{first}`" not in remaining_md(skip=[first])
+
+
+CHECKPOINTS_SINCE = "2026-12-21"  # README, "Re-scoring the evidence": from then on every run's best.pt is committed
+
+
+def test_every_run_finished_since_the_checkpoint_policy_has_its_checkpoint_committed():
+    committed = {p.parent.name for p in tracked("data/runs/*/best.pt")}
+    if not committed:
+        pytest.skip("not a git checkout")
+    late = []
+    for path in tracked("data/runs/*/run.json"):
+        rec = json.loads(path.read_text())
+        if rec.get("status") == "complete" and (rec.get("finished_at") or "") >= CHECKPOINTS_SINCE:
+            late.append(rec["name"])
+    missing = sorted(n for n in late if n not in committed)
+    assert late and not missing, f"{len(missing)} runs finished since {CHECKPOINTS_SINCE} without a committed best.pt: {missing[:5]}"
