@@ -561,3 +561,21 @@ def test_the_figure_reads_each_kinds_no_handicap_point_of_the_regime_sweep():
         cfg = unhandicapped("cpu", REGIME_SWEEPS[0], loss, seed=1)
         assert cfg.mapper_loss == loss and cfg.seed == 1 and regime_of(cfg) == ("none", "—") and cfg.epochs == 16
     assert unhandicapped("cpu", REGIME_SWEEPS[0], "sparse") is None  # the regime sweep trains no such kind
+
+
+def test_verify_re_scores_a_stored_mapper_and_catches_a_tampered_checkpoint(tmp_data):
+    import torch
+    from spt.runs.verify import verify_run
+    from spt.store import RunStore
+    _, cfg = tiny_mapper(mapper_loss="planning", depth_noise=0.5)  # a handicap: its scoring draw is fixed too
+    rec = train(cfg, progress=False, wandb_mode="disabled")
+    rows = verify_run(rec["name"])
+    assert all(r["agrees"] for r in rows), [r for r in rows if not r["agrees"]]
+    assert {"action_accuracy", "obstacle_iou", "map_accuracy", "test split sha256"} <= {r["metric"] for r in rows}
+    path = RunStore().checkpoint(rec["name"])
+    ckpt = torch.load(path, weights_only=True)
+    for tensor in ckpt["state_dict"].values():
+        if tensor.is_floating_point():
+            tensor.add_(0.5)
+    torch.save(ckpt, path)
+    assert not all(r["agrees"] for r in verify_run(rec["name"]))

@@ -2,7 +2,9 @@
 
 For a run, ``verify_run`` regenerates its test split from the data configuration stored in ``run.json``, checks
 the split's SHA-256 against the one stored there, scores the run's ``best.pt`` on it and compares every stored
-test metric with the new score. ``spt verify`` prints one row per run and exits non-zero on any disagreement.
+test metric with the new score (a mapper through its frozen planner, on the test views and fixed view positions it
+was scored with: ``spt.training.mapper_train.rescore_mapper``). ``spt verify`` prints one row per run and exits
+non-zero on any disagreement.
 """
 from __future__ import annotations
 
@@ -15,11 +17,12 @@ from spt.errors import SPTError
 from spt.fileio import ROOT, data_dir
 from spt.models.inference import load_run_model
 from spt.training.loop import evaluate_split
+from spt.training.mapper_train import rescore_mapper
 from spt.store import RunStore
 from spt.runs.plan import table1_configs
 
 COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
-            "hard_cell_share", "num_maps", "num_cells", "test_loss")
+            "hard_cell_share", "num_maps", "num_cells", "test_loss", "map_accuracy", "obstacle_iou")
 TOLERANCE = 1e-6  # the same checkpoint on the same maps gives the same score to float rounding
 
 
@@ -47,9 +50,6 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     if rec["status"] != "complete":
         raise SPTError(f"run {name} is {rec['status']}, not complete: nothing to verify")
     cfg = TrainConfig.from_dict(rec["config"])
-    if cfg.model == "mapper":
-        raise SPTError(f"run {name} is a mapper: its test score needs rendered views (the mapping chapter "
-                       "re-scores mappers); verify covers planners")
     folder = store.checkpoint(name).parent
     if not (folder / "best.pt").is_file():
         raise SPTError(f"run {name} has no best.pt checkpoint in this repository: not re-scorable")
@@ -57,7 +57,10 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     stored_sha = (rec.get("data") or {}).get("test")
     rows = [dict(run=name, metric="test split sha256", stored=(stored_sha or "")[:12], rescored=test.sha256[:12],
                  agrees=stored_sha == test.sha256)]
-    test_loss, metrics = evaluate_split(load_run_model(folder), test, cfg, "cpu")
+    if cfg.model == "mapper":  # its test views (rendered once, then cached), the frozen planner, fixed positions
+        test_loss, metrics = rescore_mapper(cfg, folder)
+    else:
+        test_loss, metrics = evaluate_split(load_run_model(folder), test, cfg, "cpu")
     now = dict(metrics, test_loss=test_loss)
     stored = rec.get("metrics") or {}
     for key in COMPARED:
