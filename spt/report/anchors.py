@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from spt.evaluation.metrics import t_half_width
+from spt.models import build_model, model_kwargs
 from spt.report.glue import listed
 from spt.runs.sweep import SWEEPS, sweep_point_records
 from spt.store import RunRecord, RunStore
@@ -135,6 +136,13 @@ def _mean_pm(values) -> str:
     return f"{np.mean(values):.2f}" + (f" ± {t_half_width(values):.2f}" if len(values) > 1 else "")
 
 
+def _arm(cfg) -> dict:
+    """A baseline config's ``ARM_FIELDS`` as the model trains them: a zero iteration count or kernel is the model's
+    default for the map size, read off the built model."""
+    model = build_model(cfg.model, cfg.map_size, **model_kwargs(cfg))
+    return {k: getattr(model, k) if k in ("iterations", "kernel") else getattr(cfg, k) for k in ARM_FIELDS}
+
+
 def protocol_contrast_md(store: RunStore | None = None) -> str:
     """Each baseline on the same mazes under the arm Claim 1's protocol chose for it (``sweeps/protocol_maze15.yaml``,
     tuned on navigation, not on mazes) beside its best anchor run under the authors' recipe: the arm's fields that
@@ -153,10 +161,10 @@ def protocol_contrast_md(store: RunStore | None = None) -> str:
     parts = []
     for model, runs in arms.items():
         mine, theirs = runs[0].config, anchors[model].config
-        changed = [f"{k} {getattr(mine, k):g}" if isinstance(getattr(mine, k), float) else f"{k} {getattr(mine, k)}"
-                   for k in ARM_FIELDS if getattr(mine, k) != getattr(theirs, k)]
-        was = [f"{getattr(theirs, k):g}" if isinstance(getattr(theirs, k), float) else f"{getattr(theirs, k)}"
-               for k in ARM_FIELDS if getattr(mine, k) != getattr(theirs, k)]
+        a, b = _arm(mine), _arm(theirs)
+        shown = lambda v: f"{v:g}" if isinstance(v, float) else f"{v}"
+        changed = [f"{k} {shown(a[k])}" for k in a if a[k] != b[k]]
+        was = [shown(b[k]) for k in a if a[k] != b[k]]
         parts.append(f"{model.upper()} ({', '.join(changed)}, where its anchor has {', '.join(was)}): test %Opt "
                      f"{_mean_pm([r.metric('pct_opt') for r in runs])} after {mine.budget_minutes:g} CPU-minutes "
                      f"({len(runs)} seed{'s' if len(runs) > 1 else ''}), against {anchors[model].metric('pct_opt'):.2f} "
