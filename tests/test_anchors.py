@@ -77,3 +77,7 @@ def test_the_protocol_arms_are_set_beside_the_best_anchor_with_the_fields_that_d
     assert text.count("VIN (") == 1 and "GPPN" not in text  # GPPN's protocol runs are not stored
     assert "VIN (q_channels 10, lr 0.003, where its anchor has 600, 0.001)" in text
     assert "test %Opt 97.00 ± 2.48 after 40 CPU-minutes (3 seeds), against 30.00 for its anchor after 60" in text
+    store(PROTOCOL_SWEEP, lambda p, c: 90.0 if c.model == "gppn" else None)
+    # GPPN's anchor leaves K and F to the model (30 and 11 at M=15), and its best anchor has the arm's forget bias
+    assert ("GPPN (hidden 64, iterations 20, kernel 5, where its anchor has 150, 30, 11): test %Opt 90.00 ± 0.00 "
+            "after 40 CPU-minutes (3 seeds), against 85.00") in protocol_contrast_md()
