@@ -200,3 +200,24 @@ def test_the_protocol_arm_of_each_baseline_is_its_point_best_on_validation_over_
     text = choice_md(choice, df)
     assert "GPPN b (1 seed) over GPPN a (2 seeds)" in text and "VIN a (1 seed) over VIN b (1 seed)" in text
     assert protocol_choice(df[df["model"] == "spt"]) == {} and "No baseline run" in choice_md({}, df)
+
+
+def test_a_half_run_budget_says_how_many_runs_it_holds_instead_of_comparing():
+    from spt.report.matched import budgets_md
+    done = dict(available=True, complete=True, verdict="Maze M=15, 15 CPU-minutes each: SPT is ahead.")
+    half = dict(available=True, complete=False, setting="Maze M=15", budget=40.0, name="protocol_maze15",
+                runs=[1, 2, 3, 4], planners=["SPT", "VIN", "GPPN"], seeds_planned=3, verdict="SPT is behind VIN")
+    none = dict(available=False, verdict="Maze M=15: not run yet.")
+    text = budgets_md([done, half])
+    assert text.startswith(done["verdict"]) and "SPT is behind VIN" not in text
+    assert "40 CPU-minutes each (`sweeps/protocol_maze15.yaml`): 4 of 9 runs stored" in text
+    assert budgets_md([none]) == "Maze M=15: not run yet."
+
+
+def test_a_one_seed_comparison_states_its_differences_without_an_interval():
+    import math
+    from spt.report.comparisons import METRICS, Comparison, comparisons_md
+    one = [Comparison("SPT", "VIN", m, d, math.nan, math.nan, True, "") for m, d in zip(METRICS, (-4.34, -28.17, -11.91))]
+    text = comparisons_md("Maze M=15", 40.0, one)
+    assert "SPT is behind VIN (one seed, no interval): -4.34 action points, hard cells -28.17, %Opt -11.91" in text
+    assert "interval one seed" not in text and "95 %" not in text

@@ -59,8 +59,13 @@ def _pair_md(pair: dict) -> str:
              "tied": f"not distinguishable from {action.other}"}[action.direction]
     if math.isnan(action.low):
         place += " (one seed, no interval)"
-    text = (f"{action.subject} is {place}: {action.difference:+.2f} action points (95 % interval {action.interval}), "
-            f"hard cells {hard.difference:+.2f} ({hard.interval}), %Opt {opt.difference:+.2f} ({opt.interval})")
+    if math.isnan(action.low):  # one seed: the differences alone, "no interval" said once
+        text = (f"{action.subject} is {place}: {action.difference:+.2f} action points, hard cells "
+                f"{hard.difference:+.2f}, %Opt {opt.difference:+.2f}")
+    else:
+        text = (f"{action.subject} is {place}: {action.difference:+.2f} action points (95 % interval "
+                f"{action.interval}), hard cells {hard.difference:+.2f} ({hard.interval}), %Opt {opt.difference:+.2f} "
+                f"({opt.interval})")
     if action.direction == "tied" and opt.direction != "tied" and not math.isnan(opt.low):
         text += f", so on whole optimal paths it is {'ahead of' if opt.direction == 'ahead' else 'behind'} {opt.other}"
     return text

@@ -335,6 +335,20 @@ def budget_reports(task: str, map_size: int, profile: str = "cpu", store: RunSto
     return [matched_report(task, map_size, profile, store, name) for name in CLAIM2_MATCHED[(task, map_size)]]
 
 
+def budgets_md(reports: list) -> str:
+    """Each budget's verdict, shortest first: a finished sweep's comparisons, a half-run one's count of stored runs
+    (its verdict waits for every seed), nothing for one with no run stored; the first report's verdict if none has."""
+    parts = []
+    for r in (r for r in reports if r["available"]):
+        if r["complete"]:
+            parts.append(r["verdict"])
+        else:
+            parts.append(f"{r['setting']}, {r['budget']:g} CPU-minutes each (`sweeps/{r['name']}.yaml`): "
+                         f"{len(r['runs'])} of {len(r['planners']) * r['seeds_planned']} runs stored; its comparison "
+                         "waits for every seed of every planner.")
+    return " ".join(parts) or reports[0]["verdict"]
+
+
 def longest_available(reports: list) -> dict:
     """The report with the largest budget whose sweep holds every seed, else with any finished run (else the first,
     which says why it has none)."""
