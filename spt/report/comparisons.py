@@ -57,11 +57,9 @@ def _pair_md(pair: dict) -> str:
     action, hard, opt = (pair[m] for m in METRICS)
     place = {"ahead": f"ahead of {action.other}", "behind": f"behind {action.other}",
              "tied": f"not distinguishable from {action.other}"}[action.direction]
-    if math.isnan(action.low):
-        place += " (one seed, no interval)"
     if math.isnan(action.low):  # one seed: the differences alone, "no interval" said once
-        text = (f"{action.subject} is {place}: {action.difference:+.2f} action points, hard cells "
-                f"{hard.difference:+.2f}, %Opt {opt.difference:+.2f}")
+        text = (f"{action.subject} is {place} (one seed, no interval): {action.difference:+.2f} action points, "
+                f"hard cells {hard.difference:+.2f}, %Opt {opt.difference:+.2f}")
     else:
         text = (f"{action.subject} is {place}: {action.difference:+.2f} action points (95 % interval "
                 f"{action.interval}), hard cells {hard.difference:+.2f} ({hard.interval}), %Opt {opt.difference:+.2f} "

@@ -13,8 +13,8 @@ from spt.models.vin import PRODUCT_FROM_Q
 from spt.report.glue import seeds_cell
 from spt.report.tables import MODEL_LABELS
 from spt.store import FINISHED, RunStore
-from spt.runs.plan import makespan_minutes, sweep_plan
-from spt.runs.sweep import SWEEPS, frozen_runs, load_results, load_spec, sweep_configs, sweep_point_records
+from spt.runs.plan import makespan_minutes
+from spt.runs.sweep import SWEEPS, load_results, load_spec, sweep_plan_rows, sweep_point_records
 
 TUNING_SWEEP = "tune_baselines_nav15"
 
@@ -174,20 +174,14 @@ def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
             runs = {run: rec for _, _, run, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)}
             done = sum(1 for rec in runs.values() if rec and rec.get("status") in FINISHED)
             if done < len(runs):  # a diverged run is finished too: it trains again only when forced
-                left = [r["cpu_minutes_left"] for r in _plan_rows(name, store) if not r["finished"]]
+                left = [r["cpu_minutes_left"] for r in sweep_plan_rows(SWEEPS / f"{name}.yaml", store)
+                        if not r["finished"]]
                 rows.append({"claim": claim.split(".")[0], "sweep": name, "runs stored": done, "runs planned": len(runs),
                              "CPU-hours left": math.nan if None in left else round(sum(left) / 60, 1),
                              "hours with 2 workers": math.nan if None in left else round(makespan_minutes(left, 2) / 60, 1)})
     return pd.DataFrame(rows, columns=["claim", "sweep", "runs stored", "runs planned", "CPU-hours left",
                                        "hours with 2 workers"])
 
-
-def _plan_rows(name: str, store: RunStore) -> list[dict]:
-    """``spt.runs.plan.sweep_plan`` of the project's sweep ``name``, seed by seed as the sweep trains it."""
-    spec = load_spec(SWEEPS / f"{name}.yaml")
-    configs = sweep_configs(spec)
-    rows = sweep_plan(spec, configs, frozen_runs(spec, configs), store)
-    return list({r["run"]: r for r in sorted(rows, key=lambda r: r["seed"])}.values())
 
 
 def remaining_md(store: RunStore | None = None, skip=()) -> str:

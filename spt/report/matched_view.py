@@ -44,8 +44,9 @@ def show_report(r: dict, heading: str, title: str, notes=()) -> None:
         return
     unfinished = "" if r["complete"] else f" (sweep not finished: {len(r['runs'])} runs stored)"
     display(Markdown(heading.format_map(r) + unfinished), shown(r["summary"]))
-    if rescorable_note(r["runs"]["run"]):
-        display(Markdown(rescorable_note(r["runs"]["run"])))
+    note = rescorable_note(r["runs"]["run"])
+    if note:
+        display(Markdown(note))
     if len(r["differences"]):
         display(Markdown("Differences, SPT minus each baseline:"), shown_differences(r["differences"]))
     for note in notes:

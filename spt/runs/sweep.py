@@ -361,17 +361,21 @@ def stored_results(path, store=None):
     return results_frame(rows, spec["points"])
 
 
-def sweep_plan_text(path, workers: int = 1, points: str | None = None) -> str:
-    """What ``spt sweep --plan`` prints for a trainer sweep: each run still to train (the points matching ``points``
-    only, where given) in the order the sweep trains them (seed by seed), its CPU-minutes so far and left, and the
-    totals; nothing is trained."""
+def sweep_plan_rows(path, store: RunStore | None = None, points: str | None = None) -> list[dict]:
+    """``spt.runs.plan.sweep_plan`` of a trainer sweep (the points matching ``points`` only, where given), in the
+    order the sweep trains them (seed by seed), a run two points share once."""
     spec = load_spec(path)
     if "train" not in spec:
         raise SPTError(f"{path} is a chapter sweep: it has no runs to plan")
     configs = sweep_configs(spec)
-    rows = sweep_plan(spec, configs, frozen_runs(spec, configs))
+    rows = sweep_plan(spec, configs, frozen_runs(spec, configs), store)
     if points is not None:
         chosen = {c.run_name for c in selected(spec, configs, points)}
         rows = [r for r, c in zip(rows, configs) if c.run_name in chosen]
-    rows = list({r["run"]: r for r in sorted(rows, key=lambda r: r["seed"])}.values())  # a run two points share, once
-    return plan_text(rows, workers)
+    return list({r["run"]: r for r in sorted(rows, key=lambda r: r["seed"])}.values())
+
+
+def sweep_plan_text(path, workers: int = 1, points: str | None = None) -> str:
+    """What ``spt sweep --plan`` prints for a trainer sweep: each run still to train, its CPU-minutes so far and left,
+    and the totals; nothing is trained."""
+    return plan_text(sweep_plan_rows(path, points=points), workers)

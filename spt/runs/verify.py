@@ -58,7 +58,7 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     rows = [dict(run=name, metric="test split sha256", stored=(stored_sha or "")[:12], rescored=test.sha256[:12],
                  agrees=stored_sha == test.sha256)]
     if cfg.model == "mapper":  # its test views (rendered once, then cached), the frozen planner, fixed positions
-        test_loss, metrics = rescore_mapper(cfg, folder)
+        test_loss, metrics = rescore_mapper(cfg, folder, test)
     else:
         test_loss, metrics = evaluate_split(load_run_model(folder), test, cfg, "cpu")
     now = dict(metrics, test_loss=test_loss)

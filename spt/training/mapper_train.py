@@ -9,7 +9,6 @@ from spt.errors import SPTError
 from spt.models.inference import load_run_model
 from spt.models.mapper import gather_views, map_scores, planner_input, sample_positions
 from spt.evaluation.metrics import evaluate
-from spt.data.datasets import load_or_make_splits
 from spt.data.observations import load_or_render
 from spt.store import RunStore, data_dir
 from spt.data.sim import Camera
@@ -148,13 +147,13 @@ class MapperRun(Run):
         return loss_sum / len(views), metrics
 
 
-def rescore_mapper(cfg, folder, device: str = "cpu", progress: bool = False):
-    """A stored mapper run's test score from its ``best.pt`` (what ``spt verify`` compares with ``run.json``): the
-    same split, views, fixed scoring positions and frozen planner the run was scored with, without its training
-    set-up (no training views are rendered). Returns ``(test loss, metrics)`` as ``MapperRun.evaluate`` does."""
+def rescore_mapper(cfg, folder, test, device: str = "cpu", progress: bool = False):
+    """A stored mapper run's test score from its ``best.pt`` on ``test`` (its config's test split; what ``spt verify``
+    compares with ``run.json``): the same views, fixed scoring positions and frozen planner the run was scored with,
+    without its training set-up (no training views are rendered). Returns ``(test loss, metrics)`` as
+    ``MapperRun.evaluate`` does."""
     run = MapperRun.__new__(MapperRun)
     run.cfg, run.device, run.show = cfg, torch.device(device), progress
-    test = load_or_make_splits(cfg.data, root=data_dir() / "datasets", progress=progress)["test"]
     run.test_set = test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
     run.val_set = None
     views = load_or_render(run.test_set, len(run.test_set), Camera(image_size=cfg.image_size),
