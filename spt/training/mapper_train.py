@@ -49,6 +49,71 @@ def path_cells(labels: np.ndarray, goals: np.ndarray, paths: int, rng: np.random
     return out
 
 
+def frozen_planner(cfg, device):
+    """The SPT run ``cfg.planner_run`` names, loaded and frozen: what a mapper plans through."""
+    try:
+        planner = load_run_model(RunStore().resolve(cfg.planner_run), device)
+    except SPTError as e:
+        raise SPTError(f"the mapper plans with run {cfg.planner_run}, which is not usable: {e}") from None
+    for q in planner.parameters():
+        q.requires_grad_(False)
+    return planner
+
+
+def mapper_loss(cfg, logits, dist, obstacles, labels, goals, rng) -> torch.Tensor:
+    """The run's own supervision: the true map (``map``), or the planner's distances against dense, sparse
+    (cells of a few optimal paths) or noisy labels."""
+    device = logits.device
+    if cfg.mapper_loss == "map":  # the upper bound: supervised on the true map
+        return F.binary_cross_entropy_with_logits(logits, torch.from_numpy(obstacles).float().to(device))
+    lab = torch.from_numpy(labels.astype(np.float32)).to(device)
+    mask = lab >= 0
+    if cfg.mapper_loss == "sparse":
+        mask &= torch.from_numpy(path_cells(labels, goals, cfg.sparse_paths, rng)).to(device)
+    if cfg.mapper_loss == "noisy":
+        lab = lab + torch.from_numpy(rng.normal(0, cfg.label_noise, labels.shape).astype(np.float32)).to(device)
+    return ((dist - lab) ** 2)[mask].mean()
+
+
+def mapper_forward(model, planner, device, rgb, observed: Observed, positions, goals):
+    """Obstacle logits and the frozen planner's distances for maps with gathered views ``rgb`` at ``positions`` under
+    their handicapped observation, and flat ``goals``."""
+    t = lambda a: torch.from_numpy(a).to(device)
+    logits = model(t(rgb), t(observed.depth), t(positions), t(observed.offsets), t(observed.turns))
+    return logits, planner(planner_input(torch.sigmoid(logits), t(goals.astype(np.int64))))
+
+
+def score_views(cfg, model, planner, device, views, positions, observed: Observed, intervals: bool = False):
+    """``(loss, metrics)`` of a mapper on one split's ``views`` seen from ``positions``: the planning metrics of the
+    planner's distances, map accuracy / IoU, and the run's own loss (a sparse or noisy run is not chosen on dense,
+    clean validation targets)."""
+    maps = views.maps
+    was = model.training
+    model.eval()
+    logits, dists, loss_sum = [], [], 0.0
+    rng = np.random.default_rng(EVAL_POSITIONS_SEED + 2)  # the sparse and noisy losses' own draws
+    with torch.no_grad():
+        for s in range(0, len(views), 32):
+            idx = np.arange(s, min(s + 32, len(views)))
+            part = Observed(observed.depth[idx], observed.offsets[idx], observed.turns[idx])
+            rgb, _ = gather_views(views.rgb[idx], views.depth[idx], positions[idx])
+            lg, d = mapper_forward(model, planner, device, rgb, part, positions[idx], maps.goals[idx])
+            loss = mapper_loss(cfg, lg, d, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
+            loss_sum += float(loss) * len(idx)
+            logits.append(lg.cpu().numpy())
+            dists.append(d.cpu().numpy())
+    model.train(was)
+    prob = torch.sigmoid(torch.from_numpy(np.concatenate(logits))).numpy()  # no overflow warning at large logits
+    metrics = evaluate(np.concatenate(dists), maps.labels, maps.goals, maps.wrap, intervals=intervals)
+    metrics.update(map_scores(prob, maps.obstacles))
+    return loss_sum / len(views), metrics
+
+
+def scoring_positions(views, cfg) -> np.ndarray:
+    """The fixed view positions a split is scored from (the same for every mapper run of that split)."""
+    return sample_positions(views.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
+
+
 class MapperRun(Run):
     """``model=mapper``: views at ``views_per_map`` positions -> obstacle map -> frozen SPT -> distances."""
 
@@ -63,27 +128,13 @@ class MapperRun(Run):
         root = data_dir() / "observations"
         self.views = {name: load_or_render(split, len(split), camera, root=root, progress=self.show)
                       for name, split in (("train", self.train_set), ("val", self.val_set), ("test", self.test_set))}
-        try:
-            self.planner = load_run_model(RunStore().resolve(cfg.planner_run), self.device)
-        except SPTError as e:
-            raise SPTError(f"the mapper plans with run {cfg.planner_run}, which is not usable: {e}") from None
-        for q in self.planner.parameters():
-            q.requires_grad_(False)
+        self.planner = frozen_planner(cfg, self.device)
         self.base["planner_run"] = cfg.planner_run
         self.base["observations"] = {k: dict(v.manifest) for k, v in self.views.items()}
-        self.eval_positions = {k: sample_positions(v.valid, cfg.views_per_map, np.random.default_rng(EVAL_POSITIONS_SEED))
-                               for k, v in self.views.items()}
+        self.eval_positions = {k: scoring_positions(v, cfg) for k, v in self.views.items()}
         self.handicap = Handicap.of(cfg)
         self.eval_observed = {k: scoring_observation(v, self.eval_positions[k], self.handicap)
                               for k, v in self.views.items() if k != "train"}
-
-    def forward(self, rgb, observed: Observed, positions, goals):
-        """Obstacle logits and the frozen SPT's distances for maps with gathered views ``rgb`` at ``positions`` under
-        their handicapped observation, and flat ``goals``."""
-        t = lambda a: torch.from_numpy(a).to(self.device)
-        logits = self.model(t(rgb), t(observed.depth), t(positions), t(observed.offsets), t(observed.turns))
-        goals = t(goals.astype(np.int64))
-        return logits, self.planner(planner_input(torch.sigmoid(logits), goals))
 
     def step(self, step: int, order: np.ndarray, budget_used: float | None = None) -> torch.Tensor:
         cfg = self.cfg
@@ -96,8 +147,9 @@ class MapperRun(Run):
             group["lr"] = lr_at(cfg, step, self.steps_per_epoch, budget_used)
         rgb, depth = gather_views(views.rgb[idx], views.depth[idx], positions)
         observed = observe(depth, positions, views.far, self.handicap, rng)
-        logits, dist = self.forward(rgb, observed, positions, views.maps.goals[idx])
-        loss = self.loss(logits, dist, views.maps.obstacles[idx], views.maps.labels[idx], views.maps.goals[idx], rng)
+        maps = views.maps
+        logits, dist = mapper_forward(self.model, self.planner, self.device, rgb, observed, positions, maps.goals[idx])
+        loss = mapper_loss(cfg, logits, dist, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
         if not torch.isfinite(loss):
             return loss
         self.opt.zero_grad(set_to_none=True)
@@ -107,44 +159,12 @@ class MapperRun(Run):
         self.opt.step()
         return loss
 
-    def loss(self, logits, dist, obstacles, labels, goals, rng) -> torch.Tensor:
-        cfg = self.cfg
-        if cfg.mapper_loss == "map":  # the upper bound: supervised on the true map
-            return F.binary_cross_entropy_with_logits(logits, torch.from_numpy(obstacles).float().to(self.device))
-        lab = torch.from_numpy(labels.astype(np.float32)).to(self.device)
-        mask = lab >= 0
-        if cfg.mapper_loss == "sparse":
-            mask &= torch.from_numpy(path_cells(labels, goals, cfg.sparse_paths, rng)).to(self.device)
-        if cfg.mapper_loss == "noisy":
-            lab = lab + torch.from_numpy(rng.normal(0, cfg.label_noise, labels.shape).astype(np.float32)).to(self.device)
-        return ((dist - lab) ** 2)[mask].mean()
-
     def evaluate(self, split, intervals: bool = False):
-        """Planning metrics of the SPT's distances, map accuracy / IoU, and the run's own loss (its own
-        supervision: a sparse or noisy run is not chosen on dense, clean validation targets)."""
+        """``score_views`` on ``split``'s views from its fixed scoring positions."""
         name = "val" if split is self.val_set else "test" if split is self.test_set else "train"
         views, positions = self.views[name], self.eval_positions[name]
         observed = self.eval_observed.get(name) or scoring_observation(views, positions, self.handicap)
-        maps = views.maps
-        was = self.model.training
-        self.model.eval()
-        logits, dists, loss_sum = [], [], 0.0
-        rng = np.random.default_rng(EVAL_POSITIONS_SEED + 2)  # the sparse and noisy losses' own draws
-        with torch.no_grad():
-            for s in range(0, len(views), 32):
-                idx = np.arange(s, min(s + 32, len(views)))
-                part = Observed(observed.depth[idx], observed.offsets[idx], observed.turns[idx])
-                rgb, _ = gather_views(views.rgb[idx], views.depth[idx], positions[idx])
-                lg, d = self.forward(rgb, part, positions[idx], maps.goals[idx])
-                loss = self.loss(lg, d, maps.obstacles[idx], maps.labels[idx], maps.goals[idx], rng)
-                loss_sum += float(loss) * len(idx)
-                logits.append(lg.cpu().numpy())
-                dists.append(d.cpu().numpy())
-        self.model.train(was)
-        prob = torch.sigmoid(torch.from_numpy(np.concatenate(logits))).numpy()  # no overflow warning at large logits
-        metrics = evaluate(np.concatenate(dists), maps.labels, maps.goals, maps.wrap, intervals=intervals)
-        metrics.update(map_scores(prob, maps.obstacles))
-        return loss_sum / len(views), metrics
+        return score_views(self.cfg, self.model, self.planner, self.device, views, positions, observed, intervals)
 
 
 def rescore_mapper(cfg, folder, test, device: str = "cpu", progress: bool = False):
@@ -152,20 +172,11 @@ def rescore_mapper(cfg, folder, test, device: str = "cpu", progress: bool = Fals
     compares with ``run.json``): the same views, fixed scoring positions and frozen planner the run was scored with,
     without its training set-up (no training views are rendered). Returns ``(test loss, metrics)`` as
     ``MapperRun.evaluate`` does."""
-    run = MapperRun.__new__(MapperRun)
-    run.cfg, run.device, run.show = cfg, torch.device(device), progress
-    run.test_set = test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
-    run.val_set = None
-    views = load_or_render(run.test_set, len(run.test_set), Camera(image_size=cfg.image_size),
+    device = torch.device(device)
+    test = test.subset(slice(0, cfg.test_maps)) if cfg.test_maps else test
+    views = load_or_render(test, len(test), Camera(image_size=cfg.image_size),
                            root=data_dir() / "observations", progress=progress)
-    run.views = {"test": views}
-    run.model = load_run_model(folder, run.device)
-    try:
-        run.planner = load_run_model(RunStore().resolve(cfg.planner_run), run.device)
-    except SPTError as e:
-        raise SPTError(f"the mapper plans with run {cfg.planner_run}, which is not usable: {e}") from None
-    run.handicap = Handicap.of(cfg)
-    run.eval_positions = {"test": sample_positions(views.valid, cfg.views_per_map,
-                                                   np.random.default_rng(EVAL_POSITIONS_SEED))}
-    run.eval_observed = {"test": scoring_observation(views, run.eval_positions["test"], run.handicap)}
-    return run.evaluate(run.test_set)
+    positions = scoring_positions(views, cfg)
+    observed = scoring_observation(views, positions, Handicap.of(cfg))
+    return score_views(cfg, load_run_model(folder, device), frozen_planner(cfg, device), device,
+                       views, positions, observed)
