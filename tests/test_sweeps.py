@@ -137,6 +137,21 @@ def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_da
     assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
 
 
+def test_a_pool_sweep_generates_each_missing_dataset_once_before_its_workers_start(tmp_data, tmp_path):
+    """Two workers starting together on a new dataset used to generate it twice."""
+    from spt.runs.executor import prepare_datasets
+    from spt.runs.sweep import load_spec, sweep_configs
+    from spt.data.datasets import splits_stored
+    path = tmp_path / "two.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\nseeds: [0, 1]\npoints:\n  - {POINT}}}\n")
+    configs = sweep_configs(load_spec(path))
+    assert len(configs) == 2 and len({c.data.key for c in configs}) == 1
+    assert not splits_stored(configs[0].data, tmp_data / "datasets")
+    assert prepare_datasets(configs, str(tmp_data)) == [configs[0].data.key]
+    assert splits_stored(configs[0].data, tmp_data / "datasets")
+    assert prepare_datasets(configs, str(tmp_data)) == []  # stored: nothing made again
+
+
 def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, tmp_path, capsys):
     import time
     from datetime import timedelta

@@ -19,7 +19,8 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 from spt.errors import SPTError
 from spt.config import TrainConfig
 from spt.training.train import parse_utc, train
-from spt.store import data_dir
+from spt.store import RunStore, data_dir
+from spt.data.datasets import load_or_make_splits, splits_stored
 import torch
 
 EXECUTORS = ("local", "dask")
@@ -119,6 +120,19 @@ def stages(configs: list) -> list[list]:
     return [waves[k] for k in sorted(waves)]
 
 
+def prepare_datasets(configs, root, progress: bool = False) -> list[str]:
+    """Generate, once and in this process, the splits the configs still to train need and the store lacks (keys of
+    those made). Without it the pool's workers, starting together, would each generate the same new dataset."""
+    store, folder, made = RunStore(Path(root) / "runs"), Path(root) / "datasets", []
+    for cfg in configs:
+        rec = store.record_by_name(cfg.run_name)
+        if (rec or {}).get("status") == "complete" or splits_stored(cfg.data, folder) or cfg.data.key in made:
+            continue
+        load_or_make_splits(cfg.data, root=folder, progress=progress)
+        made.append(cfg.data.key)
+    return made
+
+
 def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
     workers, threads = local_layout(workers)
     bar = tqdm(total=len(configs), desc="sweep", unit="run", disable=not progress)
@@ -130,6 +144,7 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
             bar.update(1)
         bar.close()
         return out
+    prepare_datasets(configs, root, progress)
     names = {c.run_name for c in configs}
     waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_init)
