@@ -82,6 +82,9 @@ def test_claim2_decides_like_claim1_once_every_planner_learned():
     weak = _report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (1, 3)})
     weak["summary"].loc[0, "hard-cell %"] = 10.0  # below a random valid action on mazes
     assert "at or below a random valid action" in claim2(report=weak).caveat
+    protocol = dict(_report({"SPT", "VIN", "GPPN"}, {"VIN": (5, 15), "GPPN": (1, 3)}), name="protocol_maze15",
+                    seeds_planned=3)
+    assert "CPU-minutes of one core a run from scratch, tuned baselines, 3 seeds" in claim2(report=protocol).test
 
 
 def test_claim1_reads_every_table1_setting_once_each_holds_its_seeds():

@@ -189,7 +189,9 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     Claim 1 where every planner learned, else inconclusive; the caveat says where SPT's hard-cell accuracy is at or
     below a random valid action's on the same maps."""
     r = report or longest_available(budget_reports("maze", 15, profile))
-    test = "mazes M=15, matched compute, 3 seeds"
+    test = (f"mazes M=15, {r['budget']:g} CPU-minutes of one core a run from scratch, "
+            f"{'tuned baselines' if r.get('name', '').startswith('protocol') else 'matched compute'}, "
+            f"{r.get('seeds_planned', 3)} seeds" if r.get("available") else "mazes M=15, matched compute, 3 seeds")
     paper = "stays accurate"
     if not r.get("available"):
         return Verdict("2. SPT stays accurate on harder obstacles", test, "not run at this profile", paper,
@@ -208,7 +210,7 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
                        _marked(below_chance + f"{who} not learned at this budget: no comparison; longer, tuned runs "
                                "under way", runs), runs, learned_planners(r), comparisons(r))
     return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, decide(comparisons(r)),
-                   _marked(below_chance + "per CPU-minute of one core on mazes", runs), runs, learned_planners(r),
+                   _marked(below_chance + "per CPU-minute of one core on mazes" + still_rising_md(r.get("curves")), runs), runs, learned_planners(r),
                    comparisons(r))
 
 
