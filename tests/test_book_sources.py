@@ -112,6 +112,10 @@ def test_the_readme_findings_are_the_stores_verdicts():
     assert f"{r.minutes:.1f} minutes, plans navigation M=15" in readme.replace("\n", " ")
     from spt.evaluation.scoring import score
     assert f"{score('oracle', 'nav', 15, 'cpu')['metrics']['repro_accuracy']:.2f} % on\nour maps" in readme
+    gppn = next(c for c in claims("cpu")[1].comparisons if c.other == "GPPN")  # Claim 2 on mazes, in the prose
+    assert (f"{abs(gppn.difference):.2f} points {'worse' if gppn.difference < 0 else 'better'} than the tuned GPPN "
+            f"(95 % interval {min(abs(gppn.low), abs(gppn.high)):.2f} to {max(abs(gppn.low), abs(gppn.high)):.2f})"
+            in " ".join(readme.split()))
 
 
 def test_every_verdict_names_runs_that_can_be_re_scored_or_says_it_cannot():

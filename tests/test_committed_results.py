@@ -165,3 +165,17 @@ def test_every_run_finished_since_the_checkpoint_policy_has_its_checkpoint_commi
             late.append(rec["name"])
     missing = sorted(n for n in late if n not in committed)
     assert late and not missing, f"{len(missing)} runs finished since {CHECKPOINTS_SINCE} without a committed best.pt: {missing[:5]}"
+
+
+def test_the_protocol_status_names_every_protocol_sweep_as_finished_or_with_its_counts():
+    import re
+    from spt.report.effort import PROTOCOL_SWEEPS, protocol_status_md, unfinished_sweeps
+    make = (ROOT / "Makefile").read_text()
+    assert tuple(re.search(r"^PROTOCOL_SWEEPS := (.*)$", make, re.M).group(1).split()) == PROTOCOL_SWEEPS
+    text, todo = protocol_status_md(), unfinished_sweeps().set_index("sweep")
+    for name in PROTOCOL_SWEEPS:
+        if name in todo.index:
+            row = todo.loc[name]
+            assert f"`{name}` ({row['runs stored']} of {row['runs planned']} runs stored)" in text
+        else:
+            assert f"`{name}`" in text.split("finished")[0] and f"`{name}` (" not in text

@@ -6,7 +6,7 @@ import pytest
 
 from spt.recipes import make_config
 from spt.report.comparisons import comparisons_md, from_differences
-from spt.report.matched import curve_bands, differences, matched_summary
+from spt.report.matched import curve_bands, differences, failed_seeds_md, matched_summary
 
 
 def _runs(spt, vin, gppn):
@@ -44,6 +44,18 @@ def test_the_learned_gate_reads_validation_not_test():
     assert list(matched_summary(runs, bar=97.0)["learned?"]) == ["yes", "not learned at this budget", "yes"]
     runs.loc[runs["planner"] == "VIN", "val_action_accuracy"] = math.nan
     assert list(matched_summary(runs, bar=97.0)["learned?"]) == ["yes", "yes", "yes"]
+
+
+def test_a_learned_planner_with_a_seed_that_did_not_learn_is_named():
+    runs = _runs([98.0, 98.2, 98.1], [99.5, 99.4, 90.0], [97.5, 97.6, 97.55])
+    runs = runs.assign(val_action_accuracy=runs["action_accuracy"], val_bar=91.2)
+    assert list(matched_summary(runs, bar=91.0)["learned?"]) == ["yes", "yes", "yes"]  # VIN's mean clears it
+    assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds did not learn")
+    runs.loc[runs["planner"] == "GPPN", "val_action_accuracy"] = [91.2, 97.6, 97.55]  # at the bar counts as failed
+    assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds and 1 of GPPN's 3 seeds did not learn")
+    runs.loc[runs["planner"] == "GPPN", "val_action_accuracy"] = 80.0  # every seed: the gate says so, not this
+    assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds did not learn")
+    assert failed_seeds_md(runs.drop(columns="val_bar")) == ""
 
 
 def test_overlapping_seeds_are_not_distinguishable():

@@ -184,6 +184,24 @@ def unfinished_sweeps(store: RunStore | None = None, skip=()) -> pd.DataFrame:
 
 
 
+PROTOCOL_SWEEPS = ("protocol_nav15", "protocol_table1", "protocol_maze15", "ablations_protocol")  # `make protocol`
+
+
+def protocol_status_md(store: RunStore | None = None) -> str:
+    """Which of the protocol's sweeps have finished and how far the others have come, as a clause."""
+    store = store or RunStore()
+    done, going = [], []
+    for name in PROTOCOL_SWEEPS:
+        runs = [rec for _, _, _, rec in sweep_point_records(SWEEPS / f"{name}.yaml", store)]
+        stored = sum(1 for rec in runs if rec and rec.get("status") in FINISHED)
+        (done if stored == len(runs) else going).append(
+            f"`{name}`" + ("" if stored == len(runs) else f" ({stored} of {len(runs)} runs stored)"))
+    said = lambda names: " and ".join(names) if len(names) < 3 else ", ".join(names[:-1]) + " and " + names[-1]
+    return "; ".join(part for part in (
+        f"{said(done)} {'has' if len(done) == 1 else 'have'} finished" if done else "",
+        f"{said(going)} {'is' if len(going) == 1 else 'are'} under way" if going else "") if part)
+
+
 def remaining_md(store: RunStore | None = None, skip=()) -> str:
     """What the claims' sweeps still have to train, sweep by sweep, and the command that resumes each."""
     todo = unfinished_sweeps(store, skip)

@@ -122,6 +122,22 @@ def _above_heuristic(runs: pd.DataFrame, summary: pd.DataFrame, bar: float) -> l
     return out
 
 
+def failed_seeds_md(runs: pd.DataFrame) -> str:
+    """"1 of VIN's 3 seeds did not learn (…)" for the planners some of whose seeds ended at or below the heuristic on
+    their validation maps although the planner's mean is above it: its interval is wide for that reason ("" if none)."""
+    if runs is None or not {"val_action_accuracy", "val_bar"} <= set(runs):
+        return ""
+    parts = []
+    for planner, g in runs.groupby("planner", sort=False):
+        failed = int((g["val_action_accuracy"] <= g["val_bar"]).sum())
+        if failed and failed < len(g):
+            parts.append(f"{failed} of {planner}'s {len(g)} seeds")
+    if not parts:
+        return ""
+    return (" and ".join(parts) + " did not learn (validation action accuracy at or below the heuristic's), which "
+            "widens " + ("its" if len(parts) == 1 else "their") + " interval")
+
+
 def differences(runs: pd.DataFrame, summary: pd.DataFrame, subject: str = "SPT") -> pd.DataFrame:
     """SPT minus each baseline on every metric: the mean difference and its 95 % interval, and whether it counts."""
     learned = dict(zip(summary["planner"], summary["learned?"] == "yes"))
@@ -200,7 +216,8 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
                val_bar=float(runs["val_bar"].mean()),
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,
-               verdict=comparisons_md(out["setting"], budget, from_differences(diffs)) + warmup_caveat(runs), machine=machine_speeds(runs),
+               verdict=comparisons_md(out["setting"], budget, from_differences(diffs)) + warmup_caveat(runs)
+               + (f" {failed}." if (failed := failed_seeds_md(runs)) else ""), machine=machine_speeds(runs),
                warmup=warmup_md(runs))
     return out
 

@@ -13,7 +13,7 @@ from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
 from spt.report.comparisons import from_differences
 from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
-from spt.report.matched import budget_reports, longest_available, matched_report
+from spt.report.matched import budget_reports, failed_seeds_md, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
 from spt.report.regimes import regime_table
@@ -69,6 +69,12 @@ def decide(compared) -> str:
     if ahead == len(counted):
         return "supported"
     return "partly supported" if ahead else "not supported"
+
+
+def _failed(report: dict, where: str = "") -> str:
+    """"; 1 of VIN's 3 seeds did not learn …" where a learned planner has a seed that did not ("" if none)."""
+    text = failed_seeds_md(report.get("runs"))
+    return f"; {where + ': ' if where else ''}{text}" if text else ""
 
 
 def learned_planners(report: dict) -> tuple:
@@ -133,7 +139,8 @@ def claim1_table1(reports: list[dict]) -> Verdict:
                    f"{reports[0]['budget']:g} CPU-minutes of one core a run (more for fine-tunes), tuned baselines, "
                    f"3 seeds, {settings} settings", ours, paper, decide(compared),
                    _marked(f"{counted} of {len(compared)} comparisons count (both planners learned); per CPU-minute "
-                           "of one core", runs), runs, learned, tuple(compared))
+                           "of one core" + "".join(_failed(r, r.get("setting", "")) for r in reports), runs), runs, learned,
+                   tuple(compared))
 
 
 def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Verdict:
@@ -172,7 +179,7 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
                                + protocol_progress_md(p), runs), runs, learned_planners(r), comparisons(r))
     compared = comparisons(r)
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, decide(compared),
-                   _marked(standing_md(compared) + scope, runs), runs, learned_planners(r), compared)
+                   _marked(standing_md(compared) + scope + _failed(r), runs), runs, learned_planners(r), compared)
 
 
 def standing_md(compared) -> str:
@@ -209,9 +216,10 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
         return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
                        _marked(below_chance + f"{who} not learned at this budget: no comparison; longer, tuned runs "
                                "under way", runs), runs, learned_planners(r), comparisons(r))
-    return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, decide(comparisons(r)),
-                   _marked(below_chance + "per CPU-minute of one core on mazes" + still_rising_md(r.get("curves")), runs), runs, learned_planners(r),
-                   comparisons(r))
+    compared = comparisons(r)
+    return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, decide(compared),
+                   _marked(below_chance + standing_md(compared) + "per CPU-minute of one core on mazes"
+                           + still_rising_md(r.get("curves")) + _failed(r), runs), runs, learned_planners(r), compared)
 
 
 def claim3(profile: str = "cpu") -> Verdict:
