@@ -226,6 +226,20 @@ def test_a_half_run_budget_says_how_many_runs_it_holds_instead_of_comparing():
     assert budgets_md([none]) == "Maze M=15: not run yet."
 
 
+def test_the_chapter_shows_the_judged_budget_and_longer_ones_and_names_its_source():
+    from spt.report.matched import from_shown_budget_md, protocol_source_md
+    short = dict(available=True, complete=True, budget=5.0, name="matched_maze15", verdict="Five minutes: SPT not learned.")
+    mid = dict(available=True, complete=True, budget=15.0, name="matched_maze15_long", verdict="15 min: SPT ahead.")
+    half = dict(available=True, complete=False, setting="Maze M=15", budget=40.0, name="protocol_maze15",
+                runs=[1, 2], planners=["SPT", "VIN", "GPPN"], seeds_planned=3, verdict="SPT is behind VIN")
+    text = from_shown_budget_md([short, mid, half])
+    assert text.startswith("15 min: SPT ahead.") and "Five minutes" not in text and "2 of 9 runs stored" in text
+    assert "until then the longest earlier budget speaks" in protocol_source_md(mid, "protocol_maze15")
+    done = dict(half, complete=True, runs=list(range(9)), verdict="40 min: SPT behind GPPN.")
+    assert from_shown_budget_md([short, mid, done]) == "40 min: SPT behind GPPN."
+    assert protocol_source_md(done, "protocol_maze15").startswith("The verdict comes from Claim 1's protocol")
+
+
 def test_a_one_seed_comparison_states_its_differences_without_an_interval():
     import math
     from spt.report.comparisons import METRICS, Comparison, comparisons_md

@@ -373,6 +373,23 @@ def longest_available(reports: list) -> dict:
     return max(ready, key=lambda r: r["budget"]) if ready else reports[0]
 
 
+def from_shown_budget_md(reports: list) -> str:
+    """``budgets_md`` of the budget ``longest_available`` shows and of any longer one still running: the shorter
+    budgets belong to the lab notebook."""
+    shown = longest_available(reports)
+    return budgets_md([r for r in reports if not r["available"] or r is shown or r["budget"] > shown["budget"]])
+
+
+def protocol_source_md(shown: dict, protocol: str) -> str:
+    """Which sweep speaks for a Claim 2 setting: the protocol's once it holds every seed, else the longest earlier
+    budget until it does."""
+    where = f"Claim 1's protocol (`sweeps/{protocol}.yaml`: 40 CPU-minutes of one core from scratch, the tuned " \
+            "baselines, SPT's current recipe)"
+    if shown.get("name") == protocol:
+        return f"The verdict comes from {where}"
+    return f"{where} gives the verdict once its seeds are stored; until then the longest earlier budget speaks"
+
+
 def outdated_recipes_md(profile: str = "cpu", subject: str = "spt") -> str:
     """The matched-compute sweeps (Claim 1's and Claim 2's, every budget) whose ``subject`` does not train under the
     profile's recipe, as a sentence ("" when every one does)."""
