@@ -83,6 +83,14 @@ def test_claim2_detours_are_a_record_of_each_planners_loss():
     word = Verdict("2.", "mazes", "", "", "inconclusive", "VIN not learned at this budget")
     assert claim2_verdict(pd.DataFrame(rows), {"verdict": "Mazes."}, word).startswith(
         "**Inconclusive** (VIN not learned at this budget). From cells with no detour")
+    from spt.report.comparisons import Comparison
+    decided = Verdict("2.", "mazes", "", "", "not supported", "SPT behind GPPN", comparisons=(
+        Comparison("SPT", "VIN", "hard_action_accuracy", -5.2, -87.78, 77.37, True),
+        Comparison("SPT", "GPPN", "hard_action_accuracy", -9.13, -15.17, -3.09, True),
+        Comparison("SPT", "GPPN", "action_accuracy", -1.95, -2.47, -1.44, True)))
+    text = claim2_verdict(pd.DataFrame(rows), {"verdict": "every metric", "budget": 40.0}, decided)
+    assert text.endswith("On mazes (40 CPU-minutes a run), SPT minus each baseline on hard cells: VIN -5.20 "
+                         "(-87.78 to +77.37), GPPN -9.13 (-15.17 to -3.09).") and "every metric" not in text
 
 
 def test_the_twelve_layer_verdict_reads_a_collapse_off_the_stored_points(monkeypatch):

@@ -164,6 +164,13 @@ def detours_md(j: DetourJudgement) -> str:
 
 def claim2_verdict(strata: pd.DataFrame, maze: dict, verdict=None) -> str:
     """Claim 2 in a few sentences: the verdict's word and caveat (``spt.report.verdicts.claim2``) where given, the
-    detour losses of the stratified runs, then the maze comparison's verdict."""
+    detour losses of the stratified runs, then the maze comparison: its hard-cell differences where they count (the
+    chapter's maze section has every metric), else the maze report's verdict."""
     lead = f"**{verdict.word.capitalize()}** ({verdict.caveat}). " if verdict is not None else ""
-    return f"{lead}{detours_md(judge_detours(strata))} {maze['verdict']}"
+    hard = [c for c in (verdict.comparisons if verdict is not None else ()) if c.metric == "hard_action_accuracy"]
+    if hard and all(c.counts for c in hard):
+        mazes = (f"On mazes ({maze['budget']:g} CPU-minutes a run), SPT minus each baseline on hard cells: "
+                 + ", ".join(f"{c.other} {c.difference:+.2f} ({c.interval})" for c in hard) + ".")
+    else:
+        mazes = maze["verdict"]
+    return f"{lead}{detours_md(judge_detours(strata))} {mazes}"
