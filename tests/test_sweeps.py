@@ -118,8 +118,23 @@ def test_a_point_can_start_from_another_point_and_trains_after_it(tmp_path, monk
     order = []
     monkeypatch.setattr(spt.runs.executor, "train", lambda cfg, progress=True, **kw: order.append(cfg.run_name) or {"name": cfg.run_name})
     records = run_configs(list(reversed(configs)), workers=1, progress=False)
-    assert order[:2] == [c.run_name for c in small] and set(order[2:]) == {c.run_name for c in nine}
+    # seed by seed, each fine-tune right after its parent (a sweep stopped part-way has covered every point)
+    assert order == [small[0].run_name, nine[0].run_name, small[1].run_name, nine[1].run_name]
     assert [r["name"] for r in records] == [c.run_name for c in reversed(configs)]
+
+
+def test_a_pool_hands_out_only_as_many_points_as_it_has_idle_workers_in_seed_order():
+    """With every ready point queued at once, a fine-tune waited behind every later seed of the other points."""
+    from types import SimpleNamespace as P
+    from spt.runs.executor import next_ready
+    parent0, parent1 = P(run_name="a0", init_from=""), P(run_name="a1", init_from="")
+    child0, other0 = P(run_name="b0", init_from="a0"), P(run_name="c0", init_from="")
+    waiting = [parent0, child0, other0, parent1]
+    names = {c.run_name for c in waiting}
+    assert next_ready(waiting, names, {}, 2) == [parent0, other0]
+    assert next_ready(waiting[1:], names, {"a0": {}}, 1) == [child0]  # its parent done: it goes first
+    assert next_ready(waiting, names, {}, 0) == []
+    assert next_ready([P(run_name="x", init_from="elsewhere")], names, {}, 1)[0].run_name == "x"  # parent outside
 
 
 def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_data, tmp_path):

@@ -133,26 +133,37 @@ def prepare_datasets(configs, root, progress: bool = False) -> list[str]:
     return made
 
 
+def next_ready(waiting: list, names: set, done: dict, free: int) -> list:
+    """The first ``free`` configs of ``waiting`` (in the sweep's seed-by-seed order) whose parent in the sweep, if any,
+    is done. Only as many as there are idle workers are handed out, so a point fine-tuned from another starts as soon
+    as its parent is done instead of queueing behind every later seed of the points without one."""
+    return [c for c in waiting if c.init_from not in names or c.init_from in done][:max(0, free)]
+
+
 def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
     workers, threads = local_layout(workers)
     bar = tqdm(total=len(configs), desc="sweep", unit="run", disable=not progress)
     out = {}
+    names = {c.run_name for c in configs}
+    waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
     if workers == 1:  # in this process: progress of the run itself stays visible, tracebacks stay simple
-        for cfg in (c for stage in stages(configs) for c in stage):
+        while waiting:
+            ready = next_ready(waiting, names, out, 1)
+            if not ready:
+                raise SPTError(f"the sweep's init_from references form a loop through {waiting[0].run_name}")
+            cfg = ready[0]
+            waiting.remove(cfg)
             bar.set_postfix_str(cfg.run_name)
             out[cfg.run_name] = train(cfg, progress=progress, retrain_before=retrain_before)
             bar.update(1)
         bar.close()
         return out
     prepare_datasets(configs, root, progress)
-    names = {c.run_name for c in configs}
-    waiting = list(configs)  # a point fine-tuned from another point is submitted once its parent is done
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_init)
     try:
         futures = {}
         while waiting or futures:
-            ready = [c for c in waiting if c.init_from not in names or c.init_from in out]
-            for c in ready:
+            for c in next_ready(waiting, names, out, workers - len(futures)):
                 futures[pool.submit(train_point, c.to_dict(), root, threads, retrain_before)] = c.run_name
                 waiting.remove(c)
             if not futures:
