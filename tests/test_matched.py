@@ -5,8 +5,8 @@ import pandas as pd
 import pytest
 
 from spt.recipes import make_config
-from spt.report.comparisons import comparisons_md, from_differences
-from spt.report.matched import curve_bands, differences, failed_seeds_md, matched_summary
+from spt.report.comparisons import comparisons_md, failed_seeds_md, from_differences
+from spt.report.matched import curve_bands, differences, matched_summary
 
 
 def _runs(spt, vin, gppn):

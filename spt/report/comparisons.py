@@ -84,3 +84,19 @@ def comparisons_md(setting: str, budget: float, compared) -> str:
     lead = (f" {subject} is the only planner above the obstacle-blind heuristic at this budget, so"
             if all(others_out) else "")
     return f"{setting}, {budget:g} CPU-minutes each:{lead} " + "; ".join(parts) + "."
+
+
+def failed_seeds_md(runs: pd.DataFrame) -> str:
+    """"1 of VIN's 3 seeds did not learn (…)" for the planners some of whose seeds ended at or below the heuristic on
+    their validation maps although the planner's mean is above it: its interval is wide for that reason ("" if none)."""
+    if runs is None or not {"val_action_accuracy", "val_bar"} <= set(runs):
+        return ""
+    parts = []
+    for planner, g in runs.groupby("planner", sort=False):
+        failed = int((g["val_action_accuracy"] <= g["val_bar"]).sum())
+        if failed and failed < len(g):
+            parts.append(f"{failed} of {planner}'s {len(g)} seeds")
+    if not parts:
+        return ""
+    return (" and ".join(parts) + " did not learn (validation action accuracy at or below the heuristic's), which "
+            "widens " + ("its" if len(parts) == 1 else "their") + " interval")

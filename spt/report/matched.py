@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from spt.store import ROOT, RunStore
-from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, from_differences
+from spt.report.comparisons import METRICS, NOT_LEARNED, comparisons_md, failed_seeds_md, from_differences
 from spt.runs.sweep import frozen_runs, load_results, load_spec, seed_summary, sweep_configs
 from spt.evaluation.scoring import score, validation_score
 from spt.evaluation.metrics import t_half_width, welch_interval
@@ -120,22 +120,6 @@ def _above_heuristic(runs: pd.DataFrame, summary: pd.DataFrame, bar: float) -> l
         else:
             out.append(bool(test > bar))
     return out
-
-
-def failed_seeds_md(runs: pd.DataFrame) -> str:
-    """"1 of VIN's 3 seeds did not learn (…)" for the planners some of whose seeds ended at or below the heuristic on
-    their validation maps although the planner's mean is above it: its interval is wide for that reason ("" if none)."""
-    if runs is None or not {"val_action_accuracy", "val_bar"} <= set(runs):
-        return ""
-    parts = []
-    for planner, g in runs.groupby("planner", sort=False):
-        failed = int((g["val_action_accuracy"] <= g["val_bar"]).sum())
-        if failed and failed < len(g):
-            parts.append(f"{failed} of {planner}'s {len(g)} seeds")
-    if not parts:
-        return ""
-    return (" and ".join(parts) + " did not learn (validation action accuracy at or below the heuristic's), which "
-            "widens " + ("its" if len(parts) == 1 else "their") + " interval")
 
 
 def differences(runs: pd.DataFrame, summary: pd.DataFrame, subject: str = "SPT") -> pd.DataFrame:

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
-from spt.report.comparisons import from_differences
+from spt.report.comparisons import failed_seeds_md, from_differences
 from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
-from spt.report.matched import budget_reports, failed_seeds_md, longest_available, matched_report
+from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
 from spt.report.regimes import regime_table
