@@ -10,7 +10,7 @@ from spt.config import field_defaults
 from spt.fileio import ROOT
 from spt.recipes import BASELINES, OWN_RECIPE, PROFILE_DEFAULTS, RECIPE_DEFAULTS
 from spt.models.vin import PRODUCT_FROM_Q
-from spt.report.glue import seeds_cell
+from spt.report.glue import listed, seeds_cell
 from spt.report.tables import MODEL_LABELS
 from spt.store import FINISHED, RunStore
 from spt.runs.plan import makespan_minutes
@@ -196,10 +196,9 @@ def protocol_status_md(store: RunStore | None = None) -> str:
         stored = sum(1 for rec in runs if rec and rec.get("status") in FINISHED)
         (done if stored == len(runs) else going).append(
             f"`{name}`" + ("" if stored == len(runs) else f" ({stored} of {len(runs)} runs stored)"))
-    said = lambda names: " and ".join(names) if len(names) < 3 else ", ".join(names[:-1]) + " and " + names[-1]
     return "; ".join(part for part in (
-        f"{said(done)} {'has' if len(done) == 1 else 'have'} finished" if done else "",
-        f"{said(going)} {'is' if len(going) == 1 else 'are'} under way" if going else "") if part)
+        f"{listed(done)} {'has' if len(done) == 1 else 'have'} finished" if done else "",
+        f"{listed(going)} {'is' if len(going) == 1 else 'are'} under way" if going else "") if part)
 
 
 def remaining_md(store: RunStore | None = None, skip=()) -> str:

@@ -196,9 +196,11 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
     Claim 1 where every planner learned, else inconclusive; the caveat says where SPT's hard-cell accuracy is at or
     below a random valid action's on the same maps."""
     r = report or longest_available(budget_reports("maze", 15, profile))
-    test = (f"mazes M=15, {r['budget']:g} CPU-minutes of one core a run from scratch, "
-            f"{'tuned baselines' if r.get('name', '').startswith('protocol') else 'matched compute'}, "
-            f"{r.get('seeds_planned', 3)} seeds" if r.get("available") else "mazes M=15, matched compute, 3 seeds")
+    test = "mazes M=15, matched compute, 3 seeds"
+    if r.get("available"):
+        arms = "tuned baselines" if r.get("name", "").startswith("protocol") else "matched compute"
+        test = f"mazes M=15, {r['budget']:g} CPU-minutes of one core a run from scratch, {arms}, " \
+               f"{r.get('seeds_planned', 3)} seeds"
     paper = "stays accurate"
     if not r.get("available"):
         return Verdict("2. SPT stays accurate on harder obstacles", test, "not run at this profile", paper,
