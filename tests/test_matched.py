@@ -53,6 +53,9 @@ def test_a_learned_planner_with_a_seed_that_did_not_learn_is_named():
     assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds did not learn")
     runs.loc[runs["planner"] == "GPPN", "val_action_accuracy"] = [91.2, 97.6, 97.55]  # at the bar counts as failed
     assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds and 1 of GPPN's 3 seeds did not learn")
+    runs.loc[runs["planner"] == "SPT", "val_action_accuracy"] = [91.0, 98.2, 98.1]
+    assert failed_seeds_md(runs).startswith("1 of SPT's 3 seeds, 1 of VIN's 3 seeds and 1 of GPPN's 3 seeds did not")
+    runs.loc[runs["planner"] == "SPT", "val_action_accuracy"] = runs["action_accuracy"]
     runs.loc[runs["planner"] == "GPPN", "val_action_accuracy"] = 80.0  # every seed: the gate says so, not this
     assert failed_seeds_md(runs).startswith("1 of VIN's 3 seeds did not learn")
     assert failed_seeds_md(runs.drop(columns="val_bar")) == ""

@@ -152,6 +152,23 @@ def test_a_two_worker_sweep_trains_a_child_point_from_its_finished_parent(tmp_da
     assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
 
 
+def test_a_dask_sweep_trains_a_child_point_from_its_finished_parent(tmp_data, tmp_path):
+    """One submission: the child waits on its parent's future (submitted in the wrong order on purpose)."""
+    distributed = pytest.importorskip("dask.distributed")
+    from spt.runs.sweep import load_spec, sweep_configs
+    path = tmp_path / "curriculum.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 9, profile: smoke}}\npoints:\n"
+                    f"  - {POINT}, label: small, map_size: 7}}\n"
+                    f"  - {POINT}, label: then nine, init_from: {{point: small}}}}\n")
+    configs = sweep_configs(load_spec(path))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:
+        records = run_configs(configs[::-1], "dask", scheduler=cluster.scheduler_address, progress=False)
+    assert [r["status"] for r in records] == ["complete", "complete"]
+    child = RunStore(tmp_data / "runs").run(configs[1].run_name)
+    assert child.parent["run"] == configs[0].run_name and child.parent_changed(RunStore(tmp_data / "runs")) is False
+
+
 def test_a_pool_sweep_generates_each_missing_dataset_once_before_its_workers_start(tmp_data, tmp_path):
     """Two workers starting together on a new dataset used to generate it twice."""
     from spt.runs.executor import prepare_datasets
@@ -165,6 +182,15 @@ def test_a_pool_sweep_generates_each_missing_dataset_once_before_its_workers_sta
     assert prepare_datasets(configs, str(tmp_data)) == [configs[0].data.key]
     assert splits_stored(configs[0].data, tmp_data / "datasets")
     assert prepare_datasets(configs, str(tmp_data)) == []  # stored: nothing made again
+
+
+def test_a_run_is_trained_unless_it_finished_and_no_retrain_date_reaches_it():
+    """The one rule the trainer and the pool's dataset preparation share (a diverged run is finished too)."""
+    from spt.training.train import retrains
+    done = dict(status="complete", finished_at="2026-12-20T10:00:00+00:00")
+    assert retrains(None) and retrains(dict(status="running")) and retrains(dict(status="failed"))
+    assert not retrains(done) and not retrains(dict(done, status="diverged"))
+    assert not retrains(done, "2026-12-20T09:00:00") and retrains(done, "2026-12-21")
 
 
 def test_retrain_before_retrains_older_runs_once_and_then_reuses_them(tmp_data, tmp_path, capsys):

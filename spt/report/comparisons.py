@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from spt.report.glue import listed
+
 METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt"}
 NOT_LEARNED = "not learned at this budget"
 
@@ -98,5 +100,5 @@ def failed_seeds_md(runs: pd.DataFrame) -> str:
             parts.append(f"{failed} of {planner}'s {len(g)} seeds")
     if not parts:
         return ""
-    return (" and ".join(parts) + " did not learn (validation action accuracy at or below the heuristic's), which "
+    return (listed(parts) + " did not learn (validation action accuracy at or below the heuristic's), which "
             "widens " + ("its" if len(parts) == 1 else "their") + " interval")

@@ -18,7 +18,7 @@ from tqdm import tqdm  # plain text bars: no ipywidgets warning in notebooks, st
 
 from spt.errors import SPTError
 from spt.config import TrainConfig
-from spt.training.train import parse_utc, train
+from spt.training.train import parse_utc, retrains, train
 from spt.store import RunStore, data_dir
 from spt.data.datasets import load_or_make_splits, splits_stored
 import torch
@@ -49,9 +49,10 @@ _ONE_RUN = threading.Lock()  # one training per worker process, however many thr
 
 
 def train_point_alone(config: dict, data_root: str | None = None, threads: int = 0,
-                      retrain_before: str | None = None) -> dict:
+                      retrain_before: str | None = None, after: dict | None = None) -> dict:
     """``train_point`` behind this process's lock: a Dask worker started with ``--nthreads 4`` runs one point at a
-    time (with every core), the other tasks waiting for it, instead of four trainings fighting for the cores."""
+    time (with every core), the other tasks waiting for it, instead of four trainings fighting for the cores.
+    ``after`` (unused) is the parent's record: passing the parent's future makes Dask start this point after it."""
     with _ONE_RUN:
         return train_point(config, data_root, threads, retrain_before)
 
@@ -95,8 +96,7 @@ def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: s
     root = str(data_dir())
     done = {}
     if executor == "dask":
-        for stage in stages(list(unique.values())):
-            done.update(_run_dask(stage, root, scheduler, scheduler_file, progress, retrain_before))
+        done = _run_dask(list(unique.values()), root, scheduler, scheduler_file, progress, retrain_before)
     else:
         done = _run_local(list(unique.values()), root, workers, progress, retrain_before)
     return [done[c.run_name] for c in configs]
@@ -120,13 +120,14 @@ def stages(configs: list) -> list[list]:
     return [waves[k] for k in sorted(waves)]
 
 
-def prepare_datasets(configs, root, progress: bool = False) -> list[str]:
+def prepare_datasets(configs, root, progress: bool = False, retrain_before: str | None = None) -> list[str]:
     """Generate, once and in this process, the splits the configs still to train need and the store lacks (keys of
     those made). Without it the pool's workers, starting together, would each generate the same new dataset."""
     store, folder, made = RunStore(Path(root) / "runs"), Path(root) / "datasets", []
     for cfg in configs:
-        rec = store.record_by_name(cfg.run_name)
-        if (rec or {}).get("status") == "complete" or splits_stored(cfg.data, folder) or cfg.data.key in made:
+        if cfg.data.key in made or splits_stored(cfg.data, folder):
+            continue
+        if not retrains(store.record_by_name(cfg.run_name), retrain_before):
             continue
         load_or_make_splits(cfg.data, root=folder, progress=progress)
         made.append(cfg.data.key)
@@ -158,7 +159,7 @@ def _run_local(configs, root, workers, progress, retrain_before=None) -> dict:
             bar.update(1)
         bar.close()
         return out
-    prepare_datasets(configs, root, progress)
+    prepare_datasets(configs, root, progress, retrain_before)
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_pool_worker_init)
     try:
         futures = {}
@@ -221,10 +222,15 @@ def _run_dask(configs, root, scheduler, scheduler_file, progress, retrain_before
     except (OSError, TimeoutError, ValueError) as e:
         raise SPTError(f"cannot reach the Dask scheduler {scheduler or scheduler_file}: {e}") from None
     try:
-        futures = {client.submit(train_point_alone, c.to_dict(), root, 0, retrain_before, key=f"spt-{c.run_name}",
-                                 pure=False):
-                   c.run_name
-                   for c in configs}
+        # one submission: a fine-tuned point waits on its parent's future, so it starts once the parent is done, and
+        # the priorities keep the sweep's seed-by-seed order among the points that are ready
+        rank = {c.run_name: i for i, c in enumerate(configs)}
+        by_name, futures = {}, {}
+        for c in (c for stage in stages(configs) for c in stage):  # parents before their children
+            by_name[c.run_name] = client.submit(train_point_alone, c.to_dict(), root, 0, retrain_before,
+                                                after=by_name.get(c.init_from), key=f"spt-{c.run_name}",
+                                                priority=len(configs) - rank[c.run_name], pure=False)
+            futures[by_name[c.run_name]] = c.run_name
         out = {}
         bar = tqdm(total=len(configs), desc="sweep (dask)", unit="run", disable=not progress)
         for f in dask_completed(list(futures)):

@@ -29,9 +29,8 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
     """
     store = store or RunStore()
     record = store.record(cfg)
-    finished = record and record["status"] in FINISHED
-    if finished and retrain_before and finished_before(record, parse_utc(retrain_before)):
-        force = True
+    finished = bool(record) and record["status"] in FINISHED
+    force = force or (finished and retrains(record, retrain_before))
     if finished and not force:
         return record
     with RunLock(store.folder(cfg)):
@@ -51,6 +50,13 @@ def train(cfg: TrainConfig, store: RunStore | None = None, force: bool = False, 
         elif folder != store.folder(cfg):  # a forced retrain that diverged: keep the stored run
             shutil.rmtree(folder, ignore_errors=True)
         return rec
+
+
+def retrains(record: dict | None, retrain_before: str | None = None) -> bool:
+    """Whether ``train`` would train (or resume) the run stored as ``record`` (None: not stored) without ``force``."""
+    if not record or record["status"] not in FINISHED:
+        return True
+    return bool(retrain_before) and finished_before(record, parse_utc(retrain_before))
 
 
 def run_class(cfg):
