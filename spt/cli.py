@@ -150,6 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
                                       "with the stored results (default: the headline cells)")
     v.add_argument("--all", action="store_true", help="every run whose checkpoint is committed")
     v.add_argument("--run", action="append", metavar="NAME", help="this run (repeatable)")
+    v.add_argument("--sweep", action="append", metavar="FILE",
+                   help="the complete runs of this sweep, e.g. sweeps/protocol_table1.yaml: the evidence behind a "
+                        "claim (repeatable)")
     v.add_argument("--json", action="store_true")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func="verify")

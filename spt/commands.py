@@ -17,7 +17,8 @@ from spt import bench
 from spt.paper import SETTINGS
 from spt.evaluation.predictors import REFERENCE
 from spt.runs.sweep import run_sweep, summary, sweep_plan_text
-from spt.runs.verify import committed_checkpoints, format_rows, headline_runs, verify
+from spt.runs.verify import (committed_checkpoints, header_line, headline_runs, row_line, summary_line, sweep_runs,
+                             verify_or_say_why)
 
 
 def _clean(obj):
@@ -211,10 +212,28 @@ def cmd_book(a):
 
 def cmd_verify(a):
     store = RunStore()
-    names = a.run or (committed_checkpoints(store) if a.all else headline_runs())
-    progress = None if a.quiet or a.json else (lambda n: print(f"re-scoring {n} ...", file=sys.stderr, flush=True))
-    rows = verify(names, store, progress)
-    print(json.dumps(_clean(rows), indent=1) if a.json else format_rows(rows))
+    names = list(a.run or [])
+    for path in a.sweep or []:
+        done, unfinished = sweep_runs(path, store)
+        names += [n for n in done if n not in names]
+        if unfinished and not a.quiet:
+            print(f"{path}: {unfinished} of its {len(done) + unfinished} runs are not complete: not verified",
+                  file=sys.stderr)
+    if not names and not a.sweep:
+        names = committed_checkpoints(store) if a.all else headline_runs()
+    if not names:
+        raise SPTError(f"no complete run to verify in {', '.join(a.sweep)}")
+    rows, width = [], max(len(n) for n in names)
+    if not a.json:
+        print(header_line(width), flush=True)
+    for i, name in enumerate(names, 1):
+        if not (a.quiet or a.json):
+            print(f"re-scoring {name} ({i} of {len(names)}) ...", file=sys.stderr, flush=True)
+        run_rows = verify_or_say_why(name, store)
+        rows += run_rows
+        if not a.json:  # each run's rows as soon as it is re-scored: a long --all is readable part-way
+            print("\n".join(row_line(r, width) for r in run_rows), flush=True)
+    print(json.dumps(_clean(rows), indent=1) if a.json else summary_line(rows))
     bad = sorted({r["run"] for r in rows if not r["agrees"]})
     if bad:
         raise SPTError(f"{len(bad)} of {len({r['run'] for r in rows})} runs do not agree with their stored results: "

@@ -299,6 +299,23 @@ def test_verify_agrees_with_an_untouched_run_and_catches_a_tampered_one(tmp_data
     assert code != 0 and " NO" in out
 
 
+def test_verify_re_scores_the_complete_runs_of_a_sweep_and_names_the_rest(tmp_data, tmp_path, capsys):
+    from spt.runs.executor import run_configs
+    from spt.runs.sweep import load_spec, sweep_configs
+    point = "{num_train: 32, num_val: 8, num_test: 8, d_model: 16, heads: 2, layers: 1, ff: 32, batch_size: 16, epochs: 1"
+    path = tmp_path / "claim.yaml"
+    path.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n"
+                    f"  - {point}, label: a}}\n  - {point}, label: b, lr: 0.0123}}\n")
+    code, _, err = run_cli(capsys, "verify", "--sweep", path, "--quiet")
+    assert code != 0 and one_line(err) and "no complete run to verify" in err
+    run_configs(sweep_configs(load_spec(path))[:1], progress=False)
+    code, out, err = run_cli(capsys, "verify", "--sweep", path)
+    assert code == 0 and out.splitlines()[-1] == "1 of 1 runs agree"
+    assert "1 of its 2 runs are not complete" in err and "(1 of 1)" in err
+    code, _, err = run_cli(capsys, "verify", "--sweep", tmp_path / "missing.yaml")
+    assert code != 0 and one_line(err) and "missing.yaml" in err
+
+
 def test_verify_says_when_a_run_has_no_checkpoint(tmp_data, capsys):
     cfg, store = tiny(), RunStore(tmp_data / "runs")
     train(cfg, store, progress=False)

@@ -3,8 +3,9 @@
 For a run, ``verify_run`` regenerates its test split from the data configuration stored in ``run.json``, checks
 the split's SHA-256 against the one stored there, scores the run's ``best.pt`` on it and compares every stored
 test metric with the new score (a mapper through its frozen planner, on the test views and fixed view positions it
-was scored with: ``spt.training.mapper_train.rescore_mapper``). ``spt verify`` prints one row per run and exits
-non-zero on any disagreement.
+was scored with: ``spt.training.mapper_train.rescore_mapper``). ``spt verify`` prints one row per run and metric,
+each run's rows as soon as it is re-scored, and exits non-zero on any disagreement; ``--sweep`` takes the complete
+runs of a sweep, the evidence behind a claim.
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from spt.training.loop import evaluate_split
 from spt.training.mapper_train import rescore_mapper
 from spt.store import RunStore
 from spt.runs.plan import table1_configs
+from spt.runs.sweep import sweep_point_records
 
 COMPARED = ("action_accuracy", "hard_action_accuracy", "pct_opt", "pct_suc", "mse", "repro_accuracy",
             "hard_cell_share", "num_maps", "num_cells", "test_loss", "map_accuracy", "obstacle_iou")
@@ -73,29 +75,37 @@ def verify_run(name: str, store: RunStore | None = None) -> list[dict]:
     return rows
 
 
-def verify(names, store: RunStore | None = None, progress=None) -> list[dict]:
-    """Rows of ``verify_run`` for every name; a run that cannot be re-scored is one row that does not agree."""
-    rows = []
-    for name in names:
-        if progress:
-            progress(name)
-        try:
-            rows += verify_run(name, store)
-        except SPTError as e:
-            rows.append(dict(run=name, metric="re-scorable", stored="yes", rescored=str(e), agrees=False))
-    return rows
+def verify_or_say_why(name: str, store: RunStore | None = None) -> list[dict]:
+    """``verify_run``'s rows; a run that cannot be re-scored is one row that does not agree, saying why."""
+    try:
+        return verify_run(name, store)
+    except SPTError as e:
+        return [dict(run=name, metric="re-scorable", stored="yes", rescored=str(e), agrees=False)]
 
 
-def format_rows(rows: list[dict]) -> str:
-    """The table ``spt verify`` prints."""
-    def show(v):
-        return f"{v:.6g}" if isinstance(v, float) else str(v)
-    width = max([len(r["run"]) for r in rows] + [3])
-    lines = [f"{'run':<{width}}  {'metric':<22}{'stored':>16}{'re-scored':>16}  agrees"]
-    for r in rows:
-        lines.append(f"{r['run']:<{width}}  {r['metric']:<22}{show(r['stored']):>16}{show(r['rescored']):>16}  "
-                     f"{'yes' if r['agrees'] else 'NO'}")
+def sweep_runs(path, store: RunStore | None = None) -> tuple[list[str], int]:
+    """The complete runs of the sweep at ``path`` (in its seed-by-seed order, each once) and how many of its runs
+    are not complete yet."""
+    store = store or RunStore()
+    records = {run: rec for _, _, run, rec in sweep_point_records(path, store)}
+    done = [run for run, rec in records.items() if rec and rec.get("status") == "complete"]
+    return done, len(records) - len(done)
+
+
+def _show(v) -> str:
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def header_line(width: int) -> str:
+    return f"{'run':<{width}}  {'metric':<22}{'stored':>16}{'re-scored':>16}  agrees"
+
+
+def row_line(r: dict, width: int) -> str:
+    return (f"{r['run']:<{width}}  {r['metric']:<22}{_show(r['stored']):>16}{_show(r['rescored']):>16}  "
+            f"{'yes' if r['agrees'] else 'NO'}")
+
+
+def summary_line(rows: list[dict]) -> str:
     bad = sorted({r["run"] for r in rows if not r["agrees"]})
     runs = len({r["run"] for r in rows})
-    lines.append(f"{runs - len(bad)} of {runs} runs agree" + (f"; disagreeing: {', '.join(bad)}" if bad else ""))
-    return "\n".join(lines)
+    return f"{runs - len(bad)} of {runs} runs agree" + (f"; disagreeing: {', '.join(bad)}" if bad else "")
