@@ -72,11 +72,12 @@ verify: $(STAMP)
 table1: $(STAMP)
 	$(PY) -m spt table1 --profile $(PROFILE) --quiet
 
-# The claims' protocol, in the order the verdicts need it (Claim 1 at nav M=15, Table 1, the mazes, the grid);
-# every run checkpoints, so a stopped `make protocol` resumes where it stopped.
+# The claims' protocol, in the order the verdicts need it (Claim 1 at nav M=15, Table 1, the mazes, the grid), one
+# pool for all four (a later sweep fills a worker an earlier one leaves idle); every run checkpoints, so a stopped
+# `make protocol` resumes where it stopped.
 PROTOCOL_SWEEPS := protocol_nav15 protocol_table1 protocol_maze15 ablations_protocol
 protocol: $(STAMP)
-	set -e; for s in $(PROTOCOL_SWEEPS); do $(PY) -m spt sweep --workers 2 --quiet sweeps/$$s.yaml; done
+	$(PY) -m spt sweep --workers 2 --quiet $(PROTOCOL_SWEEPS:%=sweeps/%.yaml)
 
 # What the protocol's sweeps still have to train, and how long that takes with two workers (trains nothing).
 protocol-plan: $(STAMP)

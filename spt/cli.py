@@ -158,7 +158,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func="verify")
 
     w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
-    w.add_argument("file")
+    w.add_argument("file", nargs="+",
+                   help="the sweep; several trainer sweeps share one pool, in the order given (an earlier sweep's "
+                        "runs first, a later one filling the workers it leaves idle)")
     w.add_argument("--executor", choices=["local", "dask"], default="local",
                    help="local: a process pool on this machine; dask: a Dask cluster sharing the run store")
     w.add_argument("--workers", type=_positive(int), default=0,

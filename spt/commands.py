@@ -16,7 +16,7 @@ from spt.runs.plan import estimate_training_hours, table1_configs
 from spt import bench
 from spt.paper import SETTINGS
 from spt.evaluation.predictors import REFERENCE
-from spt.runs.sweep import run_sweep, summary, sweep_plan_text
+from spt.runs.sweep import run_sweeps, summary, sweep_plan_text
 from spt.runs.verify import (committed_checkpoints, header_line, headline_runs, row_line, summary_line, sweep_runs,
                              verify_or_say_why)
 
@@ -192,17 +192,20 @@ def cmd_scores(a):
 
 def cmd_sweep(a):
     if a.plan:
-        print(sweep_plan_text(a.file, max(a.workers, 1), a.points))
+        print("\n\n".join((f"{f}:\n" if len(a.file) > 1 else "") + sweep_plan_text(f, max(a.workers, 1), a.points)
+                          for f in a.file))
         return
     from spt.book import sweep_chapter  # papermill and jupytext load only to execute chapters
-    out, df = run_sweep(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
-                        scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
-                        out=a.out, run_chapter=sweep_chapter, points=a.points)
-    if df is None:
-        print(f"the points matching {a.points!r} are trained; {out} is written once every point of the sweep is")
-        return
-    print(summary(df))
-    print(f"results: {out}")
+    results = run_sweeps(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
+                         scheduler=a.scheduler, scheduler_file=a.scheduler_file, retrain_before=a.retrain_before,
+                         out=a.out, run_chapter=sweep_chapter, points=a.points)
+    for out, df in results:
+        if df is None:
+            print(f"{out} is written once every point of its sweep is trained" + (
+                f" (the points matching {a.points!r} are)" if a.points else ""))
+            continue
+        print(summary(df))
+        print(f"results: {out}")
 
 
 def cmd_book(a):

@@ -63,6 +63,30 @@ def test_a_sweep_on_a_dask_cluster_fills_the_shared_store(tmp_data, tmp_path, mo
             assert [lo, hi] == pytest.approx(b["metrics"]["ci95"][k], rel=1e-6)
 
 
+def test_several_sweeps_share_one_queue_the_first_sweep_first_and_each_writes_its_csv(tmp_data, tmp_path, monkeypatch):
+    import spt.runs.executor as executor
+    from spt.runs.sweep import run_sweeps
+    order, real_train = [], executor.train
+    monkeypatch.setattr(executor, "train", lambda cfg, **kw: order.append(cfg.run_name) or real_train(cfg, **kw))
+    first, second = tmp_path / "first.yaml", tmp_path / "second.yaml"
+    first.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\nseeds: [0, 1]\npoints:\n  - {POINT}}}\n")
+    second.write_text(f"train: {{task: nav, map_size: 7, profile: smoke}}\npoints:\n  - {POINT}, lr: 0.0123}}\n")
+    (out1, df1), (out2, df2) = run_sweeps([first, second], progress=False)
+    assert out1 == first.with_suffix(".csv") and out2 == second.with_suffix(".csv")
+    assert len(df1) == 2 and len(df2) == 1 and out1.is_file() and out2.is_file()
+    assert order == [*df1["run"], *df2["run"]]  # seed 1 of the first sweep before seed 0 of the second
+    with pytest.raises(SPTError, match="give each sweep once"):
+        run_sweeps([first, first], progress=False)
+    with pytest.raises(SPTError, match="give a folder"):
+        run_sweeps([first, second], progress=False, out=tmp_path / "one.csv")
+    with pytest.raises(SPTError, match="--points selects points of one sweep"):
+        run_sweeps([first, second], progress=False, points="*")
+    chapter = tmp_path / "chapter.yaml"
+    chapter.write_text("chapter: results\npoints:\n  - {PROFILE: smoke}\n")
+    with pytest.raises(SPTError, match="chapter sweep: give it to `spt sweep` on its own"):
+        run_sweeps([first, chapter], progress=False)
+
+
 def test_seeds_expand_every_point_and_summaries_give_intervals(tmp_path):
     import pandas as pd
 

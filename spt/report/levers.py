@@ -15,6 +15,27 @@ from spt.report.matched import cores_differ
 from spt.report.analysis import goal_verdict
 
 
+def lever_table(df: pd.DataFrame) -> pd.DataFrame:
+    """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
+    store = RunStore()
+    maps = pd.Series([_maps_seen(store, run) for run in df["run"]], index=df.index, dtype=float)
+    out = pd.DataFrame({"lever": df["label"],
+                        "val action %": df["val_action_accuracy"].round(2),
+                        "val hard-cell %": df["val_hard_action_accuracy"].round(2),
+                        "val %Opt": df["val_pct_opt"].round(2),
+                        "train minutes": (df["train_seconds"] / 60).round(1),
+                        "maps/s": (maps / df["train_seconds"]).round(0),
+                        "run": df["run"]})
+    out.index = range(1, len(out) + 1)
+    return out
+
+
+def _maps_seen(store, run: str) -> float:
+    """How many training maps the stored run ``run`` has processed (NaN if it is not stored)."""
+    rec = store.run(run) if isinstance(run, str) else None
+    return rec.maps_seen if rec is not None else float("nan")
+
+
 def lever_findings(levers: pd.DataFrame | None, what: str) -> str:
     """A lever sweep whose first point is the reference: each other point's change in validation action and
     hard-cell accuracy against it, and the point a validation-based choice would take (hard cells first)."""

@@ -82,16 +82,18 @@ def local_layout(workers: int = 0, cores: int | None = None) -> tuple[int, int]:
 
 
 def run_configs(configs, executor: str = "local", workers: int = 0, scheduler: str | None = None,
-                scheduler_file: str | None = None, progress: bool = True, retrain_before: str | None = None) -> list[dict]:
+                scheduler_file: str | None = None, progress: bool = True, retrain_before: str | None = None,
+                in_order: bool = False) -> list[dict]:
     """Train every config (duplicates once) and return their records in the order given. Runs start seed by seed
-    (every point's first seed before any point's second), so a sweep stopped part-way has covered its whole grid.
-    ``retrain_before`` (ISO date or time, UTC) retrains the stored runs that finished before it."""
+    (every point's first seed before any point's second), so a sweep stopped part-way has covered its whole grid;
+    ``in_order``: in the order given (several sweeps' queues one after another). ``retrain_before`` (ISO date or
+    time, UTC) retrains the stored runs that finished before it."""
     if executor not in EXECUTORS:
         raise SPTError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
     if retrain_before:
         parse_utc(retrain_before)  # a bad date fails here, before any worker starts
     unique = {}
-    for cfg in sorted(configs, key=lambda c: c.seed):  # stable: points keep their order within a seed
+    for cfg in configs if in_order else sorted(configs, key=lambda c: c.seed):  # stable: points keep their order
         unique.setdefault(cfg.run_name, cfg)
     root = str(data_dir())
     done = {}

@@ -176,28 +176,59 @@ def run_sweep(path, progress: bool = True, executor: str = "local", workers: int
     only once every point of the sweep is finished (rows None until then). A chapter sweep executes its chapter
     once per point through ``run_chapter(chapter, parameters, index, sweep name) -> notebook path`` (the book tool
     passes ``spt.book.sweep_chapter``: the runs floor does not import the book)."""
-    spec = load_spec(path)
-    out = results_path(path, spec, out)
-    if "train" in spec:
+    return run_sweeps([path], progress, executor, workers, scheduler, scheduler_file, retrain_before, out,
+                      run_chapter, points)[0]
+
+
+def run_sweeps(paths, progress: bool = True, executor: str = "local", workers: int = 0, scheduler=None,
+               scheduler_file=None, retrain_before: str | None = None, out=None,
+               run_chapter=None, points: str | None = None) -> list[tuple[Path, pd.DataFrame | None]]:
+    """``run_sweep`` for several trainer sweeps through one pool: the first sweep's runs in its seed-by-seed order,
+    then the next sweep's, each worker taking the first run that is ready, so a later sweep fills the workers an
+    earlier one leaves idle while its fine-tuned points wait on their parents. Each sweep's CSV is written once all
+    of its runs are finished."""
+    specs = [load_spec(p) for p in paths]
+    if len(specs) == 1 and "train" not in specs[0]:
+        return [_run_chapter_sweep(paths[0], specs[0], out, run_chapter, points)]
+    for path, spec in zip(paths, specs):
+        if "train" not in spec:
+            raise SPTError(f"{path} is a chapter sweep: give it to `spt sweep` on its own")
+    if len(specs) > 1 and points is not None:
+        raise SPTError("--points selects points of one sweep: give that sweep on its own")
+    if len(specs) > 1 and out is not None and not (Path(out).is_dir() or str(out).endswith("/")):
+        raise SPTError(f"--out {out} is a file: with several sweeps give a folder, one CSV a sweep goes there")
+    outs = [results_path(p, spec, out) for p, spec in zip(paths, specs)]
+    if len(set(outs)) < len(outs):
+        twice = sorted({str(o) for o in outs if outs.count(o) > 1})
+        raise SPTError(f"two of the sweeps would write the same CSV ({', '.join(twice)}): give each sweep once")
+    queue = []
+    for spec in specs:
         configs = sweep_configs(spec)
-        chosen = configs if points is None else selected(spec, configs, points)
-        records = run_configs(chosen, executor, workers, scheduler, scheduler_file, progress, retrain_before)
-        if points is not None:
-            store = RunStore()
-            records = [store.record(c) for c in configs]
-            if not all(r and r["status"] in FINISHED for r in records):
-                return out, None
-        rows = [point_row(p, rec) for p, rec in zip(spec["points"], records)]
-    else:
-        if run_chapter is None:
-            raise SPTError(f"{path} is a chapter sweep: run it with `spt sweep`, which executes its chapter per point")
-        if points is not None:
-            raise SPTError(f"{path} is a chapter sweep: --points selects points of a trainer sweep")
-        rows = []
-        for i, p in enumerate(spec["points"]):
-            params = dict(PROFILE=spec.get("profile", "cpu"), **p)
-            rows.append(dict(params, notebook=str(run_chapter(spec["chapter"], params, i, spec["name"]))))
+        queue += sorted(configs if points is None else selected(spec, configs, points), key=lambda c: c.seed)
+    run_configs(queue, executor, workers, scheduler, scheduler_file, progress, retrain_before, in_order=True)
+    store, results = RunStore(), []
+    for spec, out in zip(specs, outs):
+        records = [store.record(c) for c in sweep_configs(spec)]
+        if not all(r and r["status"] in FINISHED for r in records):
+            results.append((out, None))
+            continue
+        df = results_frame([point_row(p, rec) for p, rec in zip(spec["points"], records)], spec["points"])
+        write_if_changed(df, out)
+        results.append((out, df))
+    return results
+
+
+def _run_chapter_sweep(path, spec: dict, out, run_chapter, points) -> tuple[Path, pd.DataFrame]:
+    if run_chapter is None:
+        raise SPTError(f"{path} is a chapter sweep: run it with `spt sweep`, which executes its chapter per point")
+    if points is not None:
+        raise SPTError(f"{path} is a chapter sweep: --points selects points of a trainer sweep")
+    rows = []
+    for i, p in enumerate(spec["points"]):
+        params = dict(PROFILE=spec.get("profile", "cpu"), **p)
+        rows.append(dict(params, notebook=str(run_chapter(spec["chapter"], params, i, spec["name"]))))
     df = results_frame(rows, spec["points"])
+    out = results_path(path, spec, out)
     write_if_changed(df, out)
     return out, df
 
@@ -206,27 +237,6 @@ def summary(df: pd.DataFrame) -> str:
     """The sweep's results as a short text table (what ``spt sweep`` prints)."""
     shown = [c for c in df.columns if c not in ("run", "test_loss", "val_loss", "pct_suc", "mse")]
     return df[shown].to_string(index=False, float_format=lambda v: f"{v:.2f}" if abs(v) >= 0.1 or v == 0 else f"{v:.2g}")
-
-
-def lever_table(df: pd.DataFrame) -> pd.DataFrame:
-    """A lever sweep for reading: each point's label, validation accuracy, minutes and maps/s, and its run."""
-    store = RunStore()
-    maps = pd.Series([_maps_seen(store, run) for run in df["run"]], index=df.index, dtype=float)
-    out = pd.DataFrame({"lever": df["label"],
-                        "val action %": df["val_action_accuracy"].round(2),
-                        "val hard-cell %": df["val_hard_action_accuracy"].round(2),
-                        "val %Opt": df["val_pct_opt"].round(2),
-                        "train minutes": (df["train_seconds"] / 60).round(1),
-                        "maps/s": (maps / df["train_seconds"]).round(0),
-                        "run": df["run"]})
-    out.index = range(1, len(out) + 1)
-    return out
-
-
-def _maps_seen(store, run: str) -> float:
-    """How many training maps the stored run ``run`` has processed (NaN if it is not stored)."""
-    rec = store.run(run) if isinstance(run, str) else None
-    return rec.maps_seen if rec is not None else float("nan")
 
 
 def seed_summary(df: pd.DataFrame, by: str = "label",
