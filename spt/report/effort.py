@@ -213,4 +213,5 @@ def remaining_md(store: RunStore | None = None, skip=()) -> str:
     total = (f"; about {known.sum():.1f} hours on two cores in all" + (" for those with a cost" if len(known) < len(todo)
                                                                        else "")) if len(known) else ""
     return (", ".join(parts) + total + ", each sweep resuming where it stopped with "
-            "`spt sweep --workers 2 sweeps/NAME.yaml` (`make protocol-plan` lists its runs)")
+            "`spt sweep --workers 2 sweeps/NAME.yaml`, the protocol's together in one pool with `make protocol` "
+            "(`make protocol-plan` lists their runs)")
