@@ -81,7 +81,7 @@ protocol: $(STAMP)
 
 # What the protocol's sweeps still have to train, and how long that takes with two workers (trains nothing).
 protocol-plan: $(STAMP)
-	@set -e; for s in $(PROTOCOL_SWEEPS); do echo "$$s: $$($(PY) -m spt sweep --plan --workers 2 sweeps/$$s.yaml | tail -1)"; done
+	@$(PY) -m spt sweep --plan --workers 2 $(PROTOCOL_SWEEPS:%=sweeps/%.yaml) | grep -E '^sweeps/|runs finished'
 
 # JupyterLab is not in requirements.txt (the book and CI do not need it); installed on first use.
 lab: $(STAMP)

@@ -12,11 +12,11 @@ from spt.recipes import make_config
 from spt.store import FINISHED, RunStore, Status, save_bench
 from spt.training.train import train
 from spt.fileio import data_dir
-from spt.runs.plan import estimate_training_hours, table1_configs
+from spt.runs.plan import estimate_training_hours, plan_text, table1_configs
 from spt import bench
 from spt.paper import SETTINGS
 from spt.evaluation.predictors import REFERENCE
-from spt.runs.sweep import run_sweeps, summary, sweep_plan_text
+from spt.runs.sweep import run_sweeps, summary, sweep_plan_rows, sweep_plan_text
 from spt.runs.verify import (committed_checkpoints, header_line, headline_runs, row_line, summary_line, sweep_runs,
                              verify_or_say_why)
 
@@ -192,8 +192,7 @@ def cmd_scores(a):
 
 def cmd_sweep(a):
     if a.plan:
-        print("\n\n".join((f"{f}:\n" if len(a.file) > 1 else "") + sweep_plan_text(f, max(a.workers, 1), a.points)
-                          for f in a.file))
+        print(_plan_text(a.file, max(a.workers, 1), a.points))
         return
     from spt.book import sweep_chapter  # papermill and jupytext load only to execute chapters
     results = run_sweeps(a.file, progress=not a.quiet, executor=a.executor, workers=a.workers,
@@ -206,6 +205,16 @@ def cmd_sweep(a):
             continue
         print(summary(df))
         print(f"results: {out}")
+
+
+def _plan_text(files, workers: int, points=None) -> str:
+    """``spt sweep --plan``: one sweep's plan; for several, each one's and their total in one pool."""
+    if len(files) == 1:
+        return sweep_plan_text(files[0], workers, points)
+    rows = [sweep_plan_rows(f, points=points) for f in files]
+    together = plan_text([r for sweep in rows for r in sweep], workers).splitlines()[-1]
+    return "\n\n".join([f"{f}:\n{plan_text(r, workers)}" for f, r in zip(files, rows)]
+                       + [f"together, in one pool: {together}"])
 
 
 def cmd_book(a):

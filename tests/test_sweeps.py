@@ -452,3 +452,11 @@ def test_a_sweeps_plan_counts_what_is_left_and_how_long_it_takes_with_n_workers(
     chapter.write_text("chapter: results\npoints:\n  - {PROFILE: smoke}\n")
     with pytest.raises(SPTError, match="chapter sweep: it has no runs to plan"):
         sweep_plan_text(chapter)
+    from spt.commands import _plan_text
+    other = tmp_path / "other.yaml"
+    other.write_text("train: {task: nav, map_size: 7, profile: smoke}\npoints:\n"
+                     "  - {label: c, budget_minutes: 20, threads: 1}\n")
+    both = _plan_text([path, other], workers=2).splitlines()
+    # one pool: 18, 10, 30 and 20 minutes left; b0 and a1 start, b1 follows a1 (40), c follows b0 (38)
+    assert both[-1] == ("together, in one pool: 1 of 5 runs finished; 4 to train: about 1.3 CPU-hours of one core, "
+                        "about 0.7 hours with --workers 2") and f"{other}:" in both
