@@ -2,9 +2,12 @@
 import pandas as pd
 import pytest
 
+from helpers import fine_tuned_curves
+
 
 def test_the_matched_curves_and_table1_dots_draw():
-    from spt.report.figures import plot_matched_curves, plot_table1_dots
+    from spt.report.curve_figures import plot_matched_curves
+    from spt.report.figures import plot_table1_dots
     curves = pd.DataFrame([dict(planner=p, seed=s, index=i, cpu_minutes=i + 1.0, action_accuracy=90 + i,
                                 hard_action_accuracy=30 + i, pct_opt=80 + i)
                            for p in ("SPT", "VIN") for s in range(2) for i in range(3)])
@@ -38,7 +41,19 @@ def test_the_ablation_and_strata_figures_draw_one_panel_per_axis_and_stratum():
 
 def test_a_figure_wider_than_the_page_is_scaled_to_it_keeping_its_proportions():
     import matplotlib.pyplot as plt
-    from spt.report.figures import PAGE_INCHES, _done
-    fig = _done(plt.subplots(1, 5, figsize=(20, 4))[0])
+    from spt.report.figures import PAGE_INCHES, finish_figure
+    fig = finish_figure(plt.subplots(1, 5, figsize=(20, 4))[0])
     assert tuple(fig.get_size_inches()) == pytest.approx((PAGE_INCHES, 4 * PAGE_INCHES / 20))
-    assert tuple(_done(plt.subplots(figsize=(6, 3))[0]).get_size_inches()) == pytest.approx((6, 3))
+    assert tuple(finish_figure(plt.subplots(figsize=(6, 3))[0]).get_size_inches()) == pytest.approx((6, 3))
+
+
+def test_the_stage_curves_draw_one_panel_per_setting_with_runs():
+    from spt.report.curve_figures import plot_stage_curves
+    curves = fine_tuned_curves()
+    reports = [dict(available=True, setting=s, curves=curves, seeds_planned=3) for s in ("Nav M=30", "Nav M=50")]
+    fig = plot_stage_curves([*reports, dict(available=False, setting="Manip M=36")])
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in shown] == ["Nav M=30", "Nav M=50"]
+    assert shown[0].get_xlim()[1] < 40  # the stage's own minutes, not the chain's
+    assert "SPT (2 of 3 seeds)" in [t.get_text() for t in shown[0].get_legend().get_texts()]
+    assert plot_stage_curves([dict(available=False, setting="Nav M=50")]) is None

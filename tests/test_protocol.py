@@ -3,6 +3,7 @@ import math
 
 import pandas as pd
 
+from helpers import fine_tuned_curves
 from spt.report.protocol import PAPER_MARGINS, overall_margins, planner_name, protocol_table1
 
 
@@ -79,3 +80,17 @@ def test_a_setting_whose_verdict_is_shown_above_is_not_repeated():
     assert table1_verdicts([done, started], stated="Nav M=15") == ("Nav M=15: as above. "
                                                                   "Manip M=18: SPT not trained yet (1 baseline run stored).")
     assert table1_verdicts([done], stated="Manip M=18") == "Nav M=15: X."  # another setting's is read in full
+
+
+def test_a_fine_tuned_setting_counts_its_minutes_within_its_own_stage():
+    from spt.report.protocol import per_cpu_minute, stage_per_cpu_minute
+    curves = fine_tuned_curves()
+    # on the chain's clock nothing is evaluated by minute 5 or 15: the first stage took 40
+    assert (per_cpu_minute(curves).iloc[0][["at 5 CPU-minutes", "at 15 CPU-minutes"]] == "—").all()
+    reports = [dict(available=True, setting="Nav M=30", curves=curves), dict(available=False, setting="Nav M=50")]
+    table = stage_per_cpu_minute(reports)
+    assert list(table["setting"]) == ["Nav M=30"] and table.columns[0] == "setting"
+    row = table.iloc[0]
+    assert row["at 5 CPU-minutes"].startswith("52.00 ± ") and row["at 15 CPU-minutes"].startswith("72.00 ± ")
+    assert row["full budget"].startswith("73.00 ± ") and row["still rising"] == "2 of 2 seeds"
+    assert stage_per_cpu_minute([dict(available=False, setting="Nav M=50")]).empty

@@ -8,14 +8,13 @@ from spt.data.datasets import PlanningData, generate
 from spt.data.maps import arm_joints, arm_obstacles, configuration_space
 from spt.paper import REPRO_ABLATIONS, SETTING_LABELS
 from spt.evaluation.metrics import _pick, greedy_actions, hard_cells, optimal_actions, rollout, t_half_width
-from spt.report.matched import METRICS, curve_bands
 from spt.report.ablations import grid_base
 
 
 PAGE_INCHES = 10.0  # the widest figure whose 10-point text still reads at about 10 px once the page scales it
 
 
-def _done(fig):
+def finish_figure(fig):
     """Fit the figure to the page's width (a wider one is scaled down, its text kept in points, so that text stays
     readable where the page shrinks the image), lay it out and close it: returned as a cell's last value, a notebook
     draws it once."""
@@ -50,7 +49,7 @@ def plot_samples(task: str, map_size: int, n: int = 3, seed: int = 0):
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle(SETTING_LABELS.get((task, map_size), f"{task} M={map_size}"))
-    return _done(fig)
+    return finish_figure(fig)
 
 
 def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
@@ -78,7 +77,7 @@ def plot_arm(map_size: int = 18, seed: int = 3, config=(4, 3)):
     b.set_xlabel("joint 2 index j (angle 2πj/M)")
     b.set_ylabel("joint 1 index i (angle 2πi/M)")
     b.set_title(f"configuration space M={map_size} (wraps)")
-    return _done(fig)
+    return finish_figure(fig)
 
 
 CURVE_LABELS = {"val_action_accuracy": "val action accuracy (%)", "val_hard_action_accuracy": "val hard-cell accuracy (%)",
@@ -100,7 +99,7 @@ def plot_learning_curves(frames: dict, metrics=("val_action_accuracy", "val_loss
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    return _done(fig)
+    return finish_figure(fig)
 
 
 def plot_prediction(pred: np.ndarray, data: PlanningData, index: int = 0, title: str = "prediction"):
@@ -128,7 +127,7 @@ def plot_prediction(pred: np.ndarray, data: PlanningData, index: int = 0, title:
         ax.plot(gc, gr, "r*", ms=12)
         ax.set_xticks([])
         ax.set_yticks([])
-    return _done(fig)
+    return finish_figure(fig)
 
 
 def plot_levers(df):
@@ -148,62 +147,10 @@ def plot_levers(df):
     for yi, t in zip(y, df["train_seconds"] / 60):
         b.text(101, yi, f"{t:.1f} min", va="center", fontsize=8)
     a.set_yticks(y, labels, fontsize=8)
-    return _done(fig)
+    return finish_figure(fig)
 
 
 PLANNER_COLOURS = {"SPT": "tab:blue", "VIN": "tab:orange", "GPPN": "tab:green"}
-
-
-def plot_matched_curves(curves, bars: dict | None = None, title: str = ""):
-    """Validation accuracy against CPU-minutes at matched compute: per planner the mean over seeds and its 95 %
-    t-band; ``bars`` maps a metric to the Euclidean heuristic's score, drawn as a dashed line. Sized so that its text
-    is about 10 px at the book's page width."""
-    with plt.rc_context({"font.size": 12, "legend.fontsize": 10}):
-        return _matched_curves(curves, bars, title)
-
-
-def _matched_curves(curves, bars, title):
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.4 * len(METRICS), 4.0))
-    for ax, (m, label) in zip(axes, METRICS.items()):
-        for planner in dict.fromkeys(curves["planner"]):
-            b = curve_bands(curves[curves.planner == planner], m)
-            colour = PLANNER_COLOURS.get(planner.split()[0])  # a tuned arm ("VIN q10") keeps its planner's colour
-            ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=3, color=colour,
-                    label=f"{planner} ({int(b['seeds'].min())} seeds)")
-            ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
-        if bars and m in bars and bars[m] > 0:  # on hard cells it scores 0 by construction: no line pins the axis there
-            ax.axhline(bars[m], color="grey", ls="--", lw=1, label="Euclidean heuristic")
-        ax.set_xlabel("CPU-minutes")
-        ax.set_ylabel(f"validation {label}")
-        ax.grid(alpha=0.3)
-    axes[0].legend()
-    if title:
-        fig.suptitle(title)
-    return _done(fig)
-
-
-def plot_headline(curves, title: str = ""):
-    """The summary's figure: validation hard-cell accuracy against CPU-minutes for each planner at matched compute,
-    the mean over seeds with its 95 % t-band; the y-axis follows the data; text large enough at page width."""
-    fig, ax = plt.subplots(figsize=(7.5, 3.6))
-    low, high = 100.0, 0.0
-    for planner in dict.fromkeys(curves["planner"]):
-        b = curve_bands(curves[curves.planner == planner], "hard_action_accuracy")
-        colour = PLANNER_COLOURS.get(planner.split()[0])
-        ax.plot(b["cpu_minutes"], b["mean"], "-o", ms=4, lw=2, color=colour,
-                label=f"{planner} ({int(b['seeds'].min())} seeds)")
-        ax.fill_between(b["cpu_minutes"], b["lo"], b["hi"], color=colour, alpha=0.2, lw=0)
-        low, high = min(low, float(b["lo"].min())), max(high, float(b["hi"].max()))
-    pad = max(2.0, 0.08 * (high - low))
-    ax.set_ylim(max(0.0, low - pad), min(100.0, high + pad))
-    ax.set_xlabel("CPU-minutes of one core", fontsize=12)
-    ax.set_ylabel("validation hard-cell accuracy (%)", fontsize=12)
-    ax.tick_params(labelsize=11)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=11, loc="best")
-    if title:
-        ax.set_title(title, fontsize=12)
-    return _done(fig)
 
 
 def plot_table1_dots(table, zoom=(90, 100)):
@@ -286,14 +233,14 @@ def plot_hard_maps(preds: dict, data: PlanningData, indices):
                          f"({'optimal ' + str(len(best) - 1) if reached else 'goal not reached'})", fontsize=9)
             ax.set_xticks([])
             ax.set_yticks([])
-    return _done(fig)
+    return finish_figure(fig)
 
 
-def _zoom(ax, values, floor=0.0, ceiling=100.0) -> None:
+def zoom_to_data(ax, values, floor=0.0, ceiling=100.0, min_pad=0.5) -> None:
     """Set the y-axis to the data's range with a little room (percentages stay within 0-100)."""
     v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)
     if len(v):
-        pad = max(0.5, 0.08 * (v.max() - v.min()))
+        pad = max(min_pad, 0.08 * (v.max() - v.min()))
         ax.set_ylim(max(floor, v.min() - pad), min(ceiling, v.max() + pad))
 
 
@@ -324,13 +271,13 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
             if col == 0:  # the reproduction's numbers are on its own metric: their own axis, on the right
                 twin = ax.twinx()
                 twin.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey")
-                _zoom(twin, [values[v][0] for v in xs])
+                zoom_to_data(twin, [values[v][0] for v in xs])
                 twin.tick_params(axis="y", labelsize=10, colors="grey")
                 if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
                     bars = [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs]
                     ax.plot(range(len(xs)), bars, ":", color="black", label="Euclidean heuristic (action)")
                     shown += bars
-            _zoom(ax, shown)
+            zoom_to_data(ax, shown)
             ax.set_xticks(range(len(xs)), [str(v) for v in xs], fontsize=10)
             ax.tick_params(axis="y", labelsize=10)
             ax.grid(alpha=0.3)
@@ -340,7 +287,7 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
     axes[0, 1].set_title("test hard-cell accuracy", fontsize=11)
     axes[0, 0].plot([], [], "s--", color="grey", label="reproduction (right axis)")
     axes[0, 0].legend(fontsize=9, loc="best")
-    return _done(fig)
+    return finish_figure(fig)
 
 
 def plot_strata(strata):
@@ -360,7 +307,7 @@ def plot_strata(strata):
         ax.set_ylabel("test action accuracy %")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
-    return _done(fig)
+    return finish_figure(fig)
 
 
 def plot_views(obs, index: int = 0, cell=None):
@@ -387,4 +334,4 @@ def plot_views(obs, index: int = 0, cell=None):
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
-    return _done(fig)
+    return finish_figure(fig)

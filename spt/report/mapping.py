@@ -18,7 +18,7 @@ from spt.runs.sweep import load_results, load_spec
 from spt.report.glue import seeds_cell
 from spt.report.regimes import has_learned, heuristic_bar, mapper_maps, reference_rows, unhandicapped
 from spt.report.matched import SWEEP_DIR
-from spt.report.figures import _done
+from spt.report.figures import finish_figure
 import matplotlib.pyplot as plt
 import torch
 
@@ -268,7 +268,7 @@ def plot_mapper_maps(pred: dict, index: int = 0):
         ax.set_xticks([])
         ax.set_yticks([])
     fig.colorbar(im, ax=axes[0, -1], fraction=0.046, label="obstacle probability")
-    return _done(fig)
+    return finish_figure(fig)
 
 
 KIND_KEYS = ("mapper_loss", "depth_noise", "pose_noise", "heading_noise", "views_per_map", "mapper_inputs")

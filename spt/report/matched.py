@@ -143,9 +143,10 @@ def differences(runs: pd.DataFrame, summary: pd.DataFrame, subject: str = "SPT")
 
 def matched_curves(points: list) -> pd.DataFrame:
     """Every finished run's validation curve: planner, seed, evaluation index, CPU-minutes (from the start of a
-    fine-tuned run's first stage) and the val metrics."""
+    fine-tuned run's first stage; ``stage_minutes`` from the start of its own) and the val metrics."""
     return pd.DataFrame([dict(planner=label, seed=cfg.seed, index=i,
                               cpu_minutes=h.get("cpu_seconds", h["train_seconds"]) / 60 + prior["minutes"],
+                              stage_minutes=h.get("cpu_seconds", h["train_seconds"]) / 60,
                               **{m: h.get(f"val_{m}", math.nan) for m in METRICS})
                          for label, cfg, rec, prior in points for i, h in enumerate(rec.history)])
 
@@ -197,6 +198,7 @@ def matched_report(task: str, map_size: int, profile: str = "cpu", store: RunSto
     diffs = differences(runs, summary)
     budget = float(runs["budget_minutes"].iloc[0])
     out.update(available=True, runs=runs, summary=summary, differences=diffs, budget=budget, bar=bar,
+               stage_budget=float(points[0][1].budget_minutes),
                val_bar=float(runs["val_bar"].mean()),
                bars={m: heuristic(task, map_size, profile, m) for m in METRICS},
                curves=matched_curves(points), complete=len(runs) == len(labels) * seeds,

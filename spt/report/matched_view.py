@@ -5,10 +5,10 @@ from __future__ import annotations
 import pandas as pd
 from IPython.display import Markdown, display
 
-from spt.report.figures import plot_matched_curves
+from spt.report.curve_figures import plot_matched_curves, plot_stage_curves
 from spt.report.glue import mean_pm, rescorable_note, show
 from spt.report.matched import METRICS
-from spt.report.protocol import overall_margins, per_cpu_minute, protocol_table1
+from spt.report.protocol import overall_margins, per_cpu_minute, protocol_table1, stage_per_cpu_minute
 
 
 def shown(summary: pd.DataFrame) -> pd.DataFrame:
@@ -69,6 +69,12 @@ def show_protocol(protocol: dict) -> None:
                     notes=[PER_CPU_MINUTE_NOTE, per_cpu_minute(protocol["curves"]), "{machine}"])
 
 
+STAGE_NOTE = ("Per CPU-minute at every setting, from the same runs: validation hard-cell accuracy of the checkpoint "
+              "each run would have chosen had its budget ended earlier, over seeds, with the minutes counted within "
+              "the setting's own stage (a fine-tuned setting's from the start of its fine-tuning, "
+              "so \"full budget\" is the end of those), and the seeds still rising when their budget ended:")
+
+
 def show_protocol_table1(reports: list[dict], shown_above: str | None = None) -> None:
     """Table 1 under the protocol (``protocol.protocol_table1_reports``): hard-cell, %Opt and action tables, the
     Overall margins once every setting holds its seeds, and each setting's core speeds (except ``shown_above``'s)."""
@@ -76,5 +82,9 @@ def show_protocol_table1(reports: list[dict], shown_above: str | None = None) ->
         display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
     margins = overall_margins(reports)
     display(margins if len(margins) else Markdown("The Overall margins wait for every setting's three seeds."))
+    stages = stage_per_cpu_minute(reports)
+    if len(stages):
+        display(Markdown(STAGE_NOTE), stages)
+        show(plot_stage_curves(reports))
     for r in (r for r in reports if r["available"] and r["setting"] != shown_above):
         display(Markdown(f"*{r['setting']}:* {r['machine']}"))  # the runs span sittings: how alike their cores were

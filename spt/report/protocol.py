@@ -154,20 +154,21 @@ RISING_POINTS = 0.5  # a seed whose last evaluation interval gained more than th
 
 
 def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_accuracy",
-                   rising: float = RISING_POINTS) -> pd.DataFrame:
+                   rising: float = RISING_POINTS, clock: str = "cpu_minutes") -> pd.DataFrame:
     """The per-CPU-minute statement from the same runs: per planner, the validation ``metric`` a run would have
     chosen had its budget ended at each of ``at`` CPU-minutes (its best evaluation up to then) and at its full budget,
     as mean ± 95 % half-width over seeds ("—" where no evaluation falls that early). An evaluation scheduled at t
     is recorded after its own validation, so those up to 10 % past t count as at t. Beside them, the last evaluation
     interval's gain and the seeds still rising at the end (gaining more than ``rising`` points): where a planner
-    is, the budget did not reach its plateau."""
+    is, the budget did not reach its plateau. ``clock``: the column the minutes are read from (``stage_minutes``
+    counts a fine-tuned setting's from the start of its fine-tuning)."""
     if not len(curves):
         return pd.DataFrame()
     rows = []
     for planner, mine in curves.groupby("planner", sort=False):
         row = {"planner": planner}
         for limit in (*at, None):
-            best = [g.loc[g["cpu_minutes"] <= 1.1 * limit if limit else slice(None), metric].max()
+            best = [g.loc[g[clock] <= 1.1 * limit if limit else slice(None), metric].max()
                     for _, g in mine.groupby("seed")]
             best = [b for b in best if b == b]
             row[f"at {limit:g} CPU-minutes" if limit else "full budget"] = seeds_cell(best, missing="—")
@@ -181,3 +182,14 @@ def per_cpu_minute(curves: pd.DataFrame, at=(5, 15), metric: str = "hard_action_
 def last_gains(curves: pd.DataFrame, metric: str = "hard_action_accuracy") -> list[float]:
     """Per seed of ``curves`` (one planner's), how much ``metric`` changed over its last evaluation interval."""
     return [float(g[metric].iloc[-1] - g[metric].iloc[-2]) for _, g in curves.groupby("seed") if len(g) > 1]
+
+
+def stage_per_cpu_minute(reports: list[dict], at=(5, 15)) -> pd.DataFrame:
+    """``per_cpu_minute`` of every Table 1 setting with stored runs, its minutes counted within the setting's own
+    stage (a fine-tuned setting's from the start of its fine-tuning, out of ``stage_budget``), one block per setting."""
+    tables = [per_cpu_minute(r["curves"], at, clock="stage_minutes").assign(setting=r["setting"])
+              for r in reports if r.get("available")]
+    if not tables:
+        return pd.DataFrame()
+    table = pd.concat(tables, ignore_index=True)
+    return table[["setting", *[c for c in table.columns if c != "setting"]]]

@@ -17,7 +17,7 @@ from spt.models.mapper import (PROJECTION_VERSION, cast_rays, floor_depth, gathe
                                project_depth, sample_positions)
 from spt.recipes import make_config
 from spt.report.comparisons import Comparison
-from spt.report.figures import _zoom
+from spt.report.figures import zoom_to_data
 from spt.report.glue import mean_pm
 from spt.runs.sweep import load_spec
 from spt.store import ROOT, RunStore, cached_json, data_dir, eval_folder
@@ -297,7 +297,7 @@ def plot_regimes(table: pd.DataFrame, metric: str = "hard-cell %"):
         ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=10)
         ax.set_title(regime, fontsize=12)
         ax.set_ylabel(metric)
-        _zoom(ax, [v for line in ax.get_lines() for v in line.get_ydata()])
+        zoom_to_data(ax, [v for line in ax.get_lines() for v in line.get_ydata()])
     handles, names = axes[0][0].get_legend_handles_labels()  # below the panels: inside one, it hides a line
     fig.legend(handles, names, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.9 / (3.3 * rows_), 1, 1))
