@@ -43,3 +43,37 @@ def test_the_shown_differences_read_as_signed_numbers_and_one_interval():
     shown = shown_axis_differences(axis_differences(points)).set_index("metric")
     assert shown.loc["action", "difference"] == "+1.00" and " to " in shown.loc["action", "95 % interval"]
     assert len(shown.loc["action", "Holm p"]) == 5  # "0.000"-style, three places
+
+
+def test_a_point_off_the_axes_gets_a_sentence_of_its_own():
+    points = _points({("heads 16", "heads", 16): 0.0, ("the reproduction's combined best", None, None): 2.0})
+    text = axis_findings(points)
+    assert "The reproduction's combined best against the default: action +2.00 points" in text
+    assert "significant" in text.split("combined best")[1]  # +2 points over seeds 0.1 apart survives Holm
+
+
+def test_an_axis_shows_the_values_the_grid_trains_beyond_the_reproductions():
+    from spt.report.ablations import ablation_table, axis_values
+    from spt.recipes import make_config
+    points = _points({("heads 1", "heads", 1): 0.5, ("heads 4", "heads", 4): 0.0})
+    default_heads = make_config("nav", 15, "cpu").heads
+    assert axis_values(points, "heads") == sorted({1, 4, 8, 16, default_heads})
+    table = ablation_table(points.assign(pct_opt=90.0, max_obstacles=5, val_loss=1.0, minutes=1.0, parameters=1))
+    one = table[(table.axis == "heads") & (table.value == 1)].iloc[0]
+    assert one["seeds"] == "3 of 3" and one["theirs %"] != one["theirs %"]  # the reproduction did not run 1 head
+
+
+def test_a_grid_with_no_run_stored_says_how_far_it_is():
+    from spt.report.grid_view import grid_status_md
+    from spt.report.ablations import ablation_points
+    points = ablation_points("ablations_protocol").assign(action_accuracy=float("nan"))
+    assert grid_status_md(points, "ablations_protocol") == (
+        f"0 of {len(points)} runs of `sweeps/ablations_protocol.yaml` are stored. The rest resume with `make protocol` "
+        "(or `spt sweep --workers 2 sweeps/ablations_protocol.yaml`).")
+
+
+def test_a_paper_recipe_point_with_accumulated_batches_says_its_effective_batch():
+    from spt.report.ablations import ablation_points, paper_recipe_points
+    table = paper_recipe_points(ablation_points("ablations_protocol"))
+    assert set(table["point"]) == {"12 layers, paper recipe, effective batch 200",
+                                   "5 layers, paper recipe, effective batch 200"}

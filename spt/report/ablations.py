@@ -36,7 +36,8 @@ def ablation_points(name: str = SWEEP, store: RunStore | None = None) -> pd.Data
         rec = store.run(run)
         done = rec is not None and rec.complete
         rows.append(dict(label=label, axis=axis, value=point.get(axis) if axis else None, seed=cfg.seed,
-                         recipe=cfg.recipe, run=run, status=rec.status.value if rec else "not run",
+                         recipe=cfg.recipe, effective_batch=cfg.batch_size * cfg.grad_accumulation, run=run,
+                         status=rec.status.value if rec else "not run",
                          parameters=_parameters(cfg), minutes=rec.cpu_seconds / 60 if done else math.nan,
                          action_accuracy=rec.metric("action_accuracy") if rec else math.nan,
                          hard_action_accuracy=rec.metric("hard_action_accuracy") if rec else math.nan,
@@ -65,8 +66,18 @@ def grid_budget(name: str = SWEEP) -> str:
     maps, epochs = point.get("train_maps", 0), point.get("epochs", 1)
     def n(x):
         return f"{x:,}".replace(",", " ")
-    return (f"the first {n(maps)} training maps of navigation M=15 for {epochs} epoch{'s' if epochs != 1 else ''}, "
-            f"chosen on the first {n(point.get('val_maps', 0))} validation maps")
+    minutes = point.get("budget_minutes")
+    text = (f"the first {n(maps)} training maps of navigation M=15 for {'at most ' if minutes else ''}{epochs} "
+            f"epoch{'s' if epochs != 1 else ''}, chosen on the first {n(point.get('val_maps', 0))} validation maps")
+    return f"{minutes:g} CPU-minutes of one core on {text}" if minutes else text
+
+
+def axis_values(points: pd.DataFrame, axis: str) -> list:
+    """The values an axis shows, sorted: the reproduction's, the grid's default and those the grid's recipe trains
+    (today's grid adds 1 and 2 heads, say)."""
+    base = grid_base(points)
+    ours = points[(points.axis == axis) & (points.recipe == base.recipe)]["value"].dropna()
+    return sorted({*REPRO_ABLATIONS[axis], getattr(base, axis), *(int(v) if float(v).is_integer() else v for v in ours)})
 
 
 def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
@@ -78,7 +89,8 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
     ours = points[points.recipe == base.recipe]
     rows = []
     for axis, values in REPRO_ABLATIONS.items():
-        for value, (acc, loss) in values.items():
+        for value in axis_values(points, axis):
+            acc, loss = values.get(value, (math.nan, math.nan))
             if value == getattr(base, axis):
                 g = default
             else:
@@ -143,8 +155,10 @@ def grid_learned_md(points: pd.DataFrame) -> str:
 def paper_recipe_points(points: pd.DataFrame) -> pd.DataFrame:
     """The points trained under another recipe than the grid's (the 12-layer paper-recipe question), per seed."""
     other = points[points.recipe != grid_recipe(points)]
+    base_batch = make_config("nav", 15, "cpu", overrides={"recipe": "paper"}).batch_size  # the paper's own batch
     other = other.assign(point=[f"{int(v) if float(v).is_integer() else v} layers, {r} recipe"
-                                for v, r in zip(other["value"], other["recipe"])])
+                                + (f", effective batch {b}" if b != base_batch else "")
+                                for v, r, b in zip(other["value"], other["recipe"], other["effective_batch"])])
     return other[["point", "seed", "status", "action_accuracy", "hard_action_accuracy", "val_loss", "minutes"]].rename(
         columns={"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "val_loss": "val loss", "minutes": "CPU-minutes"})
 
@@ -268,6 +282,18 @@ def axis_findings(points: pd.DataFrame) -> str:
             sentences.append(f"{axis} {', '.join(map(_value, undecided))}: fewer than two seeds stored, undecided.")
     if quiet:
         sentences.insert(0, f"No tested value of {listed(quiet, 'or')} moves action or hard-cell accuracy significantly.")
+    for label, mine in table[table["axis"].isna()].groupby("point", sort=False):  # points off the axes
+        sentences.append(_off_axis_sentence(label, mine))
     if n_tests:
         sentences.append(f"(Holm's correction over the {n_tests} tests of the grid, at a family-wise level of 5 %.)")
     return " ".join(sentences)
+
+
+def _off_axis_sentence(label: str, rows: pd.DataFrame) -> str:
+    """What a point that varies several fields at once (the reproduction's combined best) changes, as one sentence."""
+    if rows["changes?"].str.startswith("untested").all():
+        return f"{label.capitalize()}: fewer than two seeds stored, undecided."
+    parts = [f"{r['metric']} {r['difference']:+.2f} points ({r['low']:+.2f} to {r['high']:+.2f}, Holm-adjusted p "
+             f"{r['Holm p']:.3f}{', significant' if r['changes?'] == 'yes' else ''})" for r in rows.to_dict("records")]
+    return f"{label.capitalize()} against the default: " + "; ".join(parts) + "."
+

@@ -8,7 +8,7 @@ from spt.data.datasets import PlanningData, generate
 from spt.data.maps import arm_joints, arm_obstacles, configuration_space
 from spt.paper import REPRO_ABLATIONS, SETTING_LABELS
 from spt.evaluation.metrics import _pick, greedy_actions, hard_cells, optimal_actions, rollout, t_half_width
-from spt.report.ablations import grid_base
+from spt.report.ablations import axis_values, grid_base
 
 
 PAGE_INCHES = 10.0  # the widest figure whose 10-point text still reads at about 10 px once the page scales it
@@ -255,7 +255,7 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
     default = points[points.label == "default"]
     fig, axes = plt.subplots(len(repro), 2, figsize=(9.5, 2.5 * len(repro)), squeeze=False)
     for row, (axis, values) in enumerate(repro.items()):
-        xs = sorted(values)
+        xs = axis_values(points, axis)
         for col, (metric, colour, label) in enumerate((("action_accuracy", "tab:blue", "ours: action"),
                                                        ("hard_action_accuracy", "tab:orange", "ours: hard cells"))):
             ax, shown = axes[row, col], []
@@ -270,8 +270,9 @@ def plot_ablation_axes(points, repro: dict | None = None, heuristic=None):
             shown += [m - h for m, h in zip(means, halves)] + [m + h for m, h in zip(means, halves)]
             if col == 0:  # the reproduction's numbers are on its own metric: their own axis, on the right
                 twin = ax.twinx()
-                twin.plot(range(len(xs)), [values[v][0] for v in xs], "s--", color="grey")
-                zoom_to_data(twin, [values[v][0] for v in xs])
+                theirs = [values[v][0] if v in values else np.nan for v in xs]  # they ran fewer values
+                twin.plot(range(len(xs)), theirs, "s--", color="grey")
+                zoom_to_data(twin, theirs)
                 twin.tick_params(axis="y", labelsize=10, colors="grey")
                 if heuristic is not None:  # the obstacle-blind heuristic on each point's own test split
                     bars = [heuristic(v if axis == "max_obstacles" else base.data.max_obstacles) for v in xs]
