@@ -55,12 +55,15 @@ def test_a_point_off_the_axes_gets_a_sentence_of_its_own():
 def test_an_axis_shows_the_values_the_grid_trains_beyond_the_reproductions():
     from spt.report.ablations import ablation_table, axis_values
     from spt.recipes import make_config
-    points = _points({("heads 1", "heads", 1): 0.5, ("heads 4", "heads", 4): 0.0})
+    points = _points({("heads 1", "heads", 1): 0.5, ("heads 4", "heads", 4): 0.0,
+                      ("the reproduction's combined best", None, None): 1.0})
     default_heads = make_config("nav", 15, "cpu").heads
     assert axis_values(points, "heads") == sorted({1, 4, 8, 16, default_heads})
     table = ablation_table(points.assign(pct_opt=90.0, max_obstacles=5, val_loss=1.0, minutes=1.0, parameters=1))
     one = table[(table.axis == "heads") & (table.value == 1)].iloc[0]
     assert one["seeds"] == "3 of 3" and one["theirs %"] != one["theirs %"]  # the reproduction did not run 1 head
+    best = table[table.value == "the reproduction's combined best"].iloc[0]  # off the axes: a row of its own
+    assert best["axis"] == "several" and best["action %"].startswith("98.00 ± ")
 
 
 def test_a_grid_with_no_run_stored_says_how_far_it_is():

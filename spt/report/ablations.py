@@ -109,7 +109,23 @@ def ablation_table(points: pd.DataFrame) -> pd.DataFrame:
             row["CPU-min a run"] = done["minutes"].mean() if len(done) else math.nan
             row["parameters"] = int(g["parameters"].iloc[0]) if len(g) else None
             rows.append(row)
+    for label, g in ours[ours["axis"].isna() & (ours.label != "default")].groupby("label", sort=False):
+        rows.append(_off_axis_row(label, g))  # a point varying several fields (the reproduction's combined best)
     return pd.DataFrame(rows)
+
+
+def _off_axis_row(label: str, g: pd.DataFrame) -> dict:
+    """``ablation_table``'s row for a point off the axes: its label as the value, no number of the reproduction's."""
+    done = g.dropna(subset=["action_accuracy"])
+    heuristic = bars(int(g["max_obstacles"].iloc[0]))["heuristic"]
+    return {"axis": "several", "value": label, "theirs %": math.nan, "their val loss": math.nan,
+            "seeds": f"{len(done)} of {len(g)}", "action %": seeds_cell(done["action_accuracy"]),
+            "hard-cell %": seeds_cell(done["hard_action_accuracy"]), "%Opt": seeds_cell(done["pct_opt"]),
+            "heuristic %": heuristic, "learned?": ("—" if not len(done) else "yes" if
+                                                   done["action_accuracy"].mean() > heuristic else NOT_LEARNED),
+            "val loss": done["val_loss"].mean() if len(done) else math.nan,
+            "CPU-min a run": done["minutes"].mean() if len(done) else math.nan,
+            "parameters": int(g["parameters"].iloc[0])}
 
 
 def bars(max_obstacles: int, profile: str = "cpu") -> dict:

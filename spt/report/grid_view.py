@@ -5,8 +5,8 @@ from __future__ import annotations
 import pandas as pd
 from IPython.display import Markdown, display
 
-from spt.report.ablations import (axis_findings, bars, grid_learned_md, paper_recipe_points, total_cpu_hours,
-                                  twelve_layer_verdict)
+from spt.report.ablations import (ablation_table, axis_differences, axis_findings, bars, grid_learned_md,
+                                  paper_recipe_points, shown_axis_differences, total_cpu_hours, twelve_layer_verdict)
 from spt.report.figures import plot_ablation_axes
 from spt.report.glue import rescorable_note, show
 from spt.report.strata import obstacle_transfer
@@ -43,3 +43,13 @@ def show_grid(points: pd.DataFrame, name: str, profile: str = "cpu") -> None:
             Markdown("**What an axis changes.** " + axis_findings(points)),
             Markdown(TWELVE_LAYERS), paper_recipe_points(points), Markdown(twelve_layer_verdict(points, profile)),
             Markdown(TRANSFER), obstacle_transfer(points, profile=profile))
+
+
+def show_every_point(points: pd.DataFrame) -> None:
+    """The lab notebook's view of a grid: every point (``ablation_table``), then every test against the default
+    once two seeds of a point and of the default are stored."""
+    display(ablation_table(points))
+    tests = axis_differences(points)
+    if len(tests):
+        display(shown_axis_differences(tests))
+
