@@ -377,3 +377,31 @@ def test_seed_means_average_each_bin_over_seeds_and_the_detour_text_says_so():
               for r in rows]  # seed s loses s more on the longest detours: losses 3, 4, 5 for SPT
     spread = judge_detours(seed_means(pd.DataFrame(uneven))).spread
     assert abs(spread["SPT"] - 4.303 * 1.0 / 3 ** 0.5) < 1e-2  # t(0.975, 2) x sd 1 / sqrt 3
+
+
+def test_the_obstacle_transfer_loss_is_paired_per_seed_and_says_so(monkeypatch):
+    import pandas as pd
+
+    import spt.report.strata as strata
+    from spt.report.judgements import claim2_verdict
+    own = {"r0": 90.0, "r1": 92.0, "r2": 94.0}
+    harder = {10: {"r0": 85.0, "r1": 88.0, "r2": 91.0}, 15: {"r0": 80.0, "r1": 82.0}}  # r2 not scored on <= 15
+
+    def score(run, data_cfg):
+        k = data_cfg.max_obstacles
+        value = own.get(run) if k == 5 else harder[k].get(run)
+        return None if value is None else {"hard_action_accuracy": value}
+    monkeypatch.setattr(strata, "_transfer_score", score)
+    points = pd.DataFrame([dict(label="default", run=r, action_accuracy=99.0) for r in own]
+                          + [dict(label="heads 4", run="x", action_accuracy=99.0)])
+    losses = strata.transfer_losses(points)
+    assert losses[10][0] == pytest.approx(-4.0) and losses[10][3] == 3  # -5, -4, -3: paired, not pooled
+    assert losses[10][1] < -4.0 < losses[10][2]
+    assert losses[15][0] == pytest.approx(-10.0) and losses[15][3] == 2
+    text = strata.transfer_md(losses)
+    assert text.startswith("Trained on at most 5 obstacles, the grid's default SPT changes hard-cell accuracy by "
+                           "-4.00 points on <= 10 obstacles (") and "(2 seeds, paired per seed)" in text
+    assert strata.transfer_md(strata.transfer_losses(points.assign(action_accuracy=math.nan))) == ""
+    verdict = claim2_verdict(pd.DataFrame(columns=["predictor", "stratum", "bin", "action_accuracy"]),
+                             {"verdict": "Mazes."}, transfer=text)
+    assert verdict.startswith(text + " ")

@@ -162,10 +162,11 @@ def detours_md(j: DetourJudgement) -> str:
     return text + f" SPT loses {loss('SPT')} points on long detours ({others}): {' but '.join(said)} ({how})."
 
 
-def claim2_verdict(strata: pd.DataFrame, maze: dict, verdict=None) -> str:
+def claim2_verdict(strata: pd.DataFrame, maze: dict, verdict=None, transfer: str = "") -> str:
     """Claim 2 in a few sentences: the verdict's word and caveat (``spt.report.verdicts.claim2``) where given, the
-    detour losses of the stratified runs, then the maze comparison: its hard-cell differences where they count (the
-    chapter's maze section has every metric), else the maze report's verdict."""
+    obstacle transfer sentence (``strata.transfer_md``) where given, the detour losses of the stratified runs, then
+    the maze comparison: its hard-cell differences where they count (the chapter's maze section has every metric),
+    else the maze report's verdict."""
     lead = f"**{verdict.word.capitalize()}** ({verdict.caveat}). " if verdict is not None else ""
     hard = [c for c in (verdict.comparisons if verdict is not None else ()) if c.metric == "hard_action_accuracy"]
     if hard and all(c.counts for c in hard):
@@ -173,4 +174,4 @@ def claim2_verdict(strata: pd.DataFrame, maze: dict, verdict=None) -> str:
                  + ", ".join(f"{c.other} {c.difference:+.2f} ({c.interval})" for c in hard) + ".")
     else:
         mazes = maze["verdict"]
-    return f"{lead}{detours_md(judge_detours(strata))} {mazes}"
+    return f"{lead}{transfer + ' ' if transfer else ''}{detours_md(judge_detours(strata))} {mazes}"

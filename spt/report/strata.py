@@ -208,3 +208,32 @@ def _transfer_score(run: str, data_cfg) -> dict | None:
         test = load_or_make_splits(data_cfg, root=data_dir() / "datasets", progress=False)["test"]
         return dict(run=run, data_config=dataclasses.asdict(data_cfg), metrics=evaluate_model(f"run:{run}", test))
     return cached_json(path, compute)["metrics"]
+
+
+def transfer_losses(points: pd.DataFrame, tested_on=(10, 15), profile: str = "cpu",
+                    metric: str = "hard_action_accuracy") -> dict:
+    """Claim 2 (a) as numbers: for the grid's default runs (trained on <= 5 obstacles), per harder test split, the
+    change in ``metric`` from their <= 5 test split, paired per seed: {k: (mean, low, high, seeds)} with a 95 %
+    t-interval (NaN with one seed). Splits no run could be scored on are left out."""
+    base = make_config("nav", 15, profile)
+    runs = points[points.label == "default"].dropna(subset=["action_accuracy"])["run"]
+    own = [_transfer_score(run, dataclasses.replace(base.data, max_obstacles=5)) for run in runs]
+    out = {}
+    for k in tested_on:
+        harder = [_transfer_score(run, dataclasses.replace(base.data, max_obstacles=k)) for run in runs]
+        diffs = [b[metric] - a[metric] for a, b in zip(own, harder) if a is not None and b is not None]
+        if diffs:
+            mean, h = float(np.mean(diffs)), t_half_width(diffs)
+            out[k] = (mean, mean - h, mean + h, len(diffs))
+    return out
+
+
+def transfer_md(losses: dict, what: str = "hard-cell accuracy") -> str:
+    """``transfer_losses`` in one sentence; empty while no default run of the grid is scored."""
+    if not losses:
+        return ""
+    parts = [f"{d:+.2f} points on <= {k} obstacles" + ("" if lo != lo else f" ({lo:+.2f} to {hi:+.2f})")
+             for k, (d, lo, hi, _) in losses.items()]
+    seeds = min(n for *_, n in losses.values())
+    return (f"Trained on at most 5 obstacles, the grid's default SPT changes {what} by {' and '.join(parts)} against "
+            f"its own <= 5 test split ({seeds} seed{'s' if seeds != 1 else ''}, paired per seed).")
