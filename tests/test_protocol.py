@@ -38,9 +38,18 @@ def test_overall_margins_average_each_seeds_chain_over_the_settings():
     assert m.loc["SPT − VIN", "paper"] == PAPER_MARGINS["VIN"]
     low, high = (float(x) for x in m.loc["SPT − VIN", "95 % interval"].split(" to "))
     assert low < 12 < high
-    # one setting short of its seeds: no Overall yet
-    short = _report("Nav M=50", {"SPT": [99, 99], "VIN": [80, 81, 82], "GPPN": [93, 93, 93]})
-    assert overall_margins([a, b, short]).empty
+    assert m.loc["SPT − VIN", "seeds"] == "3 and 3"
+
+
+def test_a_provisional_overall_counts_only_the_seeds_whose_chain_is_whole():
+    a = _report("Nav M=15", {"SPT": [99, 98, 97], "VIN": [90, 91, 92]})
+    short = _report("Nav M=50", {"SPT": [90], "VIN": [70, 72]})  # SPT's seeds 1 and 2 have no M=50 run yet
+    m = overall_margins([a, short]).set_index("comparison")
+    # SPT's only whole chain is seed 0: (99 + 90) / 2 = 94.5; VIN's seeds 0 and 1: 80 and 81.5
+    assert math.isclose(m.loc["SPT − VIN", "ours"], 94.5 - 80.75) and m.loc["SPT − VIN", "seeds"] == "1 and 2"
+    assert m.loc["SPT − VIN", "95 % interval"] == "—"  # one seed a side: no interval
+    assert overall_margins([a, _report("Nav M=50", {"VIN": [70]})]).empty  # no whole chain of SPT
+    assert overall_margins([a, dict(available=False, setting="Nav M=30")]).empty
 
 
 def test_the_points_name_their_planner_first():

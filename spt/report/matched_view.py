@@ -69,6 +69,10 @@ def show_protocol(protocol: dict) -> None:
                     notes=[PER_CPU_MINUTE_NOTE, per_cpu_minute(protocol["curves"]), "{machine}"])
 
 
+OVERALL_NOTE = ("The paper's \"7–19 points\" checked as it was meant: SPT's margin over each baseline on the "
+                "Overall (each seed's mean over the five settings) of test action accuracy, beside the paper's.")
+OVERALL_PROVISIONAL = (" *Provisional*: only the seeds whose chain holds every setting count (\"seeds\", SPT's and "
+                       "the baseline's); with one seed a side there is no interval.")
 STAGE_NOTE = ("Per CPU-minute at every setting, from the same runs: validation hard-cell accuracy of the checkpoint "
               "each run would have chosen had its budget ended earlier, over seeds, with the minutes counted within "
               "the setting's own stage (a fine-tuned setting's from the start of its fine-tuning, "
@@ -81,7 +85,11 @@ def show_protocol_table1(reports: list[dict], shown_above: str | None = None) ->
     for metric in ("hard-cell %", "%Opt", "action %"):
         display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
     margins = overall_margins(reports)
-    display(margins if len(margins) else Markdown("The Overall margins wait for every setting's three seeds."))
+    if not len(margins):
+        display(Markdown("The Overall margins wait for a whole chain of every planner (one seed at every setting)."))
+    else:
+        final = all(r.get("complete") for r in reports)
+        display(Markdown(OVERALL_NOTE + ("" if final else OVERALL_PROVISIONAL)), margins)
     stages = stage_per_cpu_minute(reports)
     if len(stages):
         display(Markdown(STAGE_NOTE), stages)

@@ -118,15 +118,22 @@ def protocol_table1(reports: list[dict], metric: str = "hard-cell %") -> pd.Data
 def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.DataFrame:
     """The paper's "7-19 points" as it was meant: SPT's margin over each baseline on the Overall (the mean over the
     five settings) of ``metric``. Each seed's Overall is the mean of its chain's five cells (seed s at every setting),
-    so the margin carries a Welch interval over seeds. Empty until every setting holds the planner's seeds."""
-    if not all(r.get("available") and r.get("complete") for r in reports):
+    so the margin carries a Welch interval over seeds (none with one seed a side). Only the seeds whose chain holds
+    every setting count (``seeds``): until the sweep has finished the margins are provisional. Empty while a setting
+    has no run or SPT no whole chain."""
+    if not reports or not all(r.get("available") for r in reports):
         return pd.DataFrame()
-    runs = pd.concat([r["runs"] for r in reports])
-    overall = runs.groupby(["planner", "seed"])[metric].mean()
+    runs = pd.concat([r["runs"].assign(setting=r["setting"]) for r in reports])
+    chains = runs.groupby(["planner", "seed"])
+    overall = chains[metric].mean()[chains["setting"].nunique() == len(reports)]
+    if SUBJECT not in overall.index.unique(0):
+        return pd.DataFrame()
     rows = []
     for other in (p for p in overall.index.unique(0) if p != SUBJECT):
         d, lo, hi = welch_interval(overall[SUBJECT], overall[other])
-        rows.append({"comparison": f"{SUBJECT} − {other}", "ours": d, "95 % interval": f"{lo:+.2f} to {hi:+.2f}",
+        rows.append({"comparison": f"{SUBJECT} − {other}", "ours": d,
+                     "95 % interval": "—" if lo != lo else f"{lo:+.2f} to {hi:+.2f}",
+                     "seeds": f"{len(overall[SUBJECT])} and {len(overall[other])}",
                      "paper": PAPER_MARGINS.get(other, math.nan)})
     return pd.DataFrame(rows)
 
