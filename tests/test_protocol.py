@@ -103,3 +103,13 @@ def test_a_fine_tuned_setting_counts_its_minutes_within_its_own_stage():
     assert row["at 5 CPU-minutes"].startswith("52.00 ± ") and row["at 15 CPU-minutes"].startswith("72.00 ± ")
     assert row["full budget"].startswith("73.00 ± ") and row["still rising"] == "2 of 2 seeds"
     assert stage_per_cpu_minute([dict(available=False, setting="Nav M=50")]).empty
+
+
+def test_seed_runs_give_one_run_per_planner_by_its_first_name():
+    from spt.report.protocol import seed_runs
+    runs = pd.DataFrame([dict(planner=p, seed=s, run=f"{p.split()[0].lower()}-{s}")
+                         for p in ("SPT", "VIN q10 lr3e-3", "GPPN 64 fb1 K20 F5") for s in (0, 1) if (p, s) != ("VIN q10 lr3e-3", 1)])
+    report = dict(available=True, runs=runs)
+    assert seed_runs(report, seed=0) == {"SPT": "spt-0", "VIN": "vin-0", "GPPN": "gppn-0"}
+    assert seed_runs(report, seed=1) == {"SPT": "spt-1", "GPPN": "gppn-1"}  # VIN's seed 1 is not stored
+    assert seed_runs(report, seed=5) == {} and seed_runs(dict(available=False)) == {}

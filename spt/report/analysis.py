@@ -210,17 +210,21 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     return facts
 
 
-def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu", n: int = 2):
-    """The Table 1 planners of a setting on its ``n`` test maps with the most hard cells (``plot_hard_maps``),
-    or None when no planner of the setting has a checkpoint."""
+def hard_map_panels(task: str = "nav", map_size: int = 15, profile: str = "cpu", n: int = 2,
+                    runs: dict[str, str] | None = None):
+    """Planners on the setting's ``n`` test maps with the most hard cells (``plot_hard_maps``): ``runs``
+    ({panel title: run name}) or, without it, the setting's first-round Table 1 runs; None when none of them has a
+    checkpoint."""
     test = load_or_make_splits(make_config(task, map_size, profile).data, root=data_dir() / "datasets",
                                progress=False)["test"]
     maps = test.subset(hardest_maps(test, n))
-    preds, store = {}, RunStore()
-    for model in ("spt", "vin", "gppn"):
-        rec = find_run(model, task, map_size, profile)
-        if rec and rec.complete and store.checkpoint(rec.name).is_file():
-            preds[model.upper()] = predict(load_run_model(store.root / rec.name), maps)
+    store = RunStore()
+    if runs is None:
+        recs = {model.upper(): find_run(model, task, map_size, profile) for model in ("spt", "vin", "gppn")}
+    else:
+        recs = {title: store.run(name) for title, name in runs.items()}
+    preds = {title: predict(load_run_model(store.root / rec.name), maps) for title, rec in recs.items()
+             if rec and rec.complete and store.checkpoint(rec.name).is_file()}
     return plot_hard_maps(preds, maps, range(n)) if preds else None
 
 

@@ -77,6 +77,15 @@ def claim2_strata(profile: str = "cpu", protocol: dict | None = None) -> pd.Data
     return means.assign(predictor=[n if n.startswith("Euclidean") else planner_name(n) for n in means["predictor"]])
 
 
+def seed_runs(report: dict, seed: int = 0) -> dict[str, str]:
+    """{planner: run name} of one seed of a protocol report's arms (planners by their first name), for figures that
+    show one run each; empty when no arm has that seed stored."""
+    if not report.get("available"):
+        return {}
+    rows = report["runs"][report["runs"]["seed"] == seed]
+    return {planner_name(r["planner"]): r["run"] for _, r in rows.iterrows()}
+
+
 # Table 1 under the protocol (issue 36): the same runs give every cell, 3 seeds each, fine-tunes counting their stages.
 TABLE1_PROTOCOL = "protocol_table1"
 TABLE1_SETTINGS = (("nav", 15), ("nav", 30), ("nav", 50), ("manip", 18), ("manip", 36))
