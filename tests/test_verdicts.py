@@ -171,3 +171,21 @@ def test_a_table_of_runs_says_which_of_them_cannot_be_re_scored(tmp_data):
     note = rescorable_note(["spt-nav15-cpu-000000000001", "spt-nav15-cpu-000000000002"])
     assert note.startswith("*1 of 2 runs in this table have no checkpoint") and NOT_RESCORABLE in note
     assert rescorable_note(["spt-nav15-cpu-000000000002"]).startswith("*The run in this table has no")
+
+
+def test_the_protocols_caveat_tallies_table1_so_far_until_every_setting_holds_its_seeds():
+    from spt.report.verdicts import table1_so_far_md
+    two_seeds = dict(_report({"SPT", "VIN", "GPPN"}, {"VIN": (-5, -1), "GPPN": (2, 9)}), complete=False,
+                     planners=["SPT", "VIN", "GPPN"], seeds_planned=3)
+    two_seeds["summary"]["seeds"] = [2, 2, 2]
+    one_seed = dict(_report({"SPT", "VIN", "GPPN"}, {"VIN": (float("nan"), float("nan")), "GPPN": (float("nan"),) * 2}),
+                    complete=False, planners=["SPT", "VIN", "GPPN"], seeds_planned=3)
+    one_seed["summary"]["seeds"] = [1, 1, 1]
+    waiting = dict(available=False, planners=["SPT", "VIN", "GPPN"], seeds_planned=3)
+    text = table1_so_far_md([two_seeds, one_seed, waiting])
+    assert text.startswith("; Table 1 under the protocol so far (6 of 27 runs, provisional)")
+    assert "ahead of VIN in 0, behind in 1 of 2 settings with runs" in text
+    assert "ahead of GPPN in 1, behind in 0 of 2 settings with runs" in text
+    assert "(1 of them with one seed a side" in text
+    assert table1_so_far_md([waiting]) == ""  # nothing stored yet
+    assert table1_so_far_md([dict(two_seeds, complete=True)]) == ""  # the whole table decides instead

@@ -119,18 +119,37 @@ def protocol_progress_md(protocol: dict) -> str:
             f"its chosen arms' {len(protocol['planners']) * protocol['seeds_planned']} runs stored")
 
 
+def table1_tally(reports: list[dict], settings: str = "settings") -> str:
+    """"ahead of VIN in a, behind in b of n settings; …": per baseline, the settings where SPT's hard-cell interval
+    leaves 0 on either side, among the comparisons that count (a setting with one seed a side resolves none)."""
+    counts = {}
+    for c in (c for r in reports for c in comparisons(r)):
+        ahead, behind = counts.get(c.other, (0, 0))
+        side = _resolved(c) if c.counts else None
+        counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
+    return "; ".join(f"ahead of {o} in {a}, behind in {b} of {len(reports)} {settings}" for o, (a, b) in counts.items())
+
+
+def table1_so_far_md(reports: list[dict]) -> str:
+    """"; Table 1 under the protocol so far (k of n runs, provisional): …" while the sweep is under way ("" before its
+    first setting has SPT and a baseline, or once every setting holds its seeds)."""
+    started = [r for r in reports if r.get("available") and len(r["summary"]) > 1]
+    if not started or all(r.get("complete") for r in reports):
+        return ""
+    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
+    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
+    single = sum(r["summary"]["seeds"].min() < 2 for r in started if "seeds" in r["summary"])
+    return (f"; Table 1 under the protocol so far ({stored} of {planned} runs, provisional), hard cells: "
+            + table1_tally(started, "settings with runs")
+            + (f" ({single} of them with one seed a side, which resolves neither way)" if single else ""))
+
+
 def claim1_table1(reports: list[dict]) -> Verdict:
     """Claim 1 across Table 1 under the protocol (``spt.report.protocol.protocol_table1_reports``, every setting
     holding its seeds): every setting's hard-cell differences, SPT minus each baseline, decided together."""
     compared = [c for r in reports for c in comparisons(r)]
     settings = len(reports)
-    counts = {}
-    for c in compared:
-        ahead, behind = counts.get(c.other, (0, 0))
-        side = _resolved(c) if c.counts else None
-        counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
-    ours = "hard cells, SPT minus each baseline: " + "; ".join(
-        f"ahead of {o} in {a}, behind in {b} of {settings} settings" for o, (a, b) in counts.items())
+    ours = "hard cells, SPT minus each baseline: " + table1_tally(reports)
     runs = tuple(run for r in reports for run in r["runs"]["run"])
     counted = sum(c.counts for c in compared)
     paper = PAPER_OVERALL
@@ -157,7 +176,7 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
         r, arms = p, {"VIN": p["choice"].get("vin"), "GPPN": p["choice"].get("gppn")}
         test = f"{p['budget']:g} CPU-minutes of one core from scratch, tuned baselines, 3 seeds (nav M=15)"
         scope = "navigation M=15 only; per CPU-minute of one core, the baselines' arms chosen on validation" + \
-            still_rising_md(p.get("curves"))
+            still_rising_md(p.get("curves")) + table1_so_far_md(table1)
     else:
         r, arms = report or matched_report("nav", 15, profile), {"VIN": "VIN", "GPPN": "GPPN"}
         test = "same CPU-minutes, same maps, 3 seeds (nav M=15)"
