@@ -113,3 +113,27 @@ def test_seed_runs_give_one_run_per_planner_by_its_first_name():
     assert seed_runs(report, seed=0) == {"SPT": "spt-0", "VIN": "vin-0", "GPPN": "gppn-0"}
     assert seed_runs(report, seed=1) == {"SPT": "spt-1", "GPPN": "gppn-1"}  # VIN's seed 1 is not stored
     assert seed_runs(report, seed=5) == {} and seed_runs(dict(available=False)) == {}
+
+
+def test_the_sitting_table_counts_each_cells_code_versions_beside_its_seeds_spread():
+    from types import SimpleNamespace
+    from spt.report.protocol import sitting_spread, sitting_spread_md
+    commits = {"s0": "aaa", "s1": "aaa", "s2": "bbb", "v0": "ccc", "v1": "", "g0": "ddd"}
+
+    class Store:
+        def run(self, name):
+            return SimpleNamespace(git_commit=commits[name])
+    runs = pd.DataFrame([dict(planner="SPT", seed=0, run="s0", hard_action_accuracy=90.0),
+                         dict(planner="SPT", seed=1, run="s1", hard_action_accuracy=92.0),
+                         dict(planner="SPT", seed=2, run="s2", hard_action_accuracy=93.5),
+                         dict(planner="VIN q10", seed=0, run="v0", hard_action_accuracy=95.0),
+                         dict(planner="VIN q10", seed=1, run="v1", hard_action_accuracy=96.0),
+                         dict(planner="GPPN 64", seed=0, run="g0", hard_action_accuracy=80.0)])
+    table = sitting_spread([dict(available=True, setting="Nav M=15", runs=runs), dict(available=False)], Store())
+    t = table.set_index("planner")
+    assert t.loc["SPT", "sittings"] == 2 and math.isclose(t.loc["SPT", "spread"], 3.5)
+    assert t.loc["VIN", "sittings"] == 1  # a run with no recorded commit names no sitting
+    assert t.loc["GPPN", "seeds"] == 1 and t.loc["GPPN", "spread"] == 0
+    text = sitting_spread_md(table)
+    assert text.startswith("1 of 3 cells have seeds from two or more sittings") and "3.50 to 3.50 points" in text
+    assert sitting_spread_md(table[table["planner"] != "SPT"]) == "No cell's seeds span two sittings yet."

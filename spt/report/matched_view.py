@@ -8,7 +8,8 @@ from IPython.display import Markdown, display
 from spt.report.curve_figures import plot_matched_curves, plot_stage_curves
 from spt.report.glue import mean_pm, rescorable_note, show
 from spt.report.matched import METRICS
-from spt.report.protocol import overall_margins, per_cpu_minute, protocol_table1, stage_per_cpu_minute
+from spt.report.protocol import (overall_margins, per_cpu_minute, protocol_table1, sitting_spread, sitting_spread_md,
+                                 stage_per_cpu_minute)
 
 
 def shown(summary: pd.DataFrame) -> pd.DataFrame:
@@ -73,6 +74,11 @@ OVERALL_NOTE = ("The paper's \"7–19 points\" checked as it was meant: SPT's ma
                 "Overall (each seed's mean over the five settings) of test action accuracy, beside the paper's.")
 OVERALL_PROVISIONAL = (" *Provisional*: only the seeds whose chain holds every setting count (\"seeds\", SPT's and "
                        "the baseline's); with one seed a side there is no interval.")
+SITTING_NOTE = ("Sitting to sitting: a budgeted run's maps, and so its accuracy, depend on the core of the sitting "
+                "that trained it (the first round trained configurations twice; the lab notebook, \"What made it "
+                "fast\" and \"Across map sizes\", says how far they moved). Each cell's seeds, by the sittings they "
+                "were trained in (a sitting starts its sweep from a new commit, which each run records), and their "
+                "test hard-cell accuracy: ")
 STAGE_NOTE = ("Per CPU-minute at every setting, from the same runs: validation hard-cell accuracy of the checkpoint "
               "each run would have chosen had its budget ended earlier, over seeds, with the minutes counted within "
               "the setting's own stage (a fine-tuned setting's from the start of its fine-tuning, "
@@ -84,6 +90,9 @@ def show_protocol_table1(reports: list[dict], shown_above: str | None = None) ->
     Overall margins once every setting holds its seeds, and each setting's core speeds (except ``shown_above``'s)."""
     for metric in ("hard-cell %", "%Opt", "action %"):
         display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
+    sittings = sitting_spread(reports)
+    if len(sittings):
+        display(Markdown(SITTING_NOTE + sitting_spread_md(sittings)), sittings)
     margins = overall_margins(reports)
     if not len(margins):
         display(Markdown("The Overall margins wait for a whole chain of every planner (one seed at every setting)."))

@@ -14,6 +14,7 @@ from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
 from spt.report.strata import seed_means, stratified, stratified_seeds
 from spt.runs.sweep import load_results
+from spt.store import RunStore
 
 PROTOCOL = "protocol_nav15"
 SUBJECT = "SPT"
@@ -209,3 +210,31 @@ def stage_per_cpu_minute(reports: list[dict], at=(5, 15)) -> pd.DataFrame:
         return pd.DataFrame()
     table = pd.concat(tables, ignore_index=True)
     return table[["setting", *[c for c in table.columns if c != "setting"]]]
+
+
+def sitting_spread(reports: list[dict], store=None, metric: str = "hard_action_accuracy") -> pd.DataFrame:
+    """Per setting and planner, how many sittings its seeds were trained in (a sitting starts its sweep from a new
+    commit, so a run's recorded code version names its sitting) beside the seeds' spread on ``metric``: the
+    protocol's intervals are over seeds trained in different sittings on different cores, so they hold that spread."""
+    store = store or RunStore()
+    rows = []
+    for r in (r for r in reports if r.get("available")):
+        for planner, mine in r["runs"].groupby("planner", sort=False):
+            recs = [store.run(name) for name in mine["run"]]
+            values = mine[metric].astype(float)
+            rows.append({"setting": r["setting"], "planner": planner_name(planner), "seeds": len(mine),
+                         "sittings": len({rec.git_commit for rec in recs if rec is not None and rec.git_commit}),
+                         "lowest": values.min(), "highest": values.max(), "spread": values.max() - values.min()})
+    return pd.DataFrame(rows)
+
+
+def sitting_spread_md(table: pd.DataFrame) -> str:
+    """The sitting table in a sentence: the widest spread among the cells whose seeds span sittings."""
+    spanning = table[(table["sittings"] > 1) & (table["seeds"] > 1)] if len(table) else table
+    if not len(spanning):
+        return "No cell's seeds span two sittings yet."
+    widest = spanning.loc[spanning["spread"].idxmax()]
+    return (f"{len(spanning)} of {len(table)} cells have seeds from two or more sittings; among them the seeds' "
+            f"hard-cell accuracies (seed and sitting together) spread by {spanning['spread'].min():.2f} to {spanning['spread'].max():.2f} points "
+            f"(widest: {widest['planner']} at {widest['setting']}, {widest['sittings']} sittings), and every such cell's "
+            "interval above is over those seeds.")
