@@ -405,3 +405,17 @@ def test_the_obstacle_transfer_loss_is_paired_per_seed_and_says_so(monkeypatch):
     verdict = claim2_verdict(pd.DataFrame(columns=["predictor", "stratum", "bin", "action_accuracy"]),
                              {"verdict": "Mazes."}, transfer=text)
     assert verdict.startswith(text + " ")
+
+
+def test_a_stratum_over_seeds_reads_mean_and_half_width():
+    import pandas as pd
+
+    from spt.report.strata import seed_means
+    per_seed = pd.DataFrame([dict(predictor=p, stratum="detour ratio", bin=b, maps=4, cells=9, seed=s, action_accuracy=v)
+                             for p, vals in (("SPT", (98.0, 99.0, 100.0)), ("Euclidean heuristic", (90.0,)))
+                             for b in ("1 (no detour)", "> 1.5") for s, v in enumerate(vals)])
+    per_seed.loc[per_seed["bin"] == "1 (no detour)", "action_accuracy"] = float("nan")  # an empty bin
+    table = strata_table(seed_means(per_seed), "detour ratio").set_index("detour ratio")
+    assert table.loc["> 1.5", "SPT"].startswith("99.00 ± ") and table.loc["> 1.5", "Euclidean heuristic"] == "90.00"
+    assert table.loc["1 (no detour)", "SPT"] == "—"
+    assert list(table.columns) == ["maps", "cells", "SPT", "Euclidean heuristic"]

@@ -14,7 +14,7 @@ import pandas as pd
 from scipy import ndimage
 
 from spt.evaluation.metrics import heuristic_distance, right_cells, t_half_width
-from spt.report.glue import seeds_cell
+from spt.report.glue import mean_pm, seeds_cell
 from spt.recipes import make_config
 from spt.data.datasets import load_or_make_splits
 from spt.evaluation.scoring import evaluate_model, load_predictor
@@ -133,9 +133,13 @@ def seed_means(per_seed: pd.DataFrame) -> pd.DataFrame:
 
 
 def strata_table(df: pd.DataFrame, stratum: str) -> pd.DataFrame:
-    """One stratum for reading: a row per bin (with its maps and cells), a column per predictor."""
+    """One stratum for reading: a row per bin (with its maps and cells), a column per predictor; over seeds
+    (``seed_means``) a predictor's cell is its mean ± 95 % half-width."""
     part = df[df.stratum == stratum]
-    wide = part.pivot_table(index="bin", columns="predictor", values="action_accuracy", sort=False)
+    if "action_accuracy ±" in part and part["action_accuracy ±"].notna().any():
+        part = part.assign(action_accuracy=["—" if pd.isna(m) else mean_pm(m, h)
+                                            for m, h in zip(part["action_accuracy"], part["action_accuracy ±"])])
+    wide = part.pivot_table(index="bin", columns="predictor", values="action_accuracy", sort=False, aggfunc="first")
     sizes = part.drop_duplicates("bin").set_index("bin")[["maps", "cells"]]
     out = sizes.join(wide).reset_index()
     return out.rename(columns={"bin": stratum})
