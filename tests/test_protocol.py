@@ -137,3 +137,28 @@ def test_the_sitting_table_counts_each_cells_code_versions_beside_its_seeds_spre
     text = sitting_spread_md(table)
     assert text.startswith("1 of 3 cells have seeds from two or more sittings") and "3.50 to 3.50 points" in text
     assert sitting_spread_md(table[table["planner"] != "SPT"]) == "No cell's seeds span two sittings yet."
+
+
+def test_one_planner_across_the_protocols_table1_in_a_clause_per_setting():
+    from types import SimpleNamespace
+    from spt.report.protocol import seed_metric, subject_cells_md
+
+    def report(setting, seeds):
+        summary = pd.DataFrame([{"planner": p, "seeds": seeds, "action %": 99.0, "action % ±": 0.5,
+                                 "hard-cell %": 90.0, "hard-cell % ±": float("nan") if seeds == 1 else 2.0}
+                                for p in ("SPT", "VIN q10")])
+        runs = pd.DataFrame([dict(planner="SPT", seed=s, run=f"spt-{setting}-{s}") for s in range(seeds)])
+        return dict(available=True, setting=setting, seeds_planned=3, summary=summary, runs=runs)
+    reports = [report("Nav M=15", 3), report("Nav M=30", 1), dict(available=False, setting="Nav M=50")]
+    text = subject_cells_md(reports)
+    assert text == ("Nav M=15: 99.00 ± 0.50 % action and 90.00 ± 2.00 % on hard cells; "
+                    "Nav M=30: 99.00 ± 0.50 % action and 90.00 % on hard cells (1 of 3 seeds).")
+    assert subject_cells_md(reports, "VIN").startswith("Nav M=15: 99.00")
+    assert subject_cells_md(reports, "GPPN") == "No GPPN run of the protocol is stored yet."
+
+    class Store:
+        def run(self, name):
+            return SimpleNamespace(complete=True, metric=lambda m: {"spt-Nav M=15-0": 80.0, "spt-Nav M=15-1": 82.0,
+                                                                     "spt-Nav M=15-2": 84.0}[name])
+    assert seed_metric(reports[0], "SPT", "repro_accuracy", Store()).startswith("82.00 ± ")
+    assert seed_metric(reports[2], "SPT", "repro_accuracy", Store()) == "not run"

@@ -135,19 +135,10 @@ def test_claim3_across_regimes_counts_handicaps_and_says_which_points_lack_seeds
 
 
 def test_the_summary_sentences_read_whole_with_and_without_their_numbers():
-    import math
-    from spt.report.transfer import size_cells_md
     from spt.report.verdicts import peer_finding_md
     assert peer_finding_md(None, 99.07).startswith("Its released checkpoint is not re-scored at this profile")
     text = peer_finding_md({"action_accuracy": 98.37, "repro_accuracy": 82.61, "hard_action_accuracy": 59.03}, 99.07)
     assert "98.37 % (the paper reports 99.07 %" in text and text.endswith("it reaches 59.03 %.")
-    cols = ["fine-tuned action %", "fine-tuned hard %", "fine-tune CPU-minutes", "zero-shot action %", "zero-shot hard %"]
-    none = pd.DataFrame([[math.nan] * 5, [math.nan] * 5], index=["Nav M=30", "Nav M=50"], columns=cols)
-    assert size_cells_md(none, 29) == "No larger setting is fine-tuned from the M=15 run at this profile."
-    one = pd.DataFrame([[99.26, 85.09, 29.1, 96.93, 61.9], [math.nan] * 5], index=["Nav M=30", "Nav M=50"], columns=cols)
-    text = size_cells_md(one, 29)
-    assert text.startswith("Fine-tuned from the M=15 run for 29 CPU-minutes per larger size, Nav M=30: 99.26 % action")
-    assert text.endswith("Not fine-tuned yet: Nav M=50.")
 
 
 def test_the_standing_names_each_baseline_ahead_behind_or_level():

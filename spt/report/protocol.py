@@ -238,3 +238,29 @@ def sitting_spread_md(table: pd.DataFrame) -> str:
             f"hard-cell accuracies (seed and sitting together) spread by {spanning['spread'].min():.2f} to {spanning['spread'].max():.2f} points "
             f"(widest: {widest['planner']} at {widest['setting']}, {widest['sittings']} sittings), and every such cell's "
             "interval above is over those seeds.")
+
+
+def seed_metric(report: dict, planner: str, metric: str, store=None) -> str:
+    """One planner's test ``metric`` over its stored seeds in a protocol report, as a cell ("mean ± half-width";
+    "not run" without one): any metric its runs' records hold, the reproduction's accuracy included."""
+    store = store or RunStore()
+    if not report.get("available"):
+        return "not run"
+    mine = report["runs"][report["runs"]["planner"].map(planner_name) == planner]
+    recs = [store.run(name) for name in mine["run"]]
+    return seeds_cell([rec.metric(metric) for rec in recs if rec is not None and rec.complete])
+
+
+def subject_cells_md(reports: list[dict], planner: str = SUBJECT) -> str:
+    """One planner across the protocol's Table 1, a clause per setting with stored runs: test action and hard-cell
+    accuracy over its seeds, with the seeds where fewer than planned."""
+    parts = []
+    for r in (r for r in reports if r.get("available")):
+        rows = r["summary"][r["summary"]["planner"].map(planner_name) == planner]
+        if not len(rows):
+            continue
+        row = rows.iloc[0]
+        seeds = "" if row["seeds"] == r["seeds_planned"] else f" ({row['seeds']} of {r['seeds_planned']} seeds)"
+        parts.append(f"{r['setting']}: {mean_pm(row['action %'], row['action % ±'])} % action and "
+                     f"{mean_pm(row['hard-cell %'], row['hard-cell % ±'])} % on hard cells{seeds}")
+    return ("; ".join(parts) + ".") if parts else f"No {planner} run of the protocol is stored yet."

@@ -92,21 +92,6 @@ def size_goal_md(sizes: pd.DataFrame, goal: dict = SIZE_GOAL, lead: str = "The g
     return (lead + "; ".join(parts) + ".") if parts else ""
 
 
-def size_cells_md(sizes: pd.DataFrame, budget_minutes: float = 0.0) -> str:
-    """Per larger size, the fine-tuned cell's action and hard-cell accuracy and its CPU-minutes of fine-tuning, beside
-    the M=15 run unchanged there (a sentence for readers: no project goals); one sentence where none is fine-tuned."""
-    parts = [f"{setting}: {row['fine-tuned action %']:.2f} % action and {row['fine-tuned hard %']:.2f} % on hard "
-             f"cells after {row['fine-tune CPU-minutes']:.1f} CPU-minutes of fine-tuning (unchanged from M=15: "
-             f"{row['zero-shot action %']:.2f} % and {row['zero-shot hard %']:.2f} %)"
-             for setting, row in sizes.iterrows() if not math.isnan(row["fine-tuned action %"])]
-    if not parts:
-        return "No larger setting is fine-tuned from the M=15 run at this profile."
-    lead = (f"Fine-tuned from the M=15 run for {budget_minutes:g} CPU-minutes per larger size" if budget_minutes
-            else "Fine-tuned from the M=15 run")
-    missing = [setting for setting, row in sizes.iterrows() if math.isnan(row["fine-tuned action %"])]
-    return lead + ", " + "; ".join(parts) + "." + (f" Not fine-tuned yet: {', '.join(missing)}." if missing else "")
-
-
 # Zero-shot on validation maps: the sizes a lever sweep's M=15 runs are scored at, and how many maps of each.
 ZERO_SHOT_SIZES = (("nav", 30), ("nav", 50))
 ZERO_SHOT_MAPS = 200
