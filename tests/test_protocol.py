@@ -162,3 +162,26 @@ def test_one_planner_across_the_protocols_table1_in_a_clause_per_setting():
                                                                      "spt-Nav M=15-2": 84.0}[name])
     assert seed_metric(reports[0], "SPT", "repro_accuracy", Store()).startswith("82.00 ± ")
     assert seed_metric(reports[2], "SPT", "repro_accuracy", Store()) == "not run"
+
+
+def test_the_maps_table_counts_each_planners_stage_and_the_sentence_compares_them():
+    from types import SimpleNamespace
+    from spt.report.protocol import maps_seen_md, maps_seen_table
+    seen = {"s0": (1000, 1.0), "s1": (3000, 3.0), "v0": (20000, 20.0), "s30": (100, 0.1), "v30": (5000, 5.0)}
+
+    class Store:
+        def run(self, name):
+            maps, epoch = seen[name]
+            return SimpleNamespace(maps_seen=maps, history=({"epoch": epoch},))
+    reports = [dict(available=True, setting="Nav M=15",
+                    runs=pd.DataFrame({"planner": ["SPT", "SPT", "VIN q10"], "run": ["s0", "s1", "v0"]})),
+               dict(available=True, setting="Nav M=30",
+                    runs=pd.DataFrame({"planner": ["SPT", "VIN q10"], "run": ["s30", "v30"]})),
+               dict(available=False, setting="Nav M=50")]
+    table = maps_seen_table(reports, Store()).set_index(["setting", "planner"])
+    assert table.loc[("Nav M=15", "SPT"), "maps seen"] == 2000 and table.loc[("Nav M=15", "SPT"), "seeds"] == 2
+    assert table.loc[("Nav M=30", "VIN"), "passes over the training maps"] == 5.0
+    text = maps_seen_md(table.reset_index())
+    assert "VIN 10–50× as many" in text  # 20 000 / 2 000 at M=15, 5 000 / 100 at M=30
+    assert "SPT's fewest were 0.1 passes over the training maps (Nav M=30)" in text
+    assert maps_seen_md(table.reset_index().query("planner != 'SPT'")) == ""

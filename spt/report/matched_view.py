@@ -8,8 +8,8 @@ from IPython.display import Markdown, display
 from spt.report.curve_figures import plot_matched_curves, plot_stage_curves
 from spt.report.glue import mean_pm, rescorable_note, show
 from spt.report.matched import METRICS
-from spt.report.protocol import (overall_margins, per_cpu_minute, protocol_table1, sitting_spread, sitting_spread_md,
-                                 stage_per_cpu_minute)
+from spt.report.protocol import (maps_seen_md, maps_seen_table, overall_margins, per_cpu_minute, protocol_table1,
+                                 sitting_spread, sitting_spread_md, stage_per_cpu_minute)
 
 
 def shown(summary: pd.DataFrame) -> pd.DataFrame:
@@ -85,14 +85,32 @@ STAGE_NOTE = ("Per CPU-minute at every setting, from the same runs: validation h
               "so \"full budget\" is the end of those), and the seeds still rising when their budget ended:")
 
 
+def sitting_cell(r) -> str:
+    """A cell of the sitting table: its seeds, their sittings and their hard-cell range."""
+    values = f"{r['lowest']:.2f}–{r['highest']:.2f} %" if r["seeds"] > 1 else f"{r['lowest']:.2f} %"
+    return f"{r['seeds']} seed{'s' * (r['seeds'] != 1)}, {r['sittings']} sitting{'s' * (r['sittings'] != 1)}: {values}"
+
+
+def by_setting(table: pd.DataFrame, cell) -> pd.DataFrame:
+    """A long setting-by-planner table for reading: a row per setting, a column per planner, ``cell(row)`` in each."""
+    wide = table.assign(cell=[cell(r) for _, r in table.iterrows()])
+    return wide.pivot(index="setting", columns="planner", values="cell").reindex(
+        index=list(dict.fromkeys(table["setting"])), columns=list(dict.fromkeys(table["planner"]))).reset_index()
+
+
 def show_protocol_table1(reports: list[dict], shown_above: str | None = None) -> None:
     """Table 1 under the protocol (``protocol.protocol_table1_reports``): hard-cell, %Opt and action tables, the
     Overall margins once every setting holds its seeds, and each setting's core speeds (except ``shown_above``'s)."""
     for metric in ("hard-cell %", "%Opt", "action %"):
         display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
+    maps = maps_seen_table(reports)
+    if len(maps):
+        display(Markdown(maps_seen_md(maps)),
+                by_setting(maps, lambda r: f"{r['maps seen']:,} ({r['passes over the training maps']:.2g} passes)"))
     sittings = sitting_spread(reports)
     if len(sittings):
-        display(Markdown(SITTING_NOTE + sitting_spread_md(sittings)), sittings)
+        display(Markdown(SITTING_NOTE + sitting_spread_md(sittings)),
+                by_setting(sittings, sitting_cell))
     margins = overall_margins(reports)
     if not len(margins):
         display(Markdown("The Overall margins wait for a whole chain of every planner (one seed at every setting)."))

@@ -264,3 +264,34 @@ def subject_cells_md(reports: list[dict], planner: str = SUBJECT) -> str:
         parts.append(f"{r['setting']}: {mean_pm(row['action %'], row['action % ±'])} % action and "
                      f"{mean_pm(row['hard-cell %'], row['hard-cell % ±'])} % on hard cells{seeds}")
     return ("; ".join(parts) + ".") if parts else f"No {planner} run of the protocol is stored yet."
+
+
+def maps_seen_table(reports: list[dict], store=None) -> pd.DataFrame:
+    """Setting by planner: the training maps each planner saw in its setting's own stage (a fine-tune's from its
+    start), mean over its stored seeds, and how many passes over the setting's training maps that makes (the
+    records' epochs): the same CPU budget buys each planner a different amount of data."""
+    store = store or RunStore()
+    rows = []
+    for r in (r for r in reports if r.get("available")):
+        for planner, mine in r["runs"].groupby("planner", sort=False):
+            recs = [rec for rec in map(store.run, mine["run"]) if rec is not None and rec.history]
+            rows.append({"setting": r["setting"], "planner": planner_name(planner), "seeds": len(recs),
+                         "maps seen": round(float(pd.Series([rec.maps_seen for rec in recs]).mean())),
+                         "passes over the training maps": float(pd.Series(
+                             [rec.history[-1].get("epoch", math.nan) for rec in recs]).mean())})
+    return pd.DataFrame(rows)
+
+
+def maps_seen_md(table: pd.DataFrame, subject: str = SUBJECT) -> str:
+    """The maps table in a sentence: per other planner, how many times the subject's maps it saw (the range over
+    settings), and the fewest passes over its training maps the subject made in a setting."""
+    if not len(table) or subject not in set(table["planner"]):
+        return ""
+    wide = table.pivot_table(index="setting", columns="planner", values="maps seen", sort=False)
+    parts = [f"{other} {(wide[other] / wide[subject]).min():.2g}–{(wide[other] / wide[subject]).max():.2g}×"
+             for other in wide.columns if other != subject and wide[other].notna().any()]
+    fewest = table[table["planner"] == subject].sort_values("passes over the training maps").iloc[0]
+    return (f"The same CPU budget buys the planners different amounts of data: per setting, against {subject}'s maps, "
+            f"{' and '.join(parts)} as many; {subject}'s fewest were {fewest['passes over the training maps']:.2g} "
+            f"passes over the training maps ({fewest['setting']}). Maps seen in each setting's own stage (a fine-tune's "
+            "from its start), mean over the stored seeds, and the passes they make:")
