@@ -185,3 +185,17 @@ def test_the_maps_table_counts_each_planners_stage_and_the_sentence_compares_the
     assert "VIN 10–50× as many" in text  # 20 000 / 2 000 at M=15, 5 000 / 100 at M=30
     assert "SPT's fewest were 0.1 passes over the training maps (Nav M=30)" in text
     assert maps_seen_md(table.reset_index().query("planner != 'SPT'")) == ""
+
+
+def test_the_discussions_maps_sentence_reads_the_ratio_and_the_fewest_passes():
+    from spt.recipes import make_config
+    from spt.report.protocol import maps_ratio_md
+    table = pd.DataFrame([dict(setting="Nav M=15", planner="SPT", **{"maps seen": 1000, "passes over the training maps": 2.0}),
+                          dict(setting="Nav M=15", planner="VIN", **{"maps seen": 9000, "passes over the training maps": 18.0}),
+                          dict(setting="Nav M=50", planner="SPT", **{"maps seen": 100, "passes over the training maps": 0.1}),
+                          dict(setting="Nav M=50", planner="VIN", **{"maps seen": 3000, "passes over the training maps": 3.0})])
+    text = maps_ratio_md(table)
+    assert text.startswith("in the same CPU-minutes VIN trained on 9–30 times as many maps as SPT (2 settings)")
+    assert text.endswith(f"at Nav M=50 SPT made 0.1 passes over its training maps, where the paper profile trains "
+                         f"{make_config('nav', 50, 'paper').epochs} epochs.")
+    assert maps_ratio_md(table[table["planner"] == "SPT"]) == "the maps each planner saw are not stored yet."

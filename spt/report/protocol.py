@@ -8,11 +8,12 @@ import math
 
 import pandas as pd
 
-from spt.paper import OVERALL
+from spt.paper import OVERALL, SETTING_LABELS
 from spt.report.glue import listed, mean_pm, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
 from spt.report.strata import seed_means, stratified, stratified_seeds
+from spt.recipes import make_config
 from spt.runs.sweep import load_results
 from spt.store import RunStore
 
@@ -295,3 +296,19 @@ def maps_seen_md(table: pd.DataFrame, subject: str = SUBJECT) -> str:
             f"{' and '.join(parts)} as many; {subject}'s fewest were {fewest['passes over the training maps']:.2g} "
             f"passes over the training maps ({fewest['setting']}). Maps seen in each setting's own stage (a fine-tune's "
             "from its start), mean over the stored seeds, and the passes they make:")
+
+
+def maps_ratio_md(table: pd.DataFrame, subject: str = SUBJECT, other: str = "VIN") -> str:
+    """Why a CPU budget is not the paper's budget, in a sentence from the maps table: how many times the subject's
+    training maps ``other`` saw per setting, and the subject's fewest passes over its training maps."""
+    if not len(table) or not {subject, other} <= set(table["planner"]):
+        return "the maps each planner saw are not stored yet."
+    wide = table.pivot_table(index="setting", columns="planner", values="maps seen", sort=False)
+    ratio = (wide[other] / wide[subject]).dropna()
+    fewest = table[table["planner"] == subject].sort_values("passes over the training maps").iloc[0]
+    task, size = next(key for key, label in SETTING_LABELS.items() if label == fewest["setting"])
+    paper_epochs = make_config(task, size, "paper").epochs
+    return (f"in the same CPU-minutes {other} trained on {ratio.min():.2g}–{ratio.max():.2g} times as many maps as "
+            f"{subject} ({len(ratio)} settings), and at {fewest['setting']} {subject} made "
+            f"{fewest['passes over the training maps']:.2g} passes over its training maps, where the paper profile "
+            f"trains {paper_epochs} epochs.")
