@@ -74,6 +74,9 @@ OVERALL_NOTE = ("The paper's \"7–19 points\" checked as it was meant: SPT's ma
                 "Overall (each seed's mean over the five settings) of test action accuracy, beside the paper's.")
 OVERALL_PROVISIONAL = (" *Provisional*: only the seeds whose chain holds every setting count (\"seeds\", SPT's and "
                        "the baseline's); with one seed a side there is no interval.")
+DIFFERENCES_NOTE = ("The differences the verdicts read, SPT minus each baseline at every setting (Welch's 95 % "
+                    "interval over seeds; \"one seed\" where a side has one, which decides nothing; \"counts?\": both "
+                    "planners learned):")
 SITTING_NOTE = ("Sitting to sitting: a budgeted run's maps, and so its accuracy, depend on the core of the sitting "
                 "that trained it (the first round trained configurations twice; the lab notebook, \"What made it "
                 "fast\" and \"Across map sizes\", says how far they moved). Each cell's seeds, by the sittings they "
@@ -103,6 +106,11 @@ def show_protocol_table1(reports: list[dict], shown_above: str | None = None) ->
     Overall margins once every setting holds its seeds, and each setting's core speeds (except ``shown_above``'s)."""
     for metric in ("hard-cell %", "%Opt", "action %"):
         display(Markdown(f"**{metric}** on each setting's test split"), protocol_table1(reports, metric))
+    diffs = [shown_differences(r["differences"]).assign(setting=r["setting"])
+             for r in reports if r.get("available") and len(r.get("differences", ()))]
+    if diffs:
+        table = pd.concat(diffs, ignore_index=True)
+        display(Markdown(DIFFERENCES_NOTE), table[["setting", *[c for c in table.columns if c != "setting"]]])
     maps = maps_seen_table(reports)
     if len(maps):
         display(Markdown(maps_seen_md(maps)),
