@@ -199,3 +199,25 @@ def test_the_discussions_maps_sentence_reads_the_ratio_and_the_fewest_passes():
     assert text.endswith(f"at Nav M=50 SPT made 0.1 passes over its training maps, where the paper profile trains "
                          f"{make_config('nav', 50, 'paper').epochs} epochs.")
     assert maps_ratio_md(table[table["planner"] == "SPT"]) == "the maps each planner saw are not stored yet."
+
+
+def test_a_settings_standing_groups_its_baselines_by_what_the_intervals_say():
+    from spt.report.protocol import setting_standing, table1_verdicts
+    nan = float("nan")
+
+    def diffs(rows):
+        return pd.DataFrame([{"comparison": f"SPT − {o}", "hard-cell %": (lo + hi) / 2 if lo == lo else 1.0,
+                              "_hard_action_accuracy_lo": lo, "_hard_action_accuracy_hi": hi,
+                              "action %": 0.0, "_action_accuracy_lo": nan, "_action_accuracy_hi": nan,
+                              "%Opt": 0.0, "_pct_opt_lo": nan, "_pct_opt_hi": nan, "counts?": counts}
+                             for o, lo, hi, counts in rows])
+    r = dict(setting="Nav M=30", differences=diffs([("VIN", -5, -1, "yes"), ("GPPN", 2, 9, "yes")]))
+    assert setting_standing(r) == "Nav M=30, hard cells: SPT ahead of GPPN, behind VIN."
+    r = dict(setting="Nav M=50", differences=diffs([("VIN", -3, 2, "yes"),
+                                                     ("GPPN", 1, 2, "no: GPPN not learned at this budget")]))
+    assert setting_standing(r) == "Nav M=50, hard cells: SPT not distinguishable from VIN; GPPN not learned at this budget."
+    r = dict(setting="Manip M=18", differences=diffs([("VIN", nan, nan, "yes"), ("GPPN", nan, nan, "yes")]))
+    assert setting_standing(r) == "Manip M=18, hard cells: SPT undecided against VIN and GPPN (one seed a side)."
+    done = dict(_report("Manip M=18", {"SPT": [99], "VIN": [98]}), verdict="long sentence", differences=r["differences"])
+    assert table1_verdicts([done], brief=True) == setting_standing(done)
+    assert table1_verdicts([done]) == "long sentence"

@@ -9,6 +9,7 @@ import math
 import pandas as pd
 
 from spt.paper import OVERALL, SETTING_LABELS
+from spt.report.comparisons import from_differences
 from spt.report.glue import listed, mean_pm, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
@@ -149,9 +150,27 @@ def overall_margins(reports: list[dict], metric: str = "action_accuracy") -> pd.
     return pd.DataFrame(rows)
 
 
-def table1_verdicts(reports: list[dict], stated: str | None = None) -> str:
-    """Claim 1 per setting under the protocol: each setting's comparisons sentence, or why it has none yet (the
-    settings with no run stored named once); the setting ``stated`` already (its verdict shown above) reads "as above"."""
+def setting_standing(report: dict) -> str:
+    """Where SPT stands at one setting on hard cells, from its differences: ahead of, behind or not distinguishable
+    from each baseline (Welch's interval), undecided where a side has one seed, and the baselines that did not learn."""
+    groups, unlearned = {}, []
+    for c in from_differences(report.get("differences"), metrics=("hard_action_accuracy",)):
+        if not c.counts:
+            unlearned.append(c.why or f"{c.other} not learned")
+            continue
+        key = "single" if math.isnan(c.low) else c.direction
+        groups.setdefault(key, []).append(c.other)
+    words = {"ahead": "ahead of {}", "behind": "behind {}", "tied": "not distinguishable from {}",
+             "single": "undecided against {} (one seed a side)"}
+    parts = [words[k].format(listed(groups[k])) for k in words if k in groups]
+    text = f"{report['setting']}, hard cells: " + (f"{SUBJECT} " + ", ".join(parts) if parts else "no comparison")
+    return text + "".join(f"; {u}" for u in unlearned) + "."
+
+
+def table1_verdicts(reports: list[dict], stated: str | None = None, brief: bool = False) -> str:
+    """Claim 1 per setting under the protocol: each setting's comparisons sentence (``brief``: its standing alone,
+    ``setting_standing``, for a page that tables the differences), or why it has none yet (the settings with no run
+    stored named once); the setting ``stated`` already (its verdict shown above) reads "as above"."""
     parts, waiting = [], []
     for r in reports:
         if r.get("available") and r["setting"] == stated and SUBJECT in set(r["summary"]["planner"]):
@@ -162,7 +181,7 @@ def table1_verdicts(reports: list[dict], stated: str | None = None) -> str:
             n = len(r["runs"])
             parts.append(f"{r['setting']}: {SUBJECT} not trained yet ({n} baseline run{'s' * (n != 1)} stored).")
         else:
-            parts.append(r["verdict"])
+            parts.append(setting_standing(r) if brief else r["verdict"])
     if waiting:
         parts.append(f"{listed(waiting)}: not run yet (`spt sweep --workers 2 sweeps/{TABLE1_PROTOCOL}.yaml`).")
     return " ".join(parts)
