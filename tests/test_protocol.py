@@ -221,3 +221,10 @@ def test_a_settings_standing_groups_its_baselines_by_what_the_intervals_say():
     done = dict(_report("Manip M=18", {"SPT": [99], "VIN": [98]}), verdict="long sentence", differences=r["differences"])
     assert table1_verdicts([done], brief=True) == setting_standing(done)
     assert table1_verdicts([done]) == "long sentence"
+
+
+def test_the_scale_question_scores_seed_0_of_each_planner_of_the_committed_protocol():
+    from spt.report.analysis import scale_runs
+    runs = scale_runs("cpu")
+    assert set(runs) == {"SPT (protocol, seed 0)", "VIN (protocol, seed 0)", "GPPN (protocol, seed 0)"}
+    assert all(rec.complete and rec.config.seed == 0 and rec.config.map_size == 15 for rec in runs.values())

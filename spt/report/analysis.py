@@ -15,6 +15,7 @@ from spt.store import RunStore, cached_json, data_dir, eval_folder
 from spt.config import effective_train_maps, field_defaults
 from spt.recipes import make_config, recipe_fields
 from spt.report.figures import hardest_maps, plot_hard_maps
+from spt.report.protocol import protocol_report, seed_runs
 from spt.models.inference import load_run_model, predict
 
 
@@ -170,11 +171,23 @@ def scale_evidence(map_size: int = 15, num: int = 1000, seed: int = 7, families=
     return pd.DataFrame(rows)
 
 
+def scale_runs(profile: str = "cpu") -> dict:
+    """{label: run record} of the trained planners the scale question scores: seed 0 of each planner of the
+    protocol at navigation M=15 once SPT's is stored (the baselines at their chosen arms), else the profile's
+    first-round Table 1 runs there."""
+    store = RunStore()
+    protocol = {planner: store.run(name) for planner, name in seed_runs(protocol_report(profile), seed=0).items()}
+    if protocol.get("SPT") is not None:
+        return {f"{planner} (protocol, seed 0)": rec for planner, rec in protocol.items() if rec and rec.complete}
+    first = {m.upper(): find_run(m, "nav", 15, profile) for m in ("spt", "vin", "gppn")}
+    return {f"{planner} (Table 1, first round)": rec for planner, rec in first.items() if rec is not None and rec.complete}
+
+
 def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
-    """``scale_evidence`` with the profile's Table 1 navigation M=15 runs, kept in the evaluation store
-    (``data/evals/scale-evidence-<profile>.json``, with the code version) and recomputed when those runs change."""
-    recs = [rec for m in ("spt", "vin", "gppn") if (rec := find_run(m, "nav", 15, profile)) is not None and rec.complete]
-    runs, signatures = [r.name for r in recs], [r.signature for r in recs]
+    """``scale_evidence`` with ``scale_runs``, kept in the evaluation store (``data/evals/scale-evidence-<profile>.json``,
+    with the code version) and recomputed when those runs change."""
+    labelled = scale_runs(profile)
+    runs, signatures = [r.name for r in labelled.values()], [r.signature for r in labelled.values()]
 
     def compute():
         df = scale_evidence(run_specs=[f"run:{r}" for r in runs])
@@ -182,13 +195,8 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
                     map_size=15, rows=df.to_dict("records"))
     rec = cached_json(eval_folder() / f"scale-evidence-{profile}.json", compute,
                       lambda r: r.get("signatures") == signatures)
-    labels = {r.name: table1_label(r) for r in recs}  # a planner's name, not its run ID (the appendix lists those)
+    labels = {r.name: label for label, r in labelled.items()}  # a planner's name, not its run ID (the appendix lists those)
     return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS)).replace({"predictor": labels})
-
-
-def table1_label(rec) -> str:
-    """How a Table 1 run is called in a main-part table: its planner, "SPT (Table 1)"."""
-    return f"{rec.config.model.upper()} (Table 1)"
 
 
 def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
@@ -197,7 +205,7 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     def pick(family: int, predictor: str, column: str):
         rows = scale[(scale["maps"] == SCALE_FAMILIES[family][0]) & (scale["predictor"] == predictor)]
         return rows[column].iloc[0] if len(rows) else "n/a"
-    spt = find_run("spt", "nav", 15, profile)
+    spt = next((label for label in scale_runs(profile) if label.startswith("SPT")), None)
     facts = dict(paper_vin15=TABLE1["VIN (paper)"][0], paper_gppn15=TABLE1["GPPN (paper)"][0],
                  paper_spt15=TABLE1["SPT (paper)"][0],
                  euclid_dense=pick(2, "euclidean", "action accuracy (any optimal action)"),
@@ -206,7 +214,7 @@ def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
     for column, tag in (("action accuracy (any optimal action)", "any"), ("one target action per cell", "single"),
                         ("%Opt", "opt"), ("the reproduction's metric", "repro")):
         facts[f"euclid_{tag}"] = pick(0, "euclidean", column)
-        facts[f"spt_{tag}"] = pick(0, table1_label(spt), column) if spt else "n/a"
+        facts[f"spt_{tag}"] = pick(0, spt, column) if spt else "n/a"
     return facts
 
 
