@@ -199,13 +199,14 @@ def stored_scale_evidence(profile: str = "cpu") -> pd.DataFrame:
     return pd.DataFrame(rec["rows"]).reindex(columns=list(SCALE_COLUMNS)).replace({"predictor": labels})
 
 
-def scale_facts(scale: pd.DataFrame, profile: str = "cpu") -> dict:
-    """The numbers the scale question's prose quotes, by name (``n/a`` where a row is missing)."""
+def scale_facts(scale: pd.DataFrame) -> dict:
+    """The numbers the scale question's prose quotes (``stored_scale_evidence``'s table), by name (``n/a`` where a
+    row is missing)."""
 
     def pick(family: int, predictor: str, column: str):
         rows = scale[(scale["maps"] == SCALE_FAMILIES[family][0]) & (scale["predictor"] == predictor)]
         return rows[column].iloc[0] if len(rows) else "n/a"
-    spt = next((label for label in scale_runs(profile) if label.startswith("SPT")), None)
+    spt = next((label for label in scale["predictor"].unique() if str(label).startswith("SPT")), None)
     facts = dict(paper_vin15=TABLE1["VIN (paper)"][0], paper_gppn15=TABLE1["GPPN (paper)"][0],
                  paper_spt15=TABLE1["SPT (paper)"][0],
                  euclid_dense=pick(2, "euclidean", "action accuracy (any optimal action)"),

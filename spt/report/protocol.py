@@ -232,19 +232,26 @@ def stage_per_cpu_minute(reports: list[dict], at=(5, 15)) -> pd.DataFrame:
     return table[["setting", *[c for c in table.columns if c != "setting"]]]
 
 
+def planner_records(reports: list[dict], store=None):
+    """(setting, planner by its first name, its rows of the report's runs, their stored records) for every planner
+    of every setting with runs: what the tables below read per cell."""
+    store = store or RunStore()
+    for r in (r for r in reports if r.get("available")):
+        for planner, mine in r["runs"].groupby("planner", sort=False):
+            recs = [rec for rec in map(store.run, mine["run"]) if rec is not None]
+            yield r["setting"], planner_name(planner), mine, recs
+
+
 def sitting_spread(reports: list[dict], store=None, metric: str = "hard_action_accuracy") -> pd.DataFrame:
     """Per setting and planner, how many sittings its seeds were trained in (a sitting starts its sweep from a new
     commit, so a run's recorded code version names its sitting) beside the seeds' spread on ``metric``: the
     protocol's intervals are over seeds trained in different sittings on different cores, so they hold that spread."""
-    store = store or RunStore()
     rows = []
-    for r in (r for r in reports if r.get("available")):
-        for planner, mine in r["runs"].groupby("planner", sort=False):
-            recs = [store.run(name) for name in mine["run"]]
-            values = mine[metric].astype(float)
-            rows.append({"setting": r["setting"], "planner": planner_name(planner), "seeds": len(mine),
-                         "sittings": len({rec.git_commit for rec in recs if rec is not None and rec.git_commit}),
-                         "lowest": values.min(), "highest": values.max(), "spread": values.max() - values.min()})
+    for setting, planner, mine, recs in planner_records(reports, store):
+        values = mine[metric].astype(float)
+        rows.append({"setting": setting, "planner": planner, "seeds": len(mine),
+                     "sittings": len({rec.git_commit for rec in recs if rec.git_commit}),
+                     "lowest": values.min(), "highest": values.max(), "spread": values.max() - values.min()})
     return pd.DataFrame(rows)
 
 
@@ -255,7 +262,8 @@ def sitting_spread_md(table: pd.DataFrame) -> str:
         return "No cell's seeds span two sittings yet."
     widest = spanning.loc[spanning["spread"].idxmax()]
     return (f"{len(spanning)} of {len(table)} cells have seeds from two or more sittings; among them the seeds' "
-            f"hard-cell accuracies (seed and sitting together) spread by {spanning['spread'].min():.2f} to {spanning['spread'].max():.2f} points "
+            f"hard-cell accuracies (seed and sitting together) spread by {spanning['spread'].min():.2f} to "
+            f"{spanning['spread'].max():.2f} points "
             f"(widest: {widest['planner']} at {widest['setting']}, {widest['sittings']} sittings), and every such cell's "
             "interval above is over those seeds.")
 
@@ -290,16 +298,22 @@ def maps_seen_table(reports: list[dict], store=None) -> pd.DataFrame:
     """Setting by planner: the training maps each planner saw in its setting's own stage (a fine-tune's from its
     start), mean over its stored seeds, and how many passes over the setting's training maps that makes (the
     records' epochs): the same CPU budget buys each planner a different amount of data."""
-    store = store or RunStore()
     rows = []
-    for r in (r for r in reports if r.get("available")):
-        for planner, mine in r["runs"].groupby("planner", sort=False):
-            recs = [rec for rec in map(store.run, mine["run"]) if rec is not None and rec.history]
-            rows.append({"setting": r["setting"], "planner": planner_name(planner), "seeds": len(recs),
-                         "maps seen": round(float(pd.Series([rec.maps_seen for rec in recs]).mean())),
-                         "passes over the training maps": float(pd.Series(
-                             [rec.history[-1].get("epoch", math.nan) for rec in recs]).mean())})
+    for setting, planner, _, recs in planner_records(reports, store):
+        recs = [rec for rec in recs if rec.history]
+        rows.append({"setting": setting, "planner": planner, "seeds": len(recs),
+                     "maps seen": round(float(pd.Series([rec.maps_seen for rec in recs]).mean())),
+                     "passes over the training maps": float(pd.Series(
+                         [rec.history[-1].get("epoch", math.nan) for rec in recs]).mean())})
     return pd.DataFrame(rows)
+
+
+def _maps_against(table: pd.DataFrame, subject: str):
+    """Per other planner, its maps seen over the subject's, per setting; and the subject's row with the fewest passes."""
+    wide = table.pivot_table(index="setting", columns="planner", values="maps seen", sort=False)
+    ratios = {other: (wide[other] / wide[subject]).dropna() for other in wide.columns if other != subject}
+    fewest = table[table["planner"] == subject].sort_values("passes over the training maps").iloc[0]
+    return {other: r for other, r in ratios.items() if len(r)}, fewest
 
 
 def maps_seen_md(table: pd.DataFrame, subject: str = SUBJECT) -> str:
@@ -307,10 +321,8 @@ def maps_seen_md(table: pd.DataFrame, subject: str = SUBJECT) -> str:
     settings), and the fewest passes over its training maps the subject made in a setting."""
     if not len(table) or subject not in set(table["planner"]):
         return ""
-    wide = table.pivot_table(index="setting", columns="planner", values="maps seen", sort=False)
-    parts = [f"{other} {(wide[other] / wide[subject]).min():.2g}–{(wide[other] / wide[subject]).max():.2g}×"
-             for other in wide.columns if other != subject and wide[other].notna().any()]
-    fewest = table[table["planner"] == subject].sort_values("passes over the training maps").iloc[0]
+    ratios, fewest = _maps_against(table, subject)
+    parts = [f"{other} {r.min():.2g}–{r.max():.2g}×" for other, r in ratios.items()]
     return (f"The same CPU budget buys the planners different amounts of data: per setting, against {subject}'s maps, "
             f"{' and '.join(parts)} as many; {subject}'s fewest were {fewest['passes over the training maps']:.2g} "
             f"passes over the training maps ({fewest['setting']}). Maps seen in each setting's own stage (a fine-tune's "
@@ -322,9 +334,8 @@ def maps_ratio_md(table: pd.DataFrame, subject: str = SUBJECT, other: str = "VIN
     training maps ``other`` saw per setting, and the subject's fewest passes over its training maps."""
     if not len(table) or not {subject, other} <= set(table["planner"]):
         return "the maps each planner saw are not stored yet."
-    wide = table.pivot_table(index="setting", columns="planner", values="maps seen", sort=False)
-    ratio = (wide[other] / wide[subject]).dropna()
-    fewest = table[table["planner"] == subject].sort_values("passes over the training maps").iloc[0]
+    ratios, fewest = _maps_against(table, subject)
+    ratio = ratios.get(other, pd.Series(dtype=float))
     task, size = next(key for key, label in SETTING_LABELS.items() if label == fewest["setting"])
     paper_epochs = make_config(task, size, "paper").epochs
     return (f"in the same CPU-minutes {other} trained on {ratio.min():.2g}–{ratio.max():.2g} times as many maps as "
