@@ -36,6 +36,16 @@ class Comparison:
         return "ahead" if self.low > 0 else "behind" if self.high < 0 else "tied"
 
     @property
+    def resolved(self) -> str:
+        """"ahead" or "behind" where the interval leaves 0, else "tied"; with one seed (no interval) "tied": unlike
+        ``direction``, a verdict or a standing does not read a sign alone."""
+        return "ahead" if self.low > 0 else "behind" if self.high < 0 else "tied"
+
+    @property
+    def one_seed(self) -> bool:
+        return math.isnan(self.low)
+
+    @property
     def interval(self) -> str:
         return "one seed" if math.isnan(self.low) else f"{self.low:+.2f} to {self.high:+.2f}"
 
@@ -59,14 +69,14 @@ def _pair_md(pair: dict) -> str:
     action, hard, opt = (pair[m] for m in METRICS)
     place = {"ahead": f"ahead of {action.other}", "behind": f"behind {action.other}",
              "tied": f"not distinguishable from {action.other}"}[action.direction]
-    if math.isnan(action.low):  # one seed: the differences alone, "no interval" said once
+    if action.one_seed:  # one seed: the differences alone, "no interval" said once
         text = (f"{action.subject} is {place} (one seed, no interval): {action.difference:+.2f} action points, "
                 f"hard cells {hard.difference:+.2f}, %Opt {opt.difference:+.2f}")
     else:
         text = (f"{action.subject} is {place}: {action.difference:+.2f} action points (95 % interval "
                 f"{action.interval}), hard cells {hard.difference:+.2f} ({hard.interval}), %Opt {opt.difference:+.2f} "
                 f"({opt.interval})")
-    if action.direction == "tied" and opt.direction != "tied" and not math.isnan(opt.low):
+    if action.direction == "tied" and opt.direction != "tied" and not opt.one_seed:
         text += f", so on whole optimal paths it is {'ahead of' if opt.direction == 'ahead' else 'behind'} {opt.other}"
     return text
 

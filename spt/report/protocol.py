@@ -158,7 +158,7 @@ def setting_standing(report: dict) -> str:
         if not c.counts:
             unlearned.append(c.why or f"{c.other} not learned")
             continue
-        key = "single" if math.isnan(c.low) else c.direction
+        key = "single" if c.one_seed else c.resolved
         groups.setdefault(key, []).append(c.other)
     words = {"ahead": "ahead of {}", "behind": "behind {}", "tied": "not distinguishable from {}",
              "single": "undecided against {} (one seed a side)"}

@@ -52,18 +52,12 @@ def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
     return from_differences(report.get("differences"), metrics=(metric,))
 
 
-def _resolved(c) -> str:
-    """"ahead" or "behind" where the comparison's interval leaves 0, else "tied" (one seed, no interval: tied; unlike
-    ``Comparison.direction``, a verdict does not read a sign alone)."""
-    return "ahead" if c.low > 0 else "behind" if c.high < 0 else "tied"
-
-
 def decide(compared) -> str:
     """The verdict word from the comparisons that count: supported where SPT is ahead of every baseline (each
     interval above 0); partly supported where it is ahead of some; not supported where it is ahead of none and behind
     at least one; inconclusive where none counts or no interval leaves 0 (the seeds do not resolve a difference)."""
     counted = [c for c in compared if c.counts]
-    ahead, behind = (sum(_resolved(c) == d for c in counted) for d in ("ahead", "behind"))
+    ahead, behind = (sum(c.resolved == d for c in counted) for d in ("ahead", "behind"))
     if not counted or not (ahead or behind):
         return "inconclusive"
     if ahead == len(counted):
@@ -125,7 +119,7 @@ def table1_tally(reports: list[dict], settings: str = "settings") -> str:
     counts = {}
     for c in (c for r in reports for c in comparisons(r)):
         ahead, behind = counts.get(c.other, (0, 0))
-        side = _resolved(c) if c.counts else None
+        side = c.resolved if c.counts else None
         counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
     return "; ".join(f"ahead of {o} in {a}, behind in {b} of {len(reports)} {settings}" for o, (a, b) in counts.items())
 
@@ -207,7 +201,7 @@ def standing_md(compared) -> str:
     if not counted:
         return ""
     where = {"ahead": "ahead of", "behind": "behind", "tied": "level with"}
-    return "SPT " + ", ".join(f"{where[_resolved(c)]} {c.other}" for c in counted) + " on hard cells; "
+    return "SPT " + ", ".join(f"{where[c.resolved]} {c.other}" for c in counted) + " on hard cells; "
 
 
 def claim2(profile: str = "cpu", report=None) -> Verdict:
