@@ -32,6 +32,12 @@ def _positive(kind):
     return parse
 
 
+def _threads(parser):
+    parser.add_argument("--threads", type=_positive(int), default=0,
+                        help="CPU threads for scoring (default 0: torch's, one per core); 1 beside a running sweep, "
+                             "whose workers hold the cores")
+
+
 RUN_SORT_KEYS = ("action", "finished", "hard", "minutes", "name")  # spt.commands.RUN_SORTS orders by them
 
 OPTION_HELP = {"task": "nav: navigation grids; manip: the 2-link arm's configuration space (a torus)",
@@ -79,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--model", required=True,
                    help="oracle | euclidean | manhattan | random | constant | repro:CKPT | run:NAME (a stored run) | transfer:NAME (its weights at the data's map size)")
     e.add_argument("--json", action="store_true", help="print one JSON object")
+    _threads(e)
     e.set_defaults(func="evaluate")
 
     s = sub.add_parser("score", help="score a predictor on a profile's test split and store the result (data/evals/)")
@@ -87,6 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--profile", choices=PROFILES, default="cpu")
     s.add_argument("--force", action="store_true", help="recompute even if stored")
     s.add_argument("--json", action="store_true")
+    _threads(s)
     s.set_defaults(func="score")
 
     t = sub.add_parser("train", help="train a planner (resumes; returns the stored run when complete)")
@@ -155,6 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "claim (repeatable)")
     v.add_argument("--json", action="store_true")
     v.add_argument("--quiet", action="store_true")
+    _threads(v)
     v.set_defaults(func="verify")
 
     w = sub.add_parser("sweep", help="run a YAML sweep through the trainer or a chapter")
@@ -198,6 +207,7 @@ def main(argv=None) -> int:
         signal.signal(signal.SIGTERM, _terminated)
     try:
         from spt import commands  # the handlers load torch: `spt --help` and a mistyped option stay quick
+        commands.use_threads(getattr(args, "threads", 0))
         getattr(commands, f"cmd_{args.func}")(args)
         sys.stdout.flush()
     except SPTError as e:

@@ -5,6 +5,8 @@ import json
 import math
 import sys
 
+import torch
+
 from spt.errors import SPTError
 from spt.data.datasets import check_generation, check_writable, generate, save, splits_stored
 from spt.evaluation.scoring import PEER_CHECKPOINTS, evaluate_model, peer_checkpoint, score
@@ -49,6 +51,13 @@ def warn_dataset_size(num: int, map_size: int) -> None:
     if gb > 1:
         print(f"spt: warning: {num} maps of {map_size}x{map_size} need about {gb:.1f} GB of memory and disk",
               file=sys.stderr)
+
+
+def use_threads(threads: int) -> None:
+    """``--threads N``: score on N CPU threads (0 leaves torch's default). Two threads contending with a sweep's
+    workers for the same cores run several times slower than one."""
+    if threads:
+        torch.set_num_threads(threads)
 
 
 def cmd_evaluate(a):

@@ -344,3 +344,16 @@ def test_an_empty_dataset_is_a_one_line_error(tmp_path, capsys):
     save(generate("nav", 7, 0, seed=0, progress=False), path)
     code, _, err = run_cli(capsys, "evaluate", "--data", path, "--model", "oracle")
     assert code == 2 and one_line(err) and "no maps" in err
+
+
+def test_the_scoring_commands_take_a_thread_count_and_refuse_a_negative_one(tmp_data, capsys):
+    import torch
+    before = torch.get_num_threads()
+    try:
+        code, _, err = run_cli(capsys, "verify", "--run", "no-such-run", "--threads", "1", "--quiet")
+        assert code == 2 and "no-such-run" in err and torch.get_num_threads() == 1  # set before the run is looked up
+        with pytest.raises(SystemExit):
+            run_cli(capsys, "verify", "--threads", "-1")
+        assert "non-negative" in capsys.readouterr().err
+    finally:
+        torch.set_num_threads(before)
