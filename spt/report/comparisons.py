@@ -13,6 +13,7 @@ from spt.report.glue import listed
 
 METRICS = {"action_accuracy": "action %", "hard_action_accuracy": "hard-cell %", "pct_opt": "%Opt"}
 NOT_LEARNED = "not learned at this budget"
+PLACE = {"ahead": "ahead of", "behind": "behind", "tied": "not distinguishable from"}  # a side, before the other's name
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,7 @@ class Comparison:
     @property
     def direction(self) -> str:
         """"ahead", "behind" (the interval excludes 0), "tied" (it holds 0); with one seed, the sign alone."""
-        if math.isnan(self.low):
+        if self.one_seed:
             return "ahead" if self.difference > 0 else "behind"
         return "ahead" if self.low > 0 else "behind" if self.high < 0 else "tied"
 
@@ -47,7 +48,7 @@ class Comparison:
 
     @property
     def interval(self) -> str:
-        return "one seed" if math.isnan(self.low) else f"{self.low:+.2f} to {self.high:+.2f}"
+        return "one seed" if self.one_seed else f"{self.low:+.2f} to {self.high:+.2f}"
 
 
 def from_differences(diffs: pd.DataFrame | None, metrics=tuple(METRICS)) -> tuple:
@@ -67,8 +68,7 @@ def from_differences(diffs: pd.DataFrame | None, metrics=tuple(METRICS)) -> tupl
 def _pair_md(pair: dict) -> str:
     """One pair's sentence: where it stands on action accuracy, with the hard-cell and %Opt differences."""
     action, hard, opt = (pair[m] for m in METRICS)
-    place = {"ahead": f"ahead of {action.other}", "behind": f"behind {action.other}",
-             "tied": f"not distinguishable from {action.other}"}[action.direction]
+    place = f"{PLACE[action.direction]} {action.other}"
     if action.one_seed:  # one seed: the differences alone, "no interval" said once
         text = (f"{action.subject} is {place} (one seed, no interval): {action.difference:+.2f} action points, "
                 f"hard cells {hard.difference:+.2f}, %Opt {opt.difference:+.2f}")

@@ -9,7 +9,7 @@ import math
 import pandas as pd
 
 from spt.paper import OVERALL, SETTING_LABELS
-from spt.report.comparisons import from_differences
+from spt.report.comparisons import PLACE, from_differences
 from spt.report.glue import listed, mean_pm, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
@@ -160,8 +160,7 @@ def setting_standing(report: dict) -> str:
             continue
         key = "single" if c.one_seed else c.resolved
         groups.setdefault(key, []).append(c.other)
-    words = {"ahead": "ahead of {}", "behind": "behind {}", "tied": "not distinguishable from {}",
-             "single": "undecided against {} (one seed a side)"}
+    words = {**{k: f"{place} {{}}" for k, place in PLACE.items()}, "single": "undecided against {} (one seed a side)"}
     parts = [words[k].format(listed(groups[k])) for k in words if k in groups]
     text = f"{report['setting']}, hard cells: " + (f"{SUBJECT} " + ", ".join(parts) if parts else "no comparison")
     return text + "".join(f"; {u}" for u in unlearned) + "."
