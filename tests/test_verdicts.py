@@ -2,7 +2,7 @@
 import pandas as pd
 
 from spt.report.comparisons import Comparison
-from spt.report.verdicts import WORDS, claim1, claims, decide
+from spt.report.verdicts import WORDS, claim1, claims, decide, table1_md
 
 
 def _c(other, low, high, counts=True):
@@ -87,11 +87,18 @@ def test_claim2_decides_like_claim1_once_every_planner_learned():
     assert "CPU-minutes of one core a run from scratch, tuned baselines, 3 seeds" in claim2(report=protocol).test
 
 
+def _chains(spt=99.0, vin=98.0, gppn=97.0):
+    """One setting's runs: each planner's test action accuracy, seed 0 at the value given and seed 1 a point above."""
+    return pd.DataFrame([{"run": f"{p}{s}", "planner": p, "seed": s, "action_accuracy": a + s}
+                         for p, a in (("SPT", spt), ("VIN", vin), ("GPPN", gppn)) for s in (0, 1)])
+
+
 def test_claim1_reads_every_table1_setting_once_each_holds_its_seeds():
     ahead = _report({"SPT", "VIN", "GPPN"}, {"VIN": (1, 3), "GPPN": (2, 9)})
     behind_vin = _report({"SPT", "VIN", "GPPN"}, {"VIN": (-5, -1), "GPPN": (2, 9)})
     gppn_unlearned = _report({"SPT", "VIN"}, {"VIN": (1, 4), "GPPN": (20, 30)})
-    reports = [dict(r, complete=True) for r in (ahead, behind_vin, gppn_unlearned)]
+    reports = [dict(r, complete=True, setting=f"S{i}", runs=_chains())
+               for i, r in enumerate((ahead, behind_vin, gppn_unlearned))]
     v = claim1(table1=reports)
     assert v.word == "partly supported" and "3 settings" in v.test
     assert "ahead of VIN in 2, behind in 1 of 3 settings" in v.ours
@@ -180,3 +187,21 @@ def test_the_protocols_caveat_tallies_table1_so_far_until_every_setting_holds_it
     assert "(1 of them with one seed a side" in text
     assert table1_so_far_md([waiting]) == ""  # nothing stored yet
     assert table1_so_far_md([dict(two_seeds, complete=True)]) == ""  # the whole table decides instead
+
+
+def test_the_final_claim1_states_the_papers_overall_margins_from_whole_chains():
+    def setting(name, spt, vin, gppn):
+        r = _report({"SPT", "VIN", "GPPN"}, {"VIN": (1, 3), "GPPN": (2, 9)})
+        return dict(r, complete=True, setting=name, runs=_chains(spt, vin, gppn))
+    v = claim1(table1=[setting("Nav M=15", 99, 90, 95), setting("Nav M=30", 97, 80, 95)])
+    # SPT's Overall per seed is 98 and 99, VIN's 85 and 86, GPPN's 95 and 96: margins +13 and +3
+    assert "SPT − VIN +13.00 (" in v.ours and "paper +19.41)" in v.ours
+    assert "SPT − GPPN +3.00 (" in v.ours and "paper +7.10)" in v.ours
+    assert v.ours.index("Overall") < v.ours.index("hard cells")
+    reports = [setting("Nav M=15", 99, 90, 95), setting("Nav M=30", 97, 80, 95)]
+    assert table1_md(reports) == f"Across Table 1 under the protocol, Claim 1 reads *{v.word}*: {v.ours}."
+    reports = [dict(r, planners=["SPT", "VIN", "GPPN"], seeds_planned=3) for r in reports]
+    reports[1] = dict(reports[1], complete=False)  # a third seed still to come
+    assert table1_md(reports).startswith("Across Table 1 so far (12 of 18 runs stored, provisional): Overall action")
+    reports[1]["runs"] = reports[1]["runs"][reports[1]["runs"]["planner"] != "SPT"]  # SPT has no whole chain
+    assert table1_md(reports) == ""

@@ -15,7 +15,8 @@ from spt.report.comparisons import failed_seeds_md, from_differences
 from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import RISING_POINTS, last_gains, protocol_ready, protocol_report, protocol_table1_reports
+from spt.report.protocol import (RISING_POINTS, last_gains, overall_margins, protocol_ready, protocol_report,
+                                 protocol_table1_reports)
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -138,12 +139,23 @@ def table1_so_far_md(reports: list[dict]) -> str:
             + (f" ({single} of them with one seed a side, which resolves neither way)" if single else ""))
 
 
+def overall_md(reports: list[dict]) -> str:
+    """"Overall action margins (the paper's "7-19 points"): SPT − GPPN +6.88 (-10.25 to +24.01; paper +7.10), …; "
+    from ``protocol.overall_margins`` ("" until SPT and a baseline each hold a whole chain)."""
+    margins = overall_margins(reports)
+    if not len(margins):
+        return ""
+    parts = [f"{m['comparison']} {m['ours']:+.2f} ({m['95 % interval']}; paper {m['paper']:+.2f})"
+             for _, m in margins.iterrows()]
+    return "Overall action margins (the paper's \"7–19 points\"): " + ", ".join(parts) + "; "
+
+
 def claim1_table1(reports: list[dict]) -> Verdict:
     """Claim 1 across Table 1 under the protocol (``spt.report.protocol.protocol_table1_reports``, every setting
     holding its seeds): every setting's hard-cell differences, SPT minus each baseline, decided together."""
     compared = [c for r in reports for c in comparisons(r)]
     settings = len(reports)
-    ours = "hard cells, SPT minus each baseline: " + table1_tally(reports)
+    ours = overall_md(reports) + "hard cells, SPT minus each baseline: " + table1_tally(reports)
     runs = tuple(run for r in reports for run in r["runs"]["run"])
     counted = sum(c.counts for c in compared)
     paper = PAPER_OVERALL
@@ -154,6 +166,23 @@ def claim1_table1(reports: list[dict]) -> Verdict:
                    _marked(f"{counted} of {len(compared)} comparisons count (both planners learned); per CPU-minute "
                            "of one core" + "".join(_failed(r, r.get("setting", "")) for r in reports), runs), runs, learned,
                    tuple(compared))
+
+
+def table1_md(reports: list[dict]) -> str:
+    """Claim 1 across Table 1 under the protocol, for prose: its word and numbers once every setting holds its seeds;
+    while the sweep is under way the provisional Overall margins and tally ("" before SPT and a baseline each hold a
+    whole chain)."""
+    if reports and all(r.get("available") and r.get("complete") for r in reports):
+        v = claim1_table1(reports)
+        return f"Across Table 1 under the protocol, Claim 1 reads *{v.word}*: {v.ours}."
+    margins = overall_md(reports)
+    if not margins:
+        return ""
+    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
+    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
+    started = [r for r in reports if r.get("available") and len(r["summary"]) > 1]
+    return (f"Across Table 1 so far ({stored} of {planned} runs stored, provisional): {margins}hard cells, SPT minus "
+            f"each baseline: {table1_tally(started, 'settings with runs')}.")
 
 
 def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Verdict:
