@@ -104,6 +104,11 @@ def test_claim1_reads_every_table1_setting_once_each_holds_its_seeds():
     assert "ahead of VIN in 2, behind in 1 of 3 settings" in v.ours
     assert "ahead of GPPN in 2, behind in 0 of 3 settings" in v.ours  # the unlearned comparison does not count
     assert v.caveat.startswith("5 of 6 comparisons count") and len(v.comparisons) == 6
+    assert "; GPPN not learned at S2" in v.caveat and "still rising" not in v.caveat  # no curves in these reports
+    curves = pd.DataFrame([dict(planner=p, seed=s, hard_action_accuracy=80 + gain * t) for p, gain in
+                           (("SPT", 0.0), ("VIN", 0.1)) for s in (0, 1) for t in (20, 40)])
+    reports[1] = dict(reports[1], curves=curves)
+    assert "; VIN still rising at the end of the budget at S1" in claim1(table1=reports).caveat
     # one setting short of its seeds: the nav M=15 protocol or the first round decides instead
     reports[2] = dict(reports[2], complete=False)
     assert "settings" not in claim1(table1=reports, report=ahead).test
@@ -172,7 +177,7 @@ def test_a_table_of_runs_says_which_of_them_cannot_be_re_scored(tmp_data):
 
 
 def test_the_protocols_caveat_tallies_table1_so_far_until_every_setting_holds_its_seeds():
-    from spt.report.verdicts import table1_so_far_md
+    from spt.report.table1_words import table1_so_far_md
     two_seeds = dict(_report({"SPT", "VIN", "GPPN"}, {"VIN": (-5, -1), "GPPN": (2, 9)}), complete=False,
                      planners=["SPT", "VIN", "GPPN"], seeds_planned=3)
     two_seeds["summary"]["seeds"] = [2, 2, 2]

@@ -15,8 +15,9 @@ from spt.report.comparisons import failed_seeds_md, from_differences
 from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
-from spt.report.protocol import (RISING_POINTS, last_gains, overall_margins, protocol_ready, protocol_report,
-                                 protocol_table1_reports)
+from spt.report.protocol import protocol_ready, protocol_report, protocol_table1_reports
+from spt.report.table1_words import (by_planner_md, overall_md, rising_planners, still_rising_md, table1_so_far_md,
+                                     table1_tally)
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -95,16 +96,6 @@ def claim1_report(profile: str = "cpu") -> dict:
     return p if protocol_ready(p) else matched_report("nav", 15, profile)
 
 
-def still_rising_md(curves) -> str:
-    """"; X still rising at the end" for the planners whose validation hard-cell accuracy still rose in the last
-    interval in most of their seeds (their budget did not reach a plateau), else ""."""
-    if curves is None or not len(curves):
-        return ""
-    gains = {planner: last_gains(mine) for planner, mine in curves.groupby("planner", sort=False)}
-    rising = [planner for planner, g in gains.items() if 2 * sum(x > RISING_POINTS for x in g) > len(g)]
-    return f"; {' and '.join(rising)} still rising at the end of the budget" if rising else ""
-
-
 def protocol_progress_md(protocol: dict) -> str:
     """How far the protocol that will replace the first round has come ("tuned, converged runs under way" until it
     has a run)."""
@@ -112,42 +103,6 @@ def protocol_progress_md(protocol: dict) -> str:
         return "tuned, converged runs under way"
     return (f"the protocol ({protocol['budget']:g} CPU-minutes a run, tuned baselines) has {len(protocol['runs'])} of "
             f"its chosen arms' {len(protocol['planners']) * protocol['seeds_planned']} runs stored")
-
-
-def table1_tally(reports: list[dict], settings: str = "settings") -> str:
-    """"ahead of VIN in a, behind in b of n settings; …": per baseline, the settings where SPT's hard-cell interval
-    leaves 0 on either side, among the comparisons that count (a setting with one seed a side resolves none)."""
-    counts = {}
-    for c in (c for r in reports for c in comparisons(r)):
-        ahead, behind = counts.get(c.other, (0, 0))
-        side = c.resolved if c.counts else None
-        counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
-    return "; ".join(f"ahead of {o} in {a}, behind in {b} of {len(reports)} {settings}" for o, (a, b) in counts.items())
-
-
-def table1_so_far_md(reports: list[dict]) -> str:
-    """"; Table 1 under the protocol so far (k of n runs, provisional): …" while the sweep is under way ("" before its
-    first setting has SPT and a baseline, or once every setting holds its seeds)."""
-    started = [r for r in reports if r.get("available") and len(r["summary"]) > 1]
-    if not started or all(r.get("complete") for r in reports):
-        return ""
-    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
-    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
-    single = sum(r["summary"]["seeds"].min() < 2 for r in started if "seeds" in r["summary"])
-    return (f"; Table 1 under the protocol so far ({stored} of {planned} runs, provisional), hard cells: "
-            + table1_tally(started, "settings with runs")
-            + (f" ({single} of them with one seed a side, which resolves neither way)" if single else ""))
-
-
-def overall_md(reports: list[dict]) -> str:
-    """"Overall action margins (the paper's "7-19 points"): SPT − GPPN +6.88 (-10.25 to +24.01; paper +7.10), …; "
-    from ``protocol.overall_margins`` ("" until SPT and a baseline each hold a whole chain)."""
-    margins = overall_margins(reports)
-    if not len(margins):
-        return ""
-    parts = [f"{m['comparison']} {m['ours']:+.2f} ({m['95 % interval']}; paper {m['paper']:+.2f})"
-             for _, m in margins.iterrows()]
-    return "Overall action margins (the paper's \"7–19 points\"): " + ", ".join(parts) + "; "
 
 
 def claim1_table1(reports: list[dict]) -> Verdict:
@@ -164,7 +119,12 @@ def claim1_table1(reports: list[dict]) -> Verdict:
                    f"{reports[0]['budget']:g} CPU-minutes of one core a run (more for fine-tunes), tuned baselines, "
                    f"3 seeds, {settings} settings", ours, paper, decide(compared),
                    _marked(f"{counted} of {len(compared)} comparisons count (both planners learned); per CPU-minute "
-                           "of one core" + "".join(_failed(r, r.get("setting", "")) for r in reports), runs), runs, learned,
+                           "of one core"
+                           + by_planner_md(reports, lambda r: [p for p in r["summary"]["planner"]
+                                                               if p not in learned_planners(r)], "not learned")
+                           + by_planner_md(reports, lambda r: rising_planners(r.get("curves")),
+                                           "still rising at the end of the budget")
+                           + "".join(_failed(r, r.get("setting", "")) for r in reports), runs), runs, learned,
                    tuple(compared))
 
 
