@@ -65,6 +65,11 @@ def from_differences(diffs: pd.DataFrame | None, metrics=tuple(METRICS)) -> tupl
     return tuple(out)
 
 
+def report_comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
+    """A report's differences on ``metric`` (hard cells unless named) as ``Comparison`` records."""
+    return from_differences(report.get("differences"), metrics=(metric,))
+
+
 def _pair_md(pair: dict) -> str:
     """One pair's sentence: where it stands on action accuracy, with the hard-cell and %Opt differences."""
     action, hard, opt = (pair[m] for m in METRICS)

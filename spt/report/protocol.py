@@ -9,7 +9,7 @@ import math
 import pandas as pd
 
 from spt.paper import OVERALL, SETTING_LABELS
-from spt.report.comparisons import PLACE, from_differences
+from spt.report.comparisons import PLACE, report_comparisons
 from spt.report.glue import listed, mean_pm, seeds_cell
 from spt.evaluation.metrics import welch_interval
 from spt.report.matched import matched_report
@@ -154,7 +154,7 @@ def setting_standing(report: dict) -> str:
     """Where SPT stands at one setting on hard cells, from its differences: ahead of, behind or not distinguishable
     from each baseline (Welch's interval), undecided where a side has one seed, and the baselines that did not learn."""
     groups, unlearned = {}, []
-    for c in from_differences(report.get("differences"), metrics=("hard_action_accuracy",)):
+    for c in report_comparisons(report):
         if not c.counts:
             unlearned.append(c.why or f"{c.other} not learned")
             continue

@@ -2,14 +2,9 @@
 in, the paper's Overall margins, and which planners were still rising when their budget ended."""
 from __future__ import annotations
 
-from spt.report.comparisons import from_differences
+from spt.report.comparisons import report_comparisons
 from spt.report.glue import listed
 from spt.report.protocol import RISING_POINTS, last_gains, overall_margins
-
-
-def _hard_cells(report: dict) -> tuple:
-    """A report's hard-cell differences as ``Comparison`` records."""
-    return from_differences(report.get("differences"), metrics=("hard_action_accuracy",))
 
 
 def rising_planners(curves) -> list[str]:
@@ -40,21 +35,26 @@ def table1_tally(reports: list[dict], settings: str = "settings") -> str:
     """"ahead of VIN in a, behind in b of n settings; …": per baseline, the settings where SPT's hard-cell interval
     leaves 0 on either side, among the comparisons that count (a setting with one seed a side resolves none)."""
     counts = {}
-    for c in (c for r in reports for c in _hard_cells(r)):
+    for c in (c for r in reports for c in report_comparisons(r)):
         ahead, behind = counts.get(c.other, (0, 0))
         side = c.resolved if c.counts else None
         counts[c.other] = (ahead + (side == "ahead"), behind + (side == "behind"))
     return "; ".join(f"ahead of {o} in {a}, behind in {b} of {len(reports)} {settings}" for o, (a, b) in counts.items())
 
 
+def table1_progress(reports: list[dict]) -> tuple[int, int, list[dict]]:
+    """Runs stored, runs planned, and the settings started (with SPT and a baseline stored) of Table 1's reports."""
+    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
+    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
+    return stored, planned, [r for r in reports if r.get("available") and len(r["summary"]) > 1]
+
+
 def table1_so_far_md(reports: list[dict]) -> str:
     """"; Table 1 under the protocol so far (k of n runs, provisional): …" while the sweep is under way ("" before its
     first setting has SPT and a baseline, or once every setting holds its seeds)."""
-    started = [r for r in reports if r.get("available") and len(r["summary"]) > 1]
+    stored, planned, started = table1_progress(reports)
     if not started or all(r.get("complete") for r in reports):
         return ""
-    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
-    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
     single = sum(r["summary"]["seeds"].min() < 2 for r in started if "seeds" in r["summary"])
     return (f"; Table 1 under the protocol so far ({stored} of {planned} runs, provisional), hard cells: "
             + table1_tally(started, "settings with runs")

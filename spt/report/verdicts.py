@@ -11,13 +11,13 @@ from dataclasses import dataclass
 import pandas as pd
 from spt.store import RunStore
 from spt.paper import OVERALL, TABLE1
-from spt.report.comparisons import failed_seeds_md, from_differences
+from spt.report.comparisons import failed_seeds_md, report_comparisons
 from spt.report.glue import NOT_RESCORABLE, listed, mean_pm, missing_checkpoints
 from spt.report.matched import budget_reports, longest_available, matched_report
 from spt.report.mapping import _kind_runs, baselines
 from spt.report.protocol import protocol_ready, protocol_report, protocol_table1_reports
-from spt.report.table1_words import (by_planner_md, overall_md, rising_planners, still_rising_md, table1_so_far_md,
-                                     table1_tally)
+from spt.report.table1_words import (by_planner_md, overall_md, rising_planners, still_rising_md, table1_progress,
+                                     table1_so_far_md, table1_tally)
 from spt.report.regimes import regime_table
 from spt.evaluation.scoring import peer_score, score
 import numpy as np
@@ -47,11 +47,6 @@ class Verdict:
     def __post_init__(self):
         if self.word not in WORDS:
             raise ValueError(f"verdict word {self.word!r} is not one of {WORDS}")
-
-
-def comparisons(report: dict, metric: str = "hard_action_accuracy") -> tuple:
-    """The matched report's differences on ``metric`` as ``Comparison`` records."""
-    return from_differences(report.get("differences"), metrics=(metric,))
 
 
 def decide(compared) -> str:
@@ -108,7 +103,7 @@ def protocol_progress_md(protocol: dict) -> str:
 def claim1_table1(reports: list[dict]) -> Verdict:
     """Claim 1 across Table 1 under the protocol (``spt.report.protocol.protocol_table1_reports``, every setting
     holding its seeds): every setting's hard-cell differences, SPT minus each baseline, decided together."""
-    compared = [c for r in reports for c in comparisons(r)]
+    compared = [c for r in reports for c in report_comparisons(r)]
     settings = len(reports)
     ours = overall_md(reports) + "hard cells, SPT minus each baseline: " + table1_tally(reports)
     runs = tuple(run for r in reports for run in r["runs"]["run"])
@@ -138,9 +133,7 @@ def table1_md(reports: list[dict]) -> str:
     margins = overall_md(reports)
     if not margins:
         return ""
-    stored = sum(len(r["runs"]) for r in reports if r.get("available"))
-    planned = sum(len(r.get("planners", ())) * r.get("seeds_planned", 0) for r in reports)
-    started = [r for r in reports if r.get("available") and len(r["summary"]) > 1]
+    stored, planned, started = table1_progress(reports)
     return (f"Across Table 1 so far ({stored} of {planned} runs stored, provisional): {margins}hard cells, SPT minus "
             f"each baseline: {table1_tally(started, 'settings with runs')}.")
 
@@ -178,8 +171,8 @@ def claim1(profile: str = "cpu", report=None, protocol=None, table1=None) -> Ver
         who = " and ".join(unlearned) if unlearned else "SPT"
         return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, "inconclusive",
                        _marked(f"{who} not learned at this budget (at or below the obstacle-blind heuristic); "
-                               + protocol_progress_md(p), runs), runs, learned_planners(r), comparisons(r))
-    compared = comparisons(r)
+                               + protocol_progress_md(p), runs), runs, learned_planners(r), report_comparisons(r))
+    compared = report_comparisons(r)
     return Verdict("1. SPT plans more accurately than VIN and GPPN", test, ours, paper, decide(compared),
                    _marked(standing_md(compared) + scope + _failed(r), runs), runs, learned_planners(r), compared)
 
@@ -219,8 +212,8 @@ def claim2(profile: str = "cpu", report=None) -> Verdict:
         who = " and ".join(others) if spt.get("learned?") == "yes" else "SPT"
         return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, "inconclusive",
                        _marked(below_chance + f"{who} not learned at this budget: no comparison; longer, tuned runs "
-                               "under way", runs), runs, learned_planners(r), comparisons(r))
-    compared = comparisons(r)
+                               "under way", runs), runs, learned_planners(r), report_comparisons(r))
+    compared = report_comparisons(r)
     return Verdict("2. SPT stays accurate on harder obstacles", test, ours, paper, decide(compared),
                    _marked(below_chance + standing_md(compared) + "per CPU-minute of one core on mazes"
                            + still_rising_md(r.get("curves")) + _failed(r), runs), runs, learned_planners(r), compared)
